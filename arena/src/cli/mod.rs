@@ -1,0 +1,43 @@
+//! The subcommands of `arena`.
+
+mod match_cmd;
+mod plugins_cmd;
+
+use std::{path::PathBuf, process::ExitCode};
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+/// Swarm Arena: red-vs-blue swarm confrontation between strategy plugins.
+#[derive(Parser, Debug)]
+#[command(name = "arena", version, about, long_about = None)]
+struct Cli {
+    /// Extra directory to search for plugins first (before the executable's directory and
+    /// ARENA_PLUGIN_PATH).
+    #[arg(long, global = true, value_name = "DIR")]
+    plugin_dir: Option<PathBuf>,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Play one match between two strategies and print the outcome and per-team metrics.
+    Match(match_cmd::MatchArgs),
+    /// List the strategy plugins found in the search path.
+    Plugins,
+}
+
+/// Parses the command line and runs the subcommand.
+pub fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let mut host = arena::plugin::PluginHost::default();
+    if let Some(dir) = cli.plugin_dir {
+        host.prepend(dir);
+    }
+    match cli.command {
+        Command::Match(args) => match_cmd::run(&host, args),
+        Command::Plugins => plugins_cmd::run(&host),
+    }
+}

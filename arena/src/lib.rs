@@ -1,0 +1,15 @@
+//! # arena: the Swarm Arena simulation, plugin host and match runner
+//!
+//! - [`sim`]: the rules of `SPEC.md` (world, motion, perception, combat, rewards).
+//! - [`plugin`]: loading strategy plugins (cdylib, abi_stable) and in-process strategies.
+//! - [`game`]: playing one match between two strategies, with fault handling and a watchdog.
+//! - [`replay`]: the JSONL replay format, writer and reader.
+//!
+//! The binary `arena` (see `src/main.rs`) is the command-line front end.
+#![deny(missing_docs)]
+
+pub mod game;
+pub mod math;
+pub mod plugin;
+pub mod replay;
+pub mod sim;

@@ -1,0 +1,64 @@
+//! The raw ABI: the root module every plugin exports and the strategy trait object.
+//!
+//! Plugin authors never touch this module directly: they implement [`crate::Strategy`] and call
+//! [`crate::export_strategy!`]. The host uses it to load and drive plugins.
+
+use abi_stable::{
+    StableAbi, declare_root_module_statics,
+    library::RootModule,
+    package_version_strings, sabi_trait,
+    sabi_types::VersionStrings,
+    std_types::{RBox, RResult, RString, RVec},
+};
+
+use crate::{Command, MatchInfo, PluginInfo, TeamView};
+
+/// The strategy object across the boundary: one instance per side and match.
+#[sabi_trait]
+pub trait FfiStrategy: Send {
+    /// Fills `out` (cleared by the caller) with one command per living agent.
+    /// Returns an error message instead of unwinding when the strategy fails or panics.
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), RString>;
+}
+
+/// An owned, type-erased strategy object.
+pub type StrategyBox = FfiStrategy_TO<'static, RBox<()>>;
+
+/// The root module of a strategy plugin.
+#[repr(C)]
+#[derive(StableAbi)]
+#[sabi(kind(Prefix(prefix_ref = StrategyModRef)))]
+#[sabi(missing_field(panic))]
+pub struct StrategyMod {
+    /// Who the plugin is; safe to call before anything else.
+    pub info: extern "C" fn() -> PluginInfo,
+    /// Creates the strategy for one side of one match.
+    #[sabi(last_prefix_field)]
+    pub create: extern "C" fn(&MatchInfo) -> RResult<StrategyBox, RString>,
+}
+
+impl RootModule for StrategyModRef {
+    declare_root_module_statics! {StrategyModRef}
+    const BASE_NAME: &'static str = "strategy";
+    const NAME: &'static str = "swarm-arena strategy";
+    const VERSION_STRINGS: VersionStrings = package_version_strings!();
+}
+
+/// The exported symbol name abi_stable looks up (`abi_stable::library::ROOT_MODULE_LOADER_NAME`);
+/// spelled out because [`crate::export_strategy!`] must name it without a direct abi_stable
+/// dependency in the plugin. A unit test checks it against abi_stable's constant.
+#[doc(hidden)]
+pub const ROOT_MODULE_SYMBOL: &str = "_1as_0lib_1header_0root_bmodule_bloader";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn root_module_symbol_matches_abi_stable() {
+        assert_eq!(
+            ROOT_MODULE_SYMBOL,
+            abi_stable::library::ROOT_MODULE_LOADER_NAME
+        );
+    }
+}
