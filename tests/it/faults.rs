@@ -1,1 +1,143 @@
-//! (to be written)
+//! SPEC §7: every fault kind of a strategy becomes a recorded forfeit (which side, step,
+//! message), and the match and the process go on.
+
+use std::time::{Duration, Instant};
+
+use arena::{
+    game::{FaultKind, MatchResult, MatchSpec, play, play_guarded},
+    sim::combat::{EndReason, Winner},
+};
+use arena_tests::{faulty, plugin};
+use plugins_sdk::Side;
+
+fn spec(seed: u64) -> MatchSpec {
+    MatchSpec::new(seed, 5)
+}
+
+fn assert_forfeit(r: &MatchResult, side: Side, kind: FaultKind, step: u32) {
+    assert_eq!(r.reason, EndReason::Forfeit, "{r:?}");
+    assert_eq!(r.winner, Winner::from_side(Some(side.other())));
+    assert_eq!(r.faults.len(), 1, "{:?}", r.faults);
+    let f = &r.faults[0];
+    assert_eq!((f.side, f.kind, f.step), (side, kind, step), "{f:?}");
+    assert_eq!(f.strategy, "faulty");
+    assert!(!f.message.is_empty());
+}
+
+#[test]
+fn panic_is_a_forfeit_and_the_process_goes_on() {
+    let r = play(
+        &spec(1),
+        &faulty("fault = \"panic\"\nat_step = 3"),
+        &plugin("idle"),
+    )
+    .expect("match runs");
+    assert_forfeit(&r, Side::Blue, FaultKind::Panic, 3);
+    assert!(
+        r.faults[0]
+            .message
+            .contains("faulty plugin panics at step 3"),
+        "{}",
+        r.faults[0].message
+    );
+    assert_eq!(r.steps, 3);
+    // The same plugin library keeps working in the same process.
+    let again = play(&spec(2), &faulty("fault = \"none\""), &plugin("idle")).expect("match runs");
+    assert!(again.faults.is_empty());
+    assert_eq!(again.reason, EndReason::StepLimit);
+}
+
+#[test]
+fn every_bad_answer_kind_is_recorded() {
+    let cases = [
+        ("error", FaultKind::Error),
+        ("nan", FaultKind::NonFinite),
+        ("wrong_count", FaultKind::WrongCount),
+        ("wrong_id", FaultKind::WrongIds),
+        ("duplicate_id", FaultKind::WrongIds),
+    ];
+    for (fault, kind) in cases {
+        let cfg = format!("fault = \"{fault}\"\nat_step = 2");
+        let r = play(&spec(3), &plugin("rush"), &faulty(&cfg)).expect("match runs");
+        assert_forfeit(&r, Side::Red, kind, 2);
+    }
+}
+
+#[test]
+fn bad_configuration_is_a_forfeit_at_creation() {
+    let r = play(&spec(4), &faulty("fault = \"bad_config\""), &plugin("idle")).expect("match runs");
+    assert_forfeit(&r, Side::Blue, FaultKind::Error, 0);
+    assert!(
+        r.faults[0].message.contains("invalid configuration"),
+        "{}",
+        r.faults[0].message
+    );
+}
+
+#[test]
+fn both_sides_at_fault_is_a_draw() {
+    let r = play(
+        &spec(5),
+        &faulty("fault = \"panic\""),
+        &faulty("fault = \"nan\""),
+    )
+    .expect("match runs");
+    assert_eq!((r.winner, r.reason), (Winner::Draw, EndReason::Forfeit));
+    assert_eq!(r.faults.len(), 2);
+}
+
+#[test]
+fn a_slow_call_over_the_hang_limit_is_a_fault() {
+    let mut s = spec(6);
+    s.params.hang_limit = 0.05;
+    let r = play(
+        &s,
+        &faulty("fault = \"slow\"\nsleep_ms = 120\nat_step = 1"),
+        &plugin("idle"),
+    )
+    .expect("match runs");
+    assert_forfeit(&r, Side::Blue, FaultKind::Hang, 1);
+}
+
+#[test]
+fn slow_but_under_the_limit_is_flagged_not_real_time() {
+    let mut s = spec(7);
+    s.params.max_steps = 3;
+    let r = play(
+        &s,
+        &faulty("fault = \"slow\"\nsleep_ms = 120"),
+        &plugin("idle"),
+    )
+    .expect("match runs");
+    assert!(r.faults.is_empty(), "{:?}", r.faults);
+    assert!(!r.blue.real_time, "mean {} s", r.blue.decision.mean_s);
+    assert!(r.red.real_time);
+    assert!(r.blue.decision.mean_s >= 0.12);
+}
+
+#[test]
+fn a_hung_call_is_abandoned_by_the_watchdog() {
+    let mut s = spec(8);
+    s.params.hang_limit = 0.2;
+    let t0 = Instant::now();
+    let r = play_guarded(
+        &s,
+        &plugin("idle"),
+        &faulty("fault = \"hang\"\nat_step = 4"),
+    )
+    .expect("match runs");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "watchdog took {:?}",
+        t0.elapsed()
+    );
+    assert_forfeit(&r, Side::Red, FaultKind::Hang, 4);
+    assert!(
+        r.faults[0].message.contains("abandoned"),
+        "{}",
+        r.faults[0].message
+    );
+    // The next guarded match in this process is unaffected.
+    let ok = play_guarded(&spec(9), &plugin("rush"), &plugin("idle")).expect("match runs");
+    assert!(ok.faults.is_empty());
+}
