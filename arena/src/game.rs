@@ -321,7 +321,7 @@ pub fn play_guarded(
             eliminations: snap.eliminations[t],
             re: snap.re[t],
             collisions: snap.collisions[t],
-            decision: decision_from_snapshot(&snap, t, (t == s).then(|| elapsed.as_secs_f64())),
+            decision: decision_from_snapshot(&snap, t, (t == s).then_some(elapsed.as_secs_f64())),
             real_time: true,
         };
         let (mut blue_r, mut red_r) = (team(0), team(1));

@@ -77,8 +77,6 @@ pub fn plugin_info<S: Strategy>(panic_unwind: bool) -> PluginInfo {
     }
 }
 
-#[doc(hidden)]
-
 /// Exports a [`Strategy`] type as the plugin's root module.
 ///
 /// Put it once in the `lib.rs` of a crate with `crate-type = ["cdylib", "rlib"]` built with

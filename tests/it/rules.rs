@@ -117,7 +117,7 @@ fn local_intel_only_reports_perceived_enemies() {
         &[(5.0, 10.0, 0.0), (5.0, 3.0, 0.0)],
         &[(7.0, 10.0, 0.0), (25.0, 10.0, 0.0)],
     );
-    let mut world = World::from_scenario(sc, params.clone());
+    let mut world = World::from_scenario(sc, params);
     let mut v = view();
     world.observe(Side::Blue, &mut v);
     assert_eq!(v.intel.iter().map(|e| e.id).collect::<Vec<_>>(), vec![0]);

@@ -230,7 +230,7 @@ impl World {
         events.clear();
         let p = self.params;
         let h = p.subtask_steps.max(1);
-        if self.step % h == 0 {
+        if self.step.is_multiple_of(h) {
             for s in 0..2 {
                 self.rewards[s].window_start = self.agents[s].iter().map(|a| a.pos).collect();
             }
@@ -349,7 +349,7 @@ impl World {
             self.step,
             p.max_steps,
         );
-        if self.step % h == 0 || out.is_some() {
+        if self.step.is_multiple_of(h) || out.is_some() {
             for r in &mut self.rewards {
                 r.close_window();
             }

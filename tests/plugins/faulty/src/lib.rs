@@ -81,11 +81,7 @@ impl Strategy for Faulty {
                     c.id = 1000;
                 }
             }
-            "duplicate_id" => {
-                if out.len() >= 2 {
-                    out[1].id = out[0].id;
-                }
-            }
+            "duplicate_id" if out.len() >= 2 => out[1].id = out[0].id,
             "slow" => std::thread::sleep(Duration::from_millis(self.sleep_ms)),
             "hang" => loop {
                 std::thread::sleep(Duration::from_secs(3600));
