@@ -27,7 +27,12 @@ pub fn host() -> PluginHost {
 
 /// The path of a dev-dependency plugin library by its crate library name (e.g. `mock_faulty`).
 pub fn library_path(lib_name: &str) -> PathBuf {
-    deps_dir().join(format!("{}{}{}", std::env::consts::DLL_PREFIX, lib_name, std::env::consts::DLL_SUFFIX))
+    deps_dir().join(format!(
+        "{}{}{}",
+        std::env::consts::DLL_PREFIX,
+        lib_name,
+        std::env::consts::DLL_SUFFIX
+    ))
 }
 
 /// An entrant for a user-facing plugin loaded by name (`idle`, `rush`).
@@ -40,5 +45,8 @@ pub fn plugin(name: &str) -> Entrant {
 /// An entrant for the test-only faulty plugin with the given configuration.
 pub fn faulty(config: &str) -> Entrant {
     let p = load_path(&library_path("mock_faulty")).unwrap_or_else(|e| panic!("{e}"));
-    Entrant { source: Arc::new(p), config: config.to_owned() }
+    Entrant {
+        source: Arc::new(p),
+        config: config.to_owned(),
+    }
 }
