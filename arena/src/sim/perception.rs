@@ -66,7 +66,9 @@ mod tests {
         // Segment that stops short of the rectangle.
         assert!(line_of_sight(Vec2::new(1.0, 5.0), Vec2::new(3.9, 5.0), &r));
         // Diagonal that clips a corner.
-        assert!(!line_of_sight(Vec2::new(3.0, 5.5), Vec2::new(5.5, 7.0), &r));
+        assert!(!line_of_sight(Vec2::new(3.0, 5.5), Vec2::new(5.0, 6.3), &r));
+        // Diagonal that passes just above the corner.
+        assert!(line_of_sight(Vec2::new(3.0, 5.5), Vec2::new(5.5, 7.0), &r));
     }
 
     #[test]
