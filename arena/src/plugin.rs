@@ -23,6 +23,9 @@ use plugins_sdk::{MatchInfo, PluginInfo, SDK_VERSION, Strategy, StrategyBox, Str
 /// File-name stem shared by all strategy plugins: `{DLL_PREFIX}strategy_{name}{DLL_SUFFIX}`.
 pub const FILE_STEM: &str = "strategy_";
 
+/// Set this environment variable to print abi_stable's full layout report on an ABI mismatch.
+pub const ABI_DEBUG_VAR: &str = "ARENA_ABI_DEBUG";
+
 /// Environment variable listing extra plugin directories.
 pub const PLUGIN_PATH_VAR: &str = "ARENA_PLUGIN_PATH";
 
@@ -295,10 +298,17 @@ pub fn load_path(path: &Path) -> Result<LoadedPlugin, PluginError> {
     let module = header
         .init_root_module::<StrategyModRef>()
         .map_err(|e| match e {
-            LibraryError::IncompatibleVersionNumber { .. } => {
-                incompatible(" (0.x versions must share their minor version)".to_owned())
+            LibraryError::IncompatibleVersionNumber { .. } => incompatible(
+                " (SDK versions are compatible only with the same major version, and for 0.x the same minor)"
+                    .to_owned(),
+            ),
+            LibraryError::AbiInstability(err) => {
+                let dump = err.to_string();
+                if env::var_os(ABI_DEBUG_VAR).is_some() {
+                    eprintln!("abi_stable's full report for {}:\n{dump}", path.display());
+                }
+                incompatible(abi_summary(&dump))
             }
-            LibraryError::AbiInstability(err) => incompatible(abi_summary(&err.to_string())),
             other => incompatible(format!("\n  {}", first_lines(&other.to_string(), 4))),
         })?;
     let info = (module.info())();
@@ -328,20 +338,41 @@ fn first_lines(s: &str, n: usize) -> String {
         .join(" ")
 }
 
-/// abi_stable's layout diagnosis reduced to its `Error:` lines (at most 5), as an indented block.
+/// abi_stable's layout diagnosis reduced to its `Error:` lines (at most 5), each with the type it
+/// is about, as an indented block. Set `ARENA_ABI_DEBUG=1` to see the full report.
 pub fn abi_summary(dump: &str) -> String {
     let mut lines: Vec<String> = Vec::new();
-    for l in dump.lines().map(str::trim).filter(|l| l.contains("Error:")) {
-        let l = l.chars().take(160).collect::<String>();
-        if !lines.contains(&l) {
-            lines.push(l);
+    let mut expecting_type = false;
+    let mut current_type: Option<&str> = None;
+    let mut only_versions = true;
+    for l in dump.lines().map(str::trim) {
+        if l.starts_with("Layout of expected type:") {
+            expecting_type = true;
+        } else if expecting_type && let Some(t) = l.strip_prefix("type:") {
+            current_type = Some(t.trim());
+            expecting_type = false;
+        } else if let Some(e) = l.strip_prefix("Error:") {
+            only_versions &= e.contains("package version");
+            let line = match current_type {
+                Some(t) => format!("{t}: {e}"),
+                None => e.to_owned(),
+            };
+            let line: String = line.chars().take(160).collect();
+            if !lines.contains(&line) {
+                lines.push(line);
+            }
         }
+    }
+    if lines.is_empty() {
+        return format!(
+            " (type layouts differ; set {ABI_DEBUG_VAR}=1 for abi_stable's full report)"
+        );
+    }
+    if only_versions {
+        return " (SDK versions differ)".to_owned();
     }
     let total = lines.len();
     lines.truncate(5);
-    if lines.is_empty() {
-        return " (type layouts differ)".to_owned();
-    }
     let mut out = String::from(" (type layouts differ):");
     for l in &lines {
         out.push_str("\n    ");
@@ -350,6 +381,9 @@ pub fn abi_summary(dump: &str) -> String {
     if total > lines.len() {
         out.push_str(&format!("\n    … and {} more", total - lines.len()));
     }
+    out.push_str(&format!(
+        "\n  (set {ABI_DEBUG_VAR}=1 for abi_stable's full report)"
+    ));
     out
 }
 
@@ -379,11 +413,21 @@ mod tests {
 
     #[test]
     fn abi_summary_keeps_only_error_lines() {
-        let dump = "Error:a\nnoise\n  Error:b\nlots of layout\nError:a\n";
+        let dump = "Layout of expected type:\n  --- x\n  type:Command\nnoise\nError:a\n  Error:b\nlots of layout\nError:a\n";
         let s = abi_summary(dump);
         assert!(
-            s.contains("Error:a") && s.contains("Error:b") && !s.contains("noise"),
+            s.contains("Command: a") && s.contains("type layouts differ"),
             "{s}"
         );
+        assert!(
+            s.contains("Command: b")
+                && !s.contains("noise")
+                && s.matches("Command: a").count() == 1,
+            "{s}"
+        );
+        let versions = abi_summary(
+            "Error:incompatible package versions\nError:incompatible package versions\n",
+        );
+        assert_eq!(versions, " (SDK versions differ)");
     }
 }
