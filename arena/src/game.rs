@@ -420,12 +420,7 @@ fn play_inner(
         }
     }
 
-    let mut views: [TeamView; 2] = std::array::from_fn(|_| TeamView {
-        step: 0,
-        agents: RVec::new(),
-        intel: RVec::new(),
-        enemies_alive: 0,
-    });
+    let mut views: [TeamView; 2] = Default::default();
     let mut out: [RVec<Command>; 2] = [RVec::new(), RVec::new()];
     let mut events = StepEvents::default();
     let mut outcome: Option<Outcome> = None;

@@ -164,7 +164,7 @@ pub struct AgentView {
 
 /// What a team knows at the start of a step: one view per living agent plus team intel.
 #[repr(C)]
-#[derive(StableAbi, Clone, Debug, PartialEq)]
+#[derive(StableAbi, Clone, Debug, Default, PartialEq)]
 pub struct TeamView {
     /// Step index t, starting at 0.
     pub step: u32,

@@ -6,15 +6,6 @@ use plugins_sdk::{Command, RVec, Side, Task, TeamView, Vec2f};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 
-fn empty_view() -> TeamView {
-    TeamView {
-        step: 0,
-        agents: RVec::new(),
-        intel: RVec::new(),
-        enemies_alive: 0,
-    }
-}
-
 /// Random, often out-of-range commands for every living agent of a side.
 fn random_commands(world: &World, side: Side, rng: &mut impl Rng) -> Vec<Command> {
     world.agents[side as usize]
@@ -69,7 +60,7 @@ proptest! {
         let mut world = World::new(seed, scale, Params::default()).expect("scenario");
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cmd_seed);
         let mut events = StepEvents::default();
-        let mut views = [empty_view(), empty_view()];
+        let mut views = [TeamView::default(), TeamView::default()];
         check_invariants(&world)?;
         for _ in 0..300 {
             let blue = random_commands(&world, Side::Blue, &mut rng);

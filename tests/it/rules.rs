@@ -10,15 +10,6 @@ use arena::sim::{
 use glam::Vec2;
 use plugins_sdk::{Command, RVec, Rect, Side, Task, TeamView, Vec2f};
 
-fn view() -> TeamView {
-    TeamView {
-        step: 0,
-        agents: RVec::new(),
-        intel: RVec::new(),
-        enemies_alive: 0,
-    }
-}
-
 /// A scenario with the given obstacles and spawns (position, heading).
 fn scenario(
     seed: u64,
@@ -68,7 +59,7 @@ fn line_of_sight_blocks_perception_but_not_communication() {
         &[(12.4, 10.5, 0.0), (10.0, 12.0, 0.0)],
     );
     let mut world = World::from_scenario(sc, Params::default());
-    let mut v = view();
+    let mut v = TeamView::default();
     world.observe(Side::Blue, &mut v);
     let me = &v.agents[0];
     assert_eq!(
@@ -96,7 +87,7 @@ fn message_loss_drops_allies_at_the_configured_rate() {
         &[(25.0, 10.0, 0.0), (26.0, 10.0, 0.0)],
     );
     let mut world = World::from_scenario(sc, params);
-    let mut v = view();
+    let mut v = TeamView::default();
     let (mut got, trials) = (0usize, 5000usize);
     for _ in 0..trials {
         world.observe(Side::Blue, &mut v);
@@ -118,7 +109,7 @@ fn local_intel_only_reports_perceived_enemies() {
         &[(7.0, 10.0, 0.0), (25.0, 10.0, 0.0)],
     );
     let mut world = World::from_scenario(sc, params);
-    let mut v = view();
+    let mut v = TeamView::default();
     world.observe(Side::Blue, &mut v);
     assert_eq!(v.intel.iter().map(|e| e.id).collect::<Vec<_>>(), vec![0]);
     // Global mode knows both.
