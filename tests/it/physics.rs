@@ -2,7 +2,7 @@
 //! outside the field; dead agents never act or appear in any observation.
 
 use arena::sim::{Params, StepEvents, World, world::CommandFault};
-use plugins_sdk::{Command, RVec, Side, Task, TeamView, Vec2f};
+use plugins_sdk::{Command, Side, Task, TeamView, Vec2f};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 

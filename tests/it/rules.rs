@@ -8,7 +8,7 @@ use arena::sim::{
     scenario::{Spawn, covering_circles},
 };
 use glam::Vec2;
-use plugins_sdk::{Command, RVec, Rect, Side, Task, TeamView, Vec2f};
+use plugins_sdk::{Command, Rect, Side, Task, TeamView, Vec2f};
 
 /// A scenario with the given obstacles and spawns (position, heading).
 fn scenario(
