@@ -25,7 +25,7 @@ impl Vec2f {
 
     /// Euclidean length.
     pub fn length(self) -> f32 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
     }
 
     /// Distance to another point.
@@ -110,11 +110,24 @@ impl Rect {
         p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
     }
 
-    /// Distance from a point to the rectangle (0 inside).
-    pub fn distance_to(&self, p: Vec2f) -> f32 {
+    /// Squared distance from a point to the rectangle (0 inside).
+    pub fn distance_squared_to(&self, p: Vec2f) -> f32 {
         let dx = (self.min.x - p.x).max(0.0).max(p.x - self.max.x);
         let dy = (self.min.y - p.y).max(0.0).max(p.y - self.max.y);
-        dx.hypot(dy)
+        dx * dx + dy * dy
+    }
+
+    /// Distance from a point to the rectangle (0 inside).
+    pub fn distance_to(&self, p: Vec2f) -> f32 {
+        self.distance_squared_to(p).sqrt()
+    }
+
+    /// The point of the rectangle nearest to `p` (`p` itself inside).
+    pub fn closest_point(&self, p: Vec2f) -> Vec2f {
+        Vec2f::new(
+            p.x.clamp(self.min.x, self.max.x),
+            p.y.clamp(self.min.y, self.max.y),
+        )
     }
 }
 

@@ -1,8 +1,7 @@
 //! SPEC §2: first-order motion cut at contact with walls and obstacles, and collision events.
 
-use parry2d::math::Pose;
-use parry2d::query::{ShapeCastOptions, cast_shapes};
-use parry2d::shape::{Ball, Cuboid};
+use parry2d::bounding_volume::Aabb;
+use parry2d::query::{Ray, RayCast};
 use plugins_sdk::{Params, Rect};
 
 use crate::math::{Vec2, to_sdk};
@@ -45,35 +44,14 @@ pub fn cut_move(p: Vec2, d: Vec2, r: f32, params: &Params, rects: &[Rect]) -> Mo
             }
         }
     }
-    // Obstacles: shape cast of the ball against each rectangle near the path.
-    let ball = Ball::new(r);
+    // Obstacles: cast of the disk against each rectangle near the path.
     let reach = r + len;
     for rect in rects {
-        if rect.distance_to(to_sdk(p)) > reach {
+        if rect.distance_squared_to(to_sdk(p)) > reach * reach {
             continue;
         }
-        let half = Vec2::new(
-            0.5 * (rect.max.x - rect.min.x),
-            0.5 * (rect.max.y - rect.min.y),
-        );
-        let centre = Vec2::new(rect.min.x, rect.min.y) + half;
-        let opts = ShapeCastOptions {
-            max_time_of_impact: 1.0,
-            target_distance: 0.0,
-            stop_at_penetration: false,
-            compute_impact_geometry_on_penetration: false,
-        };
-        let hit = cast_shapes(
-            &Pose::from_translation(p),
-            d,
-            &ball,
-            &Pose::from_translation(centre),
-            Vec2::ZERO,
-            &Cuboid::new(half),
-            opts,
-        );
-        if let Ok(Some(hit)) = hit {
-            let toi = (hit.time_of_impact - CONTACT_SKIN / len).max(0.0);
+        if let Some(hit) = disk_cast_rect(p, d, r, rect) {
+            let toi = (hit - CONTACT_SKIN / len).max(0.0);
             if toi < t {
                 t = toi;
                 cut = true;
@@ -86,6 +64,56 @@ pub fn cut_move(p: Vec2, d: Vec2, r: f32, params: &Params, rects: &[Rect]) -> Mo
     }
 }
 
+/// Time of impact in [0, 1] of a disk of radius `r` moving from `p` by `d` against a rectangle,
+/// or `None` if it does not touch it during the move.
+///
+/// The disk touches the rectangle exactly when its centre enters the rectangle grown by `r`
+/// (a rounded rectangle): the union of two cross boxes, cast with parry2d's AABB ray cast, and
+/// four corner circles, solved in closed form. A disk already overlapping the rectangle is
+/// stopped at once if it moves toward it and free if it moves away. (This replaced a generic
+/// GJK shape cast that cost ~0.5 µs per call; the unit tests check both agree.)
+pub fn disk_cast_rect(p: Vec2, d: Vec2, r: f32, rect: &Rect) -> Option<f32> {
+    let (lo, hi) = (
+        Vec2::new(rect.min.x, rect.min.y),
+        Vec2::new(rect.max.x, rect.max.y),
+    );
+    let closest = p.clamp(lo, hi);
+    let off = p - closest;
+    if off.length_squared() < r * r {
+        return (off.dot(d) < 0.0 || off == Vec2::ZERO).then_some(0.0);
+    }
+    let ray = Ray::new(p, d);
+    let boxes = [
+        Aabb::new(Vec2::new(lo.x - r, lo.y), Vec2::new(hi.x + r, hi.y)),
+        Aabb::new(Vec2::new(lo.x, lo.y - r), Vec2::new(hi.x, hi.y + r)),
+    ];
+    let mut best: Option<f32> = None;
+    let mut keep = |t: f32| {
+        if best.is_none_or(|b| t < b) {
+            best = Some(t);
+        }
+    };
+    for b in &boxes {
+        if let Some(t) = b.cast_local_ray(&ray, 1.0, true) {
+            keep(t);
+        }
+    }
+    let a = d.length_squared();
+    for c in [lo, Vec2::new(hi.x, lo.y), hi, Vec2::new(lo.x, hi.y)] {
+        let m = p - c;
+        let b = m.dot(d);
+        let cc = m.length_squared() - r * r;
+        let disc = b * b - a * cc;
+        if disc >= 0.0 {
+            let t = (-b - disc.sqrt()) / a;
+            if (0.0..=1.0).contains(&t) {
+                keep(t);
+            }
+        }
+    }
+    best
+}
+
 /// Whether an agent at `p` touches a covering circle: ‖p − c‖ < ρ2 + ρ3 for some circle of a
 /// rectangle near `p` (SPEC §2 collision event).
 pub fn touches_cover(p: Vec2, params: &Params, scenario: &super::Scenario) -> bool {
@@ -95,7 +123,7 @@ pub fn touches_cover(p: Vec2, params: &Params, scenario: &super::Scenario) -> bo
         .iter()
         .zip(&scenario.circle_ranges)
         .any(|(rect, range)| {
-            rect.distance_to(to_sdk(p)) < reach
+            rect.distance_squared_to(to_sdk(p)) < reach * reach
                 && scenario.circles[range.clone()].iter().any(|c| {
                     Vec2::new(c.center.x, c.center.y).distance_squared(p)
                         < (params.body_radius + c.radius).powi(2)
@@ -106,6 +134,63 @@ pub fn touches_cover(p: Vec2, params: &Params, scenario: &super::Scenario) -> bo
 #[cfg(test)]
 mod tests {
     use super::*;
+    use parry2d::math::Pose;
+    use parry2d::query::{ShapeCastOptions, cast_shapes};
+    use parry2d::shape::{Ball, Cuboid};
+    use proptest::prelude::*;
+
+    /// parry2d's generic shape cast of a ball against a cuboid: the reference for `disk_cast_rect`.
+    fn parry_cast(p: Vec2, d: Vec2, r: f32, rect: &Rect) -> Option<f32> {
+        let half = Vec2::new(
+            0.5 * (rect.max.x - rect.min.x),
+            0.5 * (rect.max.y - rect.min.y),
+        );
+        let centre = Vec2::new(rect.min.x, rect.min.y) + half;
+        let opts = ShapeCastOptions {
+            max_time_of_impact: 1.0,
+            target_distance: 0.0,
+            stop_at_penetration: false,
+            compute_impact_geometry_on_penetration: false,
+        };
+        cast_shapes(
+            &Pose::from_translation(p),
+            d,
+            &Ball::new(r),
+            &Pose::from_translation(centre),
+            Vec2::ZERO,
+            &Cuboid::new(half),
+            opts,
+        )
+        .ok()
+        .flatten()
+        .map(|h| h.time_of_impact)
+    }
+
+    proptest! {
+        #[test]
+        fn closed_form_cast_agrees_with_parry(
+            px in 5.0f32..15.0, py in 5.0f32..15.0, ang in -3.2f32..3.2, len in 0.01f32..3.0,
+            w in 1.0f32..3.0, h in 1.0f32..3.0,
+        ) {
+            let rect = Rect { min: Vec2f::new(9.0, 9.0), max: Vec2f::new(9.0 + w, 9.0 + h) };
+            let p = Vec2::new(px, py);
+            // Start outside the grown rectangle (the arena never starts a move overlapping).
+            prop_assume!(rect.distance_to(Vec2f::new(px, py)) > 0.3 + 1e-3);
+            let d = Vec2::new(ang.cos(), ang.sin()) * len;
+            let ours = disk_cast_rect(p, d, 0.3, &rect);
+            let reference = parry_cast(p, d, 0.3, &rect);
+            match (ours, reference) {
+                (Some(a), Some(b)) => prop_assert!((a - b).abs() * len < 1e-3, "ours {a}, parry {b}"),
+                (None, None) => {}
+                // Grazing contacts may differ by rounding: accept only near-tangent cases.
+                (a, b) => {
+                    let t = a.or(b).unwrap_or(1.0);
+                    let q = p + d * t;
+                    prop_assert!((rect.distance_to(Vec2f::new(q.x, q.y)) - 0.3).abs() < 1e-3, "ours {a:?}, parry {b:?}");
+                }
+            }
+        }
+    }
     use plugins_sdk::Vec2f;
 
     fn wall_rect() -> Rect {
