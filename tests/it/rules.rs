@@ -4,7 +4,7 @@
 
 use arena::sim::{
     Params, Scenario, StepEvents, World,
-    combat::{EndReason, Winner},
+    combat::{EndReason, Outcome, Winner},
     scenario::{Spawn, covering_circles},
 };
 use glam::Vec2;
@@ -43,6 +43,12 @@ fn stand(world: &World, side: Side) -> Vec<Command> {
         .filter(|a| a.alive)
         .map(|a| Command::stand(a.id, Vec2f::new(a.pos.x, a.pos.y), a.heading))
         .collect()
+}
+
+/// One step in which every living agent of both teams stands still.
+fn step_standing(world: &mut World, ev: &mut StepEvents) -> Option<Outcome> {
+    let (b, r) = (stand(world, Side::Blue), stand(world, Side::Red));
+    world.step([&b, &r], ev)
 }
 
 #[test]
@@ -136,8 +142,7 @@ fn hit_rate_matches_epsilon() {
             let sc = scenario(seed, vec![], &[(10.0, 10.0, 0.0)], &[(10.5, 10.0, 0.0)]);
             let mut world = World::from_scenario(sc, params);
             let mut ev = StepEvents::default();
-            let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-            world.step([&b, &r], &mut ev);
+            step_standing(&mut world, &mut ev);
             assert_eq!(ev.shots.len(), 1, "exactly blue's shot");
             shots += 1;
             hits += u32::from(ev.shots[0].hit);
@@ -161,8 +166,7 @@ fn sector_edges_decide_who_shoots() {
         let sc = scenario(4, vec![], &[(10.0, 10.0, 0.0)], &[(10.0 + dx, 10.0, 0.0)]);
         let mut world = World::from_scenario(sc, params);
         let mut ev = StepEvents::default();
-        let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-        world.step([&b, &r], &mut ev);
+        step_standing(&mut world, &mut ev);
         assert_eq!(ev.shots.len(), expect, "dx = {dx}");
     }
     // At 40° off the heading (inside θ1/2 = 45°): shot; at 50°: not.
@@ -176,8 +180,7 @@ fn sector_edges_decide_who_shoots() {
         );
         let mut world = World::from_scenario(sc, params);
         let mut ev = StepEvents::default();
-        let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-        world.step([&b, &r], &mut ev);
+        step_standing(&mut world, &mut ev);
         assert_eq!(ev.shots.len(), expect, "{deg}°");
     }
     // No shot through an obstacle.
@@ -188,8 +191,7 @@ fn sector_edges_decide_who_shoots() {
     let sc = scenario(6, vec![wall], &[(10.0, 10.0, 0.0)], &[(10.95, 10.0, 0.0)]);
     let mut world = World::from_scenario(sc, params);
     let mut ev = StepEvents::default();
-    let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-    world.step([&b, &r], &mut ev);
+    step_standing(&mut world, &mut ev);
     assert!(ev.shots.is_empty());
 }
 
@@ -205,8 +207,7 @@ fn simultaneous_kills_and_mutual_elimination_draw() {
     );
     let mut world = World::from_scenario(sc, params);
     let mut ev = StepEvents::default();
-    let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-    let out = world.step([&b, &r], &mut ev).expect("match over");
+    let out = step_standing(&mut world, &mut ev).expect("match over");
     assert_eq!(ev.shots.len(), 2);
     assert_eq!(ev.eliminated.len(), 2);
     assert_eq!(
@@ -230,8 +231,7 @@ fn elimination_wins_and_shots_pick_the_nearest_enemy() {
     );
     let mut world = World::from_scenario(sc, params);
     let mut ev = StepEvents::default();
-    let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-    assert!(world.step([&b, &r], &mut ev).is_none());
+    assert!(step_standing(&mut world, &mut ev).is_none());
     assert_eq!(
         ev.shots
             .iter()
@@ -239,8 +239,7 @@ fn elimination_wins_and_shots_pick_the_nearest_enemy() {
             .collect::<Vec<_>>(),
         vec![(0, 1)]
     );
-    let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-    let out = world.step([&b, &r], &mut ev).expect("red wiped out");
+    let out = step_standing(&mut world, &mut ev).expect("red wiped out");
     assert_eq!(
         (out.winner, out.reason),
         (Winner::Blue, EndReason::Elimination)
@@ -262,8 +261,7 @@ fn step_limit_more_survivors_wins() {
     let mut ev = StepEvents::default();
     let mut last = None;
     for _ in 0..3 {
-        let (b, r) = (stand(&world, Side::Blue), stand(&world, Side::Red));
-        last = world.step([&b, &r], &mut ev);
+        last = step_standing(&mut world, &mut ev);
     }
     let out = last.expect("limit reached");
     assert_eq!(
