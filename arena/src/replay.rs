@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     game::{MatchResult, StrategyId},
-    sim::{StepEvents, World},
+    sim::{Agent, StepEvents, World},
 };
 
 /// Version of the replay format, bumped on incompatible changes.
@@ -62,6 +62,20 @@ pub struct FrameAgent {
     pub subgoal: [f32; 2],
 }
 
+impl FrameAgent {
+    fn of(side: Side, a: &Agent) -> FrameAgent {
+        FrameAgent {
+            side,
+            id: a.id,
+            pos: a.pos.into(),
+            heading: a.heading,
+            speed: a.speed,
+            task: a.task,
+            subgoal: a.subgoal.into(),
+        }
+    }
+}
+
 /// The state after `step` completed steps and what happened during the last one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
@@ -71,6 +85,11 @@ pub struct Frame {
     pub agents: Vec<FrameAgent>,
     /// Shots, eliminations and collision events of the step that led here.
     pub events: StepEvents,
+    /// The agents eliminated in the step that led here, as they were when hit (position after
+    /// that step's move). Absent from replays written before this field existed (read as empty);
+    /// viewers then fall back to the previous frame's position.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fallen: Vec<FrameAgent>,
 }
 
 impl Frame {
@@ -82,21 +101,23 @@ impl Frame {
                 world.agents[side as usize]
                     .iter()
                     .filter(|a| a.alive)
-                    .map(move |a| FrameAgent {
-                        side,
-                        id: a.id,
-                        pos: a.pos.into(),
-                        heading: a.heading,
-                        speed: a.speed,
-                        task: a.task,
-                        subgoal: a.subgoal.into(),
-                    })
+                    .map(move |a| FrameAgent::of(side, a))
+            })
+            .collect();
+        let fallen = events
+            .eliminated
+            .iter()
+            .filter_map(|&(side, id)| {
+                world.agents[side as usize]
+                    .get(id as usize)
+                    .map(|a| FrameAgent::of(side, a))
             })
             .collect();
         Frame {
             step: world.step,
             agents,
             events: events.clone(),
+            fallen,
         }
     }
 }

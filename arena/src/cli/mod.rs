@@ -2,6 +2,7 @@
 
 mod match_cmd;
 mod plugins_cmd;
+mod replay_cmd;
 
 use std::{path::PathBuf, process::ExitCode};
 
@@ -27,6 +28,8 @@ enum Command {
     Match(match_cmd::MatchArgs),
     /// List the strategy plugins found in the search path.
     Plugins,
+    /// Write a replay as a self-contained HTML viewer, or snapshots of chosen steps (PNG/SVG).
+    Replay(replay_cmd::ReplayArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -39,5 +42,6 @@ pub fn run() -> Result<ExitCode> {
     match cli.command {
         Command::Match(args) => match_cmd::run(&host, args),
         Command::Plugins => plugins_cmd::run(&host),
+        Command::Replay(args) => replay_cmd::run(args),
     }
 }
