@@ -277,3 +277,19 @@ pub fn read_replay(path: &Path) -> Result<Replay, ReplayError> {
         end,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_without_fallen_still_read_and_empty_fallen_is_not_written() {
+        let old = r#"{"type":"frame","step":3,"agents":[],"events":{"shots":[],"eliminated":[],"collisions":[]}}"#;
+        let Record::Frame(f) = serde_json::from_str(old).expect("old frame parses") else {
+            panic!("not a frame");
+        };
+        assert!(f.fallen.is_empty());
+        let again = serde_json::to_string(&Record::Frame(f)).expect("serializes");
+        assert!(!again.contains("fallen"), "{again}");
+    }
+}

@@ -220,6 +220,78 @@ impl ViewerData {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::replay::{Frame, Header};
+    use crate::sim::{StepEvents, combat::Shot};
+    use plugins_sdk::Params;
+
+    fn agent(side: Side, id: u32, x: f32) -> FrameAgent {
+        FrameAgent {
+            side,
+            id,
+            pos: [x, 1.0],
+            heading: 0.0,
+            speed: 0.0,
+            task: Task::Chase,
+            subgoal: [x, 1.0],
+        }
+    }
+
+    fn replay(fallen: Vec<FrameAgent>) -> Replay {
+        let who = StrategyId {
+            name: "t".into(),
+            version: "0".into(),
+            config_hash: String::new(),
+        };
+        let events = StepEvents {
+            shots: vec![Shot {
+                side: Side::Blue,
+                shooter: 0,
+                target: 0,
+                hit: true,
+            }],
+            eliminated: vec![(Side::Red, 0)],
+            collisions: vec![],
+        };
+        Replay {
+            header: Header {
+                format: 1,
+                seed: 0,
+                scale: 1,
+                params: Params::default(),
+                rects: vec![],
+                circles: vec![],
+                blue: who.clone(),
+                red: who,
+            },
+            frames: vec![
+                Frame {
+                    step: 0,
+                    agents: vec![agent(Side::Blue, 0, 1.0), agent(Side::Red, 0, 2.0)],
+                    events: StepEvents::default(),
+                    fallen: vec![],
+                },
+                Frame {
+                    step: 1,
+                    agents: vec![agent(Side::Blue, 0, 1.1)],
+                    events,
+                    fallen,
+                },
+            ],
+            end: None,
+        }
+    }
+
+    #[test]
+    fn the_fallen_are_placed_where_recorded_or_else_where_last_seen() {
+        let recorded = ViewerData::from_replay(&replay(vec![agent(Side::Red, 0, 1.8)]));
+        assert_eq!(recorded.frames[1].dead, vec![(1, 0, 1.8, 1.0)]);
+        // A replay from before `fallen` existed: the previous frame's position.
+        let old = ViewerData::from_replay(&replay(vec![]));
+        assert_eq!(old.frames[1].dead, vec![(1, 0, 2.0, 1.0)]);
+        assert_eq!(old.frames[1].shots, vec![(0, 0, 0, 1)]);
+        assert_eq!(old.frames[1].a.len(), 1);
+        assert!(old.end.is_none());
+    }
 
     #[test]
     fn task_indices_follow_the_paper_codes() {
