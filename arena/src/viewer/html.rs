@@ -102,6 +102,26 @@ mod tests {
     }
 
     #[test]
+    fn iframe_srcdoc_holds_the_page_escaped() {
+        let page = "<p class=\"x\">a & 'b'</p>";
+        let f = iframe(page, "t\"1", 800);
+        let start = f.find("srcdoc=\"").expect("srcdoc") + 8;
+        let inner = &f[start..f.len() - "\"></iframe>".len()];
+        assert!(!inner.contains('"') && !inner.contains('<'), "{inner}");
+        let back = inner
+            .replace("&quot;", "\"")
+            .replace("&#39;", "'")
+            .replace("&lt;", "<")
+            .replace("&gt;", ">")
+            .replace("&amp;", "&");
+        assert_eq!(back, page);
+        assert!(
+            f.contains("title=\"t&quot;1\"") && f.contains("height:800px"),
+            "{f}"
+        );
+    }
+
+    #[test]
     fn template_has_every_placeholder() {
         for key in ["{{TITLE}}", "{{CSS}}", "{{JS}}", "{{DATA}}"] {
             assert!(TEMPLATE.contains(key), "{key} missing from viewer.html");
