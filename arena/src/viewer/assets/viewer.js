@@ -21,6 +21,12 @@
   const TRAIL = 30;
   const FADE = 4; // frames a shot or elimination stays visible, fading
 
+  if (!D.frames.length) {
+    document.getElementById("summary").textContent = "This replay holds no frames: nothing to show.";
+    document.getElementById("viewer-state").dataset.drawn = "0";
+    return;
+  }
+
   const layers = {};
   for (const box of document.querySelectorAll("input[data-layer]")) {
     layers[box.dataset.layer] = box.checked;
