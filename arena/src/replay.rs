@@ -4,6 +4,9 @@
 //! [`Frame`] per state, starting with the initial state (step 0, no events) and one after every
 //! step; the last line is the [`crate::game::MatchResult`] once the match is over. Every line is
 //! an object with a `"type"` field: `"header"`, `"frame"` or `"end"`.
+//!
+//! A frame's `fallen` list (the agents eliminated in its step, where they were hit) was added
+//! after format 1 shipped; it is optional, so older replays still read (see `docs/viewer.md`).
 
 use std::{
     fs::File,

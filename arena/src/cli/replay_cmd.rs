@@ -80,6 +80,12 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
         (None, Some(_)) => None,
     };
     if let Some(out) = html_out {
+        if out == args.file {
+            bail!(
+                "the viewer would overwrite the replay {}; give --out another file",
+                out.display()
+            );
+        }
         let page = viewer::viewer_html(&replay, &title).context("encoding the replay")?;
         std::fs::write(&out, page)
             .with_context(|| format!("cannot write the viewer to {}", out.display()))?;
