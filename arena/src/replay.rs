@@ -4,6 +4,9 @@
 //! [`Frame`] per state, starting with the initial state (step 0, no events) and one after every
 //! step; the last line is the [`crate::game::MatchResult`] once the match is over. Every line is
 //! an object with a `"type"` field: `"header"`, `"frame"` or `"end"`.
+//!
+//! A frame's `fallen` list (the agents eliminated in its step, where they were hit) was added
+//! after format 1 shipped; it is optional, so older replays still read (see `docs/viewer.md`).
 
 use std::{
     fs::File,
@@ -16,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::{
     game::{MatchResult, StrategyId},
-    sim::{StepEvents, World},
+    sim::{Agent, StepEvents, World},
 };
 
 /// Version of the replay format, bumped on incompatible changes.
@@ -62,6 +65,20 @@ pub struct FrameAgent {
     pub subgoal: [f32; 2],
 }
 
+impl FrameAgent {
+    fn of(side: Side, a: &Agent) -> FrameAgent {
+        FrameAgent {
+            side,
+            id: a.id,
+            pos: a.pos.into(),
+            heading: a.heading,
+            speed: a.speed,
+            task: a.task,
+            subgoal: a.subgoal.into(),
+        }
+    }
+}
+
 /// The state after `step` completed steps and what happened during the last one.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
@@ -71,6 +88,11 @@ pub struct Frame {
     pub agents: Vec<FrameAgent>,
     /// Shots, eliminations and collision events of the step that led here.
     pub events: StepEvents,
+    /// The agents eliminated in the step that led here, as they were when hit (position after
+    /// that step's move). Absent from replays written before this field existed (read as empty);
+    /// viewers then fall back to the previous frame's position.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub fallen: Vec<FrameAgent>,
 }
 
 impl Frame {
@@ -82,21 +104,23 @@ impl Frame {
                 world.agents[side as usize]
                     .iter()
                     .filter(|a| a.alive)
-                    .map(move |a| FrameAgent {
-                        side,
-                        id: a.id,
-                        pos: a.pos.into(),
-                        heading: a.heading,
-                        speed: a.speed,
-                        task: a.task,
-                        subgoal: a.subgoal.into(),
-                    })
+                    .map(move |a| FrameAgent::of(side, a))
+            })
+            .collect();
+        let fallen = events
+            .eliminated
+            .iter()
+            .filter_map(|&(side, id)| {
+                world.agents[side as usize]
+                    .get(id as usize)
+                    .map(|a| FrameAgent::of(side, a))
             })
             .collect();
         Frame {
             step: world.step,
             agents,
             events: events.clone(),
+            fallen,
         }
     }
 }
@@ -255,4 +279,20 @@ pub fn read_replay(path: &Path) -> Result<Replay, ReplayError> {
         frames,
         end,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frames_without_fallen_still_read_and_empty_fallen_is_not_written() {
+        let old = r#"{"type":"frame","step":3,"agents":[],"events":{"shots":[],"eliminated":[],"collisions":[]}}"#;
+        let Record::Frame(f) = serde_json::from_str(old).expect("old frame parses") else {
+            panic!("not a frame");
+        };
+        assert!(f.fallen.is_empty());
+        let again = serde_json::to_string(&Record::Frame(f)).expect("serializes");
+        assert!(!again.contains("fallen"), "{again}");
+    }
 }
