@@ -4,10 +4,12 @@
 //! - [`plugin`]: loading strategy plugins (cdylib, abi_stable) and in-process strategies.
 //! - [`game`]: playing one match between two strategies, with fault handling and a watchdog.
 //! - [`replay`]: the JSONL replay format, writer and reader.
+//! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
 //!
 //! The binary `arena` (see `src/main.rs`) is the command-line front end.
 #![deny(missing_docs)]
 
+pub mod conformance;
 pub mod game;
 pub mod math;
 pub mod plugin;

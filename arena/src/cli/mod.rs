@@ -1,6 +1,8 @@
 //! The subcommands of `arena`.
 
+mod check_plugin_cmd;
 mod match_cmd;
+mod new_plugin_cmd;
 mod plugins_cmd;
 
 use std::{path::PathBuf, process::ExitCode};
@@ -27,6 +29,11 @@ enum Command {
     Match(match_cmd::MatchArgs),
     /// List the strategy plugins found in the search path.
     Plugins,
+    /// Scaffold a new strategy plugin crate that builds as it is (see docs/authoring-plugins.md).
+    NewPlugin(new_plugin_cmd::NewPluginArgs),
+    /// Conformance run of a plugin: matches at V3, V9, V20 vs rush and idle, faults,
+    /// determinism, decision time; exit code 0 when nothing failed, 1 otherwise.
+    CheckPlugin(check_plugin_cmd::CheckPluginArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -39,5 +46,7 @@ pub fn run() -> Result<ExitCode> {
     match cli.command {
         Command::Match(args) => match_cmd::run(&host, args),
         Command::Plugins => plugins_cmd::run(&host),
+        Command::NewPlugin(args) => new_plugin_cmd::run(args),
+        Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
     }
 }

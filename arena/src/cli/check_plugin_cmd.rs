@@ -1,0 +1,116 @@
+//! `arena check-plugin`: the conformance run of one plugin (see `arena::conformance`), printed as
+//! a pass/fail table or as JSON; exit code 0 when nothing failed, 1 otherwise.
+
+use std::{path::PathBuf, process::ExitCode, sync::Arc};
+
+use anyhow::{Context, Result, bail};
+use arena::{
+    conformance::{self, CheckConfig, DEFAULT_OPPONENTS, DEFAULT_SCALES, Opponent},
+    plugin::{PluginError, PluginHost, StrategySource},
+    sim::{Params, load_params},
+};
+use clap::Args;
+
+#[derive(Args, Debug)]
+pub struct CheckPluginArgs {
+    /// The plugin: a name (`my-swarm`) or the path of its library
+    /// (`target/release/libstrategy_my_swarm.so`).
+    #[arg(value_name = "PATH_OR_NAME")]
+    plugin: String,
+    /// The plugin's own configuration: TOML text, or @FILE to read it from a file.
+    #[arg(long, value_name = "TOML|@FILE", default_value = "")]
+    config: String,
+    /// TOML file overriding scenario parameters (any subset of SPEC's; see docs/rules.md).
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Match seed used for every match of the run.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Steps per match (default: the parameters' max_steps, 300 in SPEC).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    steps: Option<u32>,
+    /// Scales to play, comma separated.
+    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SCALES,
+          value_parser = clap::value_parser!(u32).range(1..=64))]
+    scales: Vec<u32>,
+    /// Print the report as one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+fn strategy_config(arg: &str) -> Result<String> {
+    match arg.strip_prefix('@') {
+        Some(path) => std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read strategy configuration {path}")),
+        None => Ok(arg.to_owned()),
+    }
+}
+
+fn opponents(host: &PluginHost) -> Result<Vec<Opponent>> {
+    let mut out = Vec::new();
+    let mut missing = Vec::new();
+    for name in DEFAULT_OPPONENTS {
+        match host.load(name) {
+            Ok(p) => {
+                let source: Arc<dyn StrategySource> = p;
+                out.push(Opponent {
+                    name: name.to_owned(),
+                    source,
+                });
+            }
+            Err(e) => missing.push(format!("  {name}: {e}")),
+        }
+    }
+    if !missing.is_empty() {
+        bail!(
+            "check-plugin plays against the baseline plugins {}, and some cannot be loaded:\n{}\n  hint: build them in the Swarm Arena checkout with `cargo build --release` (they land next to target/release/arena), or point --plugin-dir at the directory holding libstrategy_rush.so and libstrategy_idle.so",
+            DEFAULT_OPPONENTS.join(" and "),
+            missing.join("\n")
+        );
+    }
+    Ok(out)
+}
+
+pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
+    let mut params = match &args.params {
+        Some(path) => load_params(path)?,
+        None => Params::default(),
+    };
+    if let Some(steps) = args.steps {
+        params.max_steps = steps;
+    }
+    let config = strategy_config(&args.config)?;
+    let path = host.resolve(&args.plugin)?;
+    let subject = match arena::plugin::load_path(&path) {
+        Ok(p) => p,
+        Err(e @ PluginError::Open { .. })
+        | Err(e @ PluginError::Incompatible { .. })
+        | Err(e @ PluginError::PanicAbort { .. }) => {
+            let check = conformance::load_failure(&path, &e.to_string());
+            if args.json {
+                println!("{}", serde_json::to_string_pretty(&[check])?);
+            } else {
+                println!("check  result  detail");
+                println!("load   FAIL    {}", check.detail);
+                println!("\nFAIL: the plugin cannot be loaded, nothing else was checked");
+            }
+            return Ok(ExitCode::from(1));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    let opponents = opponents(host)?;
+    let cfg = CheckConfig {
+        scales: args.scales,
+        seed: args.seed,
+        params,
+        config,
+    };
+    let report = conformance::check(Arc::new(subject), &opponents, &cfg)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{report}");
+    }
+    // Exit at once: a strategy thread abandoned by the watchdog must not keep the process alive.
+    std::process::exit(if report.passed() { 0 } else { 1 })
+}
