@@ -114,3 +114,26 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
     // Exit at once: a strategy thread abandoned by the watchdog must not keep the process alive.
     std::process::exit(if report.passed() { 0 } else { 1 })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn missing_baselines_are_named_with_a_hint() {
+        let host = PluginHost::with_search_path(vec![PathBuf::from("/nonexistent-plugins")]);
+        let Err(e) = opponents(&host) else {
+            panic!("no plugins there")
+        };
+        let msg = format!("{e:#}");
+        for part in [
+            "rush:",
+            "idle:",
+            "/nonexistent-plugins",
+            "--plugin-dir",
+            "cargo build --release",
+        ] {
+            assert!(msg.contains(part), "{part} missing in: {msg}");
+        }
+    }
+}

@@ -1,0 +1,131 @@
+//! `arena::conformance` (what `arena check-plugin` runs) on real plugin libraries: the baselines
+//! pass, and the test-only `faulty` plugin fails with the fault named, whatever it does wrong.
+
+use std::sync::Arc;
+
+use arena::{
+    conformance::{CheckConfig, ConformanceReport, Opponent, Status, check},
+    plugin::{StrategySource, load_path},
+};
+use arena_tests::{host, library_path};
+
+fn opponents() -> Vec<Opponent> {
+    ["rush", "idle"]
+        .into_iter()
+        .map(|name| {
+            let source: Arc<dyn StrategySource> =
+                host().load(name).unwrap_or_else(|e| panic!("{e}"));
+            Opponent {
+                name: name.to_owned(),
+                source,
+            }
+        })
+        .collect()
+}
+
+fn short(config: &str, steps: u32, scales: &[u32]) -> CheckConfig {
+    let mut cfg = CheckConfig::default();
+    cfg.params.max_steps = steps;
+    cfg.scales = scales.to_vec();
+    cfg.config = config.to_owned();
+    cfg
+}
+
+fn check_faulty(cfg: &CheckConfig) -> ConformanceReport {
+    let faulty = load_path(&library_path("mock_faulty")).unwrap_or_else(|e| panic!("{e}"));
+    check(Arc::new(faulty), &opponents(), cfg).expect("the run completes")
+}
+
+/// The match rows (not determinism or timing).
+fn match_rows(r: &ConformanceReport) -> Vec<&arena::conformance::Check> {
+    r.checks
+        .iter()
+        .filter(|c| c.name.contains(" vs ") && !c.name.contains("determinism"))
+        .collect()
+}
+
+#[test]
+fn the_baselines_pass_at_every_default_scale() {
+    for name in ["rush", "idle"] {
+        let subject = host().load(name).unwrap_or_else(|e| panic!("{e}"));
+        let r = check(subject, &opponents(), &CheckConfig::default()).expect("runs");
+        assert!(r.passed(), "{r}");
+        assert_eq!(r.count(Status::Warn), 0, "{r}");
+        assert_eq!(r.plugin.name, name);
+        assert!(r.plugin.path.as_ref().is_some_and(|p| p.is_file()));
+        assert_eq!(match_rows(&r).len(), 3 * 4 + 1, "{r}");
+    }
+}
+
+#[test]
+fn every_fault_kind_fails_the_check_with_its_kind_and_step() {
+    let cases = [
+        ("panic", "Panic"),
+        ("error", "Error"),
+        ("nan", "NonFinite"),
+        ("wrong_count", "WrongCount"),
+        ("wrong_id", "WrongIds"),
+        ("duplicate_id", "WrongIds"),
+    ];
+    for (fault, kind) in cases {
+        let r = check_faulty(&short(
+            &format!("fault = \"{fault}\"\nat_step = 2"),
+            10,
+            &[3],
+        ));
+        assert!(!r.passed(), "{fault}: {r}");
+        let rows = match_rows(&r);
+        assert_eq!(rows.len(), 5, "{r}");
+        for c in rows {
+            assert_eq!(c.status, Status::Fail, "{fault}: {c:?}");
+            let want = format!("fault at step 2: {kind}");
+            assert!(c.detail.contains(&want), "{fault}: {}", c.detail);
+        }
+        assert!(r.to_string().contains("FAIL: "), "{r}");
+    }
+}
+
+#[test]
+fn a_rejected_configuration_fails_at_creation() {
+    let r = check_faulty(&short("fault = \"bad_config\"", 10, &[3]));
+    assert!(!r.passed());
+    assert!(
+        r.failures()
+            .any(|c| c.detail.contains("invalid configuration")),
+        "{r}"
+    );
+    // No decide call ever completed: the timing row fails too.
+    assert!(r.failures().any(|c| c.name == "V3 decision time"), "{r}");
+}
+
+#[test]
+fn a_clean_configuration_of_the_same_plugin_passes() {
+    // `fault = "none"` stands still: proves the failures above come from the configuration.
+    let r = check_faulty(&short("fault = \"none\"", 10, &[3]));
+    assert!(r.passed(), "{r}");
+}
+
+#[test]
+fn slow_but_under_the_hang_limit_is_a_warning_not_a_failure() {
+    let r = check_faulty(&short("fault = \"slow\"\nsleep_ms = 110", 2, &[3]));
+    assert!(r.passed(), "{r}");
+    let timing = r
+        .checks
+        .iter()
+        .find(|c| c.name == "V3 decision time")
+        .expect("timing row");
+    assert_eq!(timing.status, Status::Warn, "{r}");
+    assert!(timing.detail.contains("not real time"), "{}", timing.detail);
+    assert!(r.timing[0].decision.mean_s >= 0.11);
+}
+
+#[test]
+fn a_call_over_the_hang_limit_fails() {
+    let mut cfg = short("fault = \"slow\"\nsleep_ms = 150\nat_step = 1", 3, &[3]);
+    cfg.params.hang_limit = 0.1;
+    let r = check_faulty(&cfg);
+    assert!(!r.passed());
+    for c in match_rows(&r) {
+        assert!(c.detail.contains("fault at step 1: Hang"), "{}", c.detail);
+    }
+}
