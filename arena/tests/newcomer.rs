@@ -235,6 +235,7 @@ fn check_plugin_fails_a_faulty_plugin_with_exit_code_1() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", errors(&out));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    assert_eq!(v["passed"], true, "{v}");
     assert_eq!(v["plugin"]["name"], "faulty");
     assert_eq!(v["max_steps"], 20);
     let checks = v["checks"].as_array().expect("checks");

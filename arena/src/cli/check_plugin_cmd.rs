@@ -88,7 +88,8 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
         | Err(e @ PluginError::PanicAbort { .. }) => {
             let check = conformance::load_failure(&path, &e.to_string());
             if args.json {
-                println!("{}", serde_json::to_string_pretty(&[check])?);
+                let v = serde_json::json!({ "passed": false, "plugin": null, "checks": [check] });
+                println!("{}", serde_json::to_string_pretty(&v)?);
             } else {
                 println!("check  result  detail");
                 println!("load   FAIL    {}", check.detail);
@@ -107,7 +108,11 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
     };
     let report = conformance::check(Arc::new(subject), &opponents, &cfg)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        let mut v = serde_json::to_value(&report)?;
+        if let Some(obj) = v.as_object_mut() {
+            obj.insert("passed".to_owned(), report.passed().into());
+        }
+        println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!("{report}");
     }
