@@ -5,7 +5,7 @@ use std::{path::PathBuf, process::ExitCode, sync::Arc};
 
 use anyhow::{Context, Result, bail};
 use arena::{
-    conformance::{self, CheckConfig, DEFAULT_OPPONENTS, DEFAULT_SCALES, Opponent},
+    conformance::{self, CheckConfig, DEFAULT_OPPONENTS, Opponent},
     plugin::{PluginError, PluginHost, StrategySource},
     sim::{Params, load_params},
 };
@@ -30,7 +30,7 @@ pub struct CheckPluginArgs {
     #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     steps: Option<u32>,
     /// Scales to play, comma separated.
-    #[arg(long, value_delimiter = ',', default_values_t = DEFAULT_SCALES,
+    #[arg(long, value_delimiter = ',', default_value = "3,9,20",
           value_parser = clap::value_parser!(u32).range(1..=64))]
     scales: Vec<u32>,
     /// Print the report as one JSON object instead of a table.
@@ -123,6 +123,22 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(clap::Parser)]
+    struct Wrap {
+        #[command(flatten)]
+        args: CheckPluginArgs,
+    }
+
+    #[test]
+    fn default_scales_are_the_librarys() {
+        use clap::Parser;
+        let w = Wrap::try_parse_from(["check-plugin", "x"]).expect("parses");
+        assert_eq!(w.args.scales, arena::conformance::DEFAULT_SCALES.to_vec());
+        let w = Wrap::try_parse_from(["check-plugin", "x", "--scales", "5,7"]).expect("parses");
+        assert_eq!(w.args.scales, vec![5, 7]);
+        assert!(Wrap::try_parse_from(["check-plugin", "x", "--scales", "0"]).is_err());
+    }
 
     #[test]
     fn missing_baselines_are_named_with_a_hint() {
