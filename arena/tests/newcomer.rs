@@ -3,15 +3,17 @@
 //! matches. Also what `new-plugin` refuses, and `check-plugin` failing a bad plugin (exit 1).
 //!
 //! The scaffolded crate builds in its own target directory, shared across runs
-//! ([`TARGET_DIR`]), so abi_stable is compiled once per machine, not once per run.
+//! ([`target_dir`]), so abi_stable is compiled once per machine, not once per run.
 
 use std::{
     path::{Path, PathBuf},
     process::{Command, Output},
 };
 
-/// Where the scaffolded crates are built.
-const TARGET_DIR: &str = "/tmp/swarm-arena-newcomer-target";
+/// Where the scaffolded crates are built: `/tmp/swarm-arena-newcomer-target` on Linux.
+fn target_dir() -> PathBuf {
+    std::env::temp_dir().join("swarm-arena-newcomer-target")
+}
 
 /// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
 fn deps_dir() -> PathBuf {
@@ -55,7 +57,7 @@ fn cargo(dir: &Path, args: &[&str]) -> Output {
     run(Command::new(cargo)
         .args(args)
         .current_dir(dir)
-        .env("CARGO_TARGET_DIR", TARGET_DIR))
+        .env("CARGO_TARGET_DIR", target_dir()))
 }
 
 fn utf8(p: &Path) -> &str {
@@ -78,7 +80,7 @@ fn scaffold_build_check_and_play() {
     // 1. Scaffold.
     let out = arena(&["new-plugin", &name, "--path", utf8(&crate_dir)]);
     assert!(out.status.success(), "{}", errors(&out));
-    let file = format!("libstrategy_{}.so", name.replace('-', "_"));
+    let file = arena::plugin::file_name(&name);
     assert!(
         text(&out).contains("cargo build --release") && text(&out).contains(&file),
         "the next steps name the build command and the library: {}",
@@ -108,7 +110,7 @@ fn scaffold_build_check_and_play() {
     let lib_dir = tmp.path().join("lib");
     std::fs::create_dir(&lib_dir).expect("mkdir");
     let lib = lib_dir.join(&file);
-    std::fs::copy(Path::new(TARGET_DIR).join("debug").join(&file), &lib).expect("built library");
+    std::fs::copy(target_dir().join("debug").join(&file), &lib).expect("built library");
 
     // 3. The conformance run passes.
     let out = arena(&["check-plugin", utf8(&lib)]);
@@ -204,7 +206,11 @@ fn new_plugin_refuses_bad_names_and_existing_directories() {
 
 #[test]
 fn check_plugin_fails_a_faulty_plugin_with_exit_code_1() {
-    let faulty = deps_dir().join("libmock_faulty.so");
+    let faulty = deps_dir().join(format!(
+        "{}mock_faulty{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ));
     let out = arena(&[
         "check-plugin",
         utf8(&faulty),
