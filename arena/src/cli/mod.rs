@@ -1,6 +1,8 @@
 //! The subcommands of `arena`.
 
+mod check_plugin_cmd;
 mod match_cmd;
+mod new_plugin_cmd;
 mod plugins_cmd;
 mod replay_cmd;
 
@@ -30,6 +32,11 @@ enum Command {
     Plugins,
     /// Write a replay as a self-contained HTML viewer, or snapshots of chosen steps (PNG/SVG).
     Replay(replay_cmd::ReplayArgs),
+    /// Scaffold a new strategy plugin crate that builds as it is (see docs/authoring-plugins.md).
+    NewPlugin(new_plugin_cmd::NewPluginArgs),
+    /// Conformance run of a plugin: matches at V3, V9, V20 vs rush and idle, faults,
+    /// determinism, decision time; exit code 0 when nothing failed, 1 otherwise.
+    CheckPlugin(check_plugin_cmd::CheckPluginArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -43,5 +50,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Match(args) => match_cmd::run(&host, args),
         Command::Plugins => plugins_cmd::run(&host),
         Command::Replay(args) => replay_cmd::run(args),
+        Command::NewPlugin(args) => new_plugin_cmd::run(args),
+        Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
     }
 }
