@@ -1,8 +1,27 @@
-//! # reports: tables and plots from Swarm Arena results
+//! # reports: tables, statistics and plots from Swarm Arena tournaments
 //!
-//! Placeholder crate of the workspace layout; the tournament issue fills it with Table I,
-//! ratings and plots. Today it only names the CSV schema version the arena writes.
+//! The arena writes a tournament directory (see [`schema::files`]); this crate reads it and
+//! writes the report: `report.md`, tidy CSV tables and PNG/SVG plots. It does not depend on the
+//! arena: the files are the interface, and their schema is defined here once.
+//!
+//! - [`schema`]: the per-match CSV row, fault records and the manifest.
+//! - [`stats`]: Wilson intervals, mean and standard deviation.
+//! - [`bt`]: Bradley–Terry ratings on the Elo scale with confidence intervals.
+//! - [`sprt`]: a sequential probability ratio test for "is A better than B".
+//! - [`data`]: loading a tournament directory, pairing colour-swapped matches.
+//! - [`tables`]: the aggregated tables (Table I, pairwise, by scale, sweep, faults).
+//! - [`plots`]: the plots.
+//! - [`report`]: writing everything.
 #![deny(missing_docs)]
 
-/// Version of the per-match CSV schema the reports will read.
-pub const MATCH_CSV_SCHEMA: u32 = 1;
+pub mod bt;
+pub mod data;
+pub mod plots;
+pub mod report;
+pub mod schema;
+pub mod sprt;
+pub mod stats;
+pub mod tables;
+
+pub use report::{ReportError, ReportSummary, write_report};
+pub use schema::MATCH_CSV_SCHEMA;
