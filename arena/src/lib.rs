@@ -4,6 +4,7 @@
 //! - [`plugin`]: loading strategy plugins (cdylib, abi_stable) and in-process strategies.
 //! - [`game`]: playing one match between two strategies, with fault handling and a watchdog.
 //! - [`replay`]: the JSONL replay format, writer and reader.
+//! - [`tournament`]: tournaments (configuration, schedule, parallel runner, resumable results).
 //!
 //! The binary `arena` (see `src/main.rs`) is the command-line front end.
 #![deny(missing_docs)]
@@ -13,3 +14,4 @@ pub mod math;
 pub mod plugin;
 pub mod replay;
 pub mod sim;
+pub mod tournament;

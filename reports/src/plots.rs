@@ -47,6 +47,13 @@ const PALETTE: [RGBColor; 8] = [
     RGBColor(23, 190, 207),
 ];
 
+/// `n` categories (plotters' integer ranges include their end, hence `n − 1`).
+fn segments(
+    n: u32,
+) -> plotters::coord::ranged1d::SegmentedCoord<plotters::coord::types::RangedCoordu32> {
+    (0..n.saturating_sub(1)).into_segmented()
+}
+
 /// A file-name-safe form of a display name.
 pub fn slug(name: &str) -> String {
     name.chars()
@@ -131,7 +138,7 @@ where
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(label_w)
-        .build_cartesian_2d((0..k).into_segmented(), (0..k).into_segmented())?;
+        .build_cartesian_2d(segments(k), segments(k))?;
     let name_of = |v: &SegmentValue<u32>| match v {
         SegmentValue::CenterOf(i) => names
             .get(k.saturating_sub(1 + *i) as usize)
@@ -156,7 +163,6 @@ where
         .axis_desc_style((FAMILY, 16))
         .draw()?;
     let idx = |n: &str| names.iter().position(|x| x == n).map(|i| i as u32);
-    let centre = Pos::new(HPos::Center, VPos::Center);
     for c in cells {
         let (Some(r), Some(col)) = (idx(&c.row), idx(&c.column)) else {
             continue;
@@ -170,9 +176,11 @@ where
             diverging(c.win_rate).filled(),
         )))?;
         chart.draw_series(std::iter::once(Text::new(
-            format!("{:.2}\n", c.win_rate),
+            format!("{:.2}", c.win_rate),
             (SegmentValue::CenterOf(col), SegmentValue::CenterOf(y)),
-            (FAMILY, 16).into_text_style(area).pos(centre),
+            (FAMILY, 16)
+                .into_text_style(area)
+                .pos(Pos::new(HPos::Center, VPos::Bottom)),
         )))?;
         chart.draw_series(std::iter::once(Text::new(
             format!("n={}", c.n),
@@ -184,6 +192,18 @@ where
         )))?;
     }
     Ok(())
+}
+
+fn scale_labels(x0: f64, x1: f64) -> usize {
+    ((x1 - x0).round() as usize + 1).min(20)
+}
+
+fn scale_label(v: &f64) -> String {
+    if (v - v.round()).abs() < 1e-6 {
+        format!("V{v:.0}")
+    } else {
+        String::new()
+    }
 }
 
 fn scale_range(rows: &[ScaleRow]) -> (f64, f64) {
@@ -228,7 +248,8 @@ where
         .configure_mesh()
         .x_desc("scale (agents per team)")
         .y_desc("win rate")
-        .x_label_formatter(&|v| format!("V{v:.0}"))
+        .x_labels(scale_labels(x0, x1))
+        .x_label_formatter(&scale_label)
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
@@ -321,7 +342,8 @@ where
         .configure_mesh()
         .x_desc("scale (agents per team)")
         .y_desc("decision time (µs, log scale)")
-        .x_label_formatter(&|v| format!("V{v:.0}"))
+        .x_labels(scale_labels(x0, x1))
+        .x_label_formatter(&scale_label)
         .y_label_formatter(&|v| format!("{v:.3}"))
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
@@ -446,7 +468,7 @@ where
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(70)
-        .build_cartesian_2d((0..nx).into_segmented(), (0..ny).into_segmented())?;
+        .build_cartesian_2d(segments(nx), segments(ny))?;
     let fx = |v: &SegmentValue<u32>| match v {
         SegmentValue::CenterOf(i) => xs.get(*i as usize).cloned().unwrap_or_default(),
         _ => String::new(),
@@ -519,7 +541,7 @@ where
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(60)
-        .build_cartesian_2d((0..n).into_segmented(), 0.0..1.0)?;
+        .build_cartesian_2d(segments(n), 0.0..1.0)?;
     let fx = |v: &SegmentValue<u32>| match v {
         SegmentValue::CenterOf(i) => xs.get(*i as usize).cloned().unwrap_or_default(),
         _ => String::new(),

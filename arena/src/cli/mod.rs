@@ -2,6 +2,8 @@
 
 mod match_cmd;
 mod plugins_cmd;
+mod report_cmd;
+mod tournament_cmd;
 
 use std::{path::PathBuf, process::ExitCode};
 
@@ -27,6 +29,11 @@ enum Command {
     Match(match_cmd::MatchArgs),
     /// List the strategy plugins found in the search path.
     Plugins,
+    /// Play a tournament (every pairing × scale × instance × colour) in parallel into a
+    /// directory, resumable after an interruption, and write its report.
+    Tournament(tournament_cmd::TournamentArgs),
+    /// Write the report (report.md, tidy CSVs, plots) of a tournament directory.
+    Report(report_cmd::ReportArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -39,5 +46,7 @@ pub fn run() -> Result<ExitCode> {
     match cli.command {
         Command::Match(args) => match_cmd::run(&host, args),
         Command::Plugins => plugins_cmd::run(&host),
+        Command::Tournament(args) => tournament_cmd::run(&host, args),
+        Command::Report(args) => report_cmd::run(args),
     }
 }
