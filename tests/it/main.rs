@@ -5,3 +5,4 @@ mod determinism;
 mod faults;
 mod physics;
 mod rules;
+mod tournament;
