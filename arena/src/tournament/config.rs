@@ -678,4 +678,21 @@ plugin = "idle"
         assert_eq!(t2.pairings, vec![(0, 1)]);
         assert!(t2.without(&["idle".to_owned()]).is_err());
     }
+
+    #[test]
+    fn presets_are_valid() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
+        let expect = [
+            ("default", 3 * 50 * 2),
+            ("table1", 10 * 3 * 100 * 2),
+            ("generalization", 10 * 11 * 50 * 2),
+            ("robustness", 10 * 16 * 50 * 2),
+        ];
+        for (name, matches) in expect {
+            let t = load(&dir.join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(t.name, name);
+            let n = crate::tournament::schedule(&t).len();
+            assert_eq!(n, matches, "{name}");
+        }
+    }
 }
