@@ -134,7 +134,10 @@ where
     let k = names.len() as u32;
     let label_w = names.iter().map(|n| n.chars().count()).max().unwrap_or(4) as u32 * 9 + 20;
     let mut chart = ChartBuilder::on(area)
-        .caption("Win rate of row against column", (FAMILY, 22))
+        .caption(
+            "Win rate of row against column (red 0, white ½, blue 1)",
+            (FAMILY, 20),
+        )
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(label_w)
@@ -420,10 +423,13 @@ pub fn sweep(
             }
             let name = format!("sweep_{}", slug(m));
             let size = (
-                (260 + 110 * xs.len() as u32).min(1600),
+                (420 + 110 * xs.len() as u32).min(1600),
                 (200 + 80 * ys.len() as u32).min(1200),
             );
-            let title = format!("{m}: win rate over {} × {}", axes[0], axes[1]);
+            let title = format!(
+                "{m}: win rate over {} × {} (red 0, white ½, blue 1)",
+                axes[0], axes[1]
+            );
             out.extend(render!(
                 dir,
                 name,
