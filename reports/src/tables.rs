@@ -168,8 +168,9 @@ pub fn table1(t: &Tournament) -> Vec<Table1Row> {
     let order = entrant_index(t);
     let sweeps = sweep_points(t);
     let sweep_idx = |s: &str| sweeps.iter().position(|x| x == s).unwrap_or(usize::MAX);
-    let mut groups: BTreeMap<(usize, usize, u32, usize), (String, String, String, Acc)> =
-        BTreeMap::new();
+    // (opponent, method, scale, sweep) → (opponent, method, sweep label, counts)
+    type Group = (String, String, String, Acc);
+    let mut groups: BTreeMap<(usize, usize, u32, usize), Group> = BTreeMap::new();
     for v in views(t) {
         let key = (
             order(v.opponent),

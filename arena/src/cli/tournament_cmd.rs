@@ -97,11 +97,18 @@ impl Tally {
     }
 }
 
-/// Loads every entrant's plugin; returns the loaded ones and the names of the missing ones.
+/// An entrant whose plugin is not installed.
+struct Missing {
+    name: String,
+    plugin: String,
+    file: String,
+}
+
+/// Loads every entrant's plugin; returns the loaded ones (`None` where missing) and the missing.
 fn load_entrants(
     host: &PluginHost,
     t: &Tournament,
-) -> Result<(Vec<Option<Entrant>>, Vec<(String, String, String)>)> {
+) -> Result<(Vec<Option<Entrant>>, Vec<Missing>)> {
     let mut loaded = Vec::new();
     let mut missing = Vec::new();
     for e in &t.config.entrants {
@@ -114,7 +121,11 @@ fn load_entrants(
                 }));
             }
             Err(PluginError::NotFound { file, .. }) => {
-                missing.push((e.name.clone(), e.plugin.clone(), file));
+                missing.push(Missing {
+                    name: e.name.clone(),
+                    plugin: e.plugin.clone(),
+                    file,
+                });
                 loaded.push(None);
             }
             Err(err) => {
@@ -126,14 +137,10 @@ fn load_entrants(
     Ok((loaded, missing))
 }
 
-fn missing_message(
-    missing: &[(String, String, String)],
-    host: &PluginHost,
-    total: usize,
-) -> String {
+fn missing_message(missing: &[Missing], host: &PluginHost, total: usize) -> String {
     let list: Vec<String> = missing
         .iter()
-        .map(|(name, plugin, file)| format!("  - `{name}` needs plugin `{plugin}` ({file})"))
+        .map(|m| format!("  - `{}` needs plugin `{}` ({})", m.name, m.plugin, m.file))
         .collect();
     let searched: Vec<String> = host
         .search_path()
@@ -243,7 +250,7 @@ pub fn run(host: &PluginHost, args: TournamentArgs) -> Result<ExitCode> {
                     );
                 }
                 eprintln!("{msg}\n  --skip-missing: playing without them");
-                skipped = missing.iter().map(|m| m.0.clone()).collect();
+                skipped = missing.iter().map(|m| m.name.clone()).collect();
                 t = t
                     .without(&skipped)
                     .context("after leaving out the missing entrants")?;

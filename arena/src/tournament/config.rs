@@ -689,7 +689,8 @@ plugin = "idle"
             ("robustness", 10 * 16 * 50 * 2),
         ];
         for (name, matches) in expect {
-            let t = load(&dir.join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let t =
+                load(&dir.join(format!("{name}.toml"))).unwrap_or_else(|e| panic!("{name}: {e}"));
             assert_eq!(t.name, name);
             let n = crate::tournament::schedule(&t).len();
             assert_eq!(n, matches, "{name}");
