@@ -285,6 +285,16 @@ pub fn run(host: &PluginHost, args: TournamentArgs) -> Result<ExitCode> {
     for r in &recovered {
         tally.add(r);
     }
+    if !args.quiet {
+        eprintln!(
+            "{}: {} matches ({} done, {} to play) on {jobs} thread(s) → {}",
+            t.name,
+            all.len(),
+            done.len(),
+            pending.len(),
+            dir.display()
+        );
+    }
     let pb = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -301,16 +311,6 @@ pub fn run(host: &PluginHost, args: TournamentArgs) -> Result<ExitCode> {
     pb.set_position(done.len() as u64);
     pb.reset_eta();
     pb.set_message(tally.line());
-    if !args.quiet {
-        eprintln!(
-            "{}: {} matches ({} done, {} to play) on {jobs} thread(s) → {}",
-            t.name,
-            all.len(),
-            done.len(),
-            pending.len(),
-            dir.display()
-        );
-    }
 
     let start = Instant::now();
     let mut played = 0usize;
