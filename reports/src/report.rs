@@ -63,10 +63,12 @@ fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), ReportError> {
     w.flush().map_err(|e| write_err(path, e))
 }
 
-/// A decision time in s as µs or ms.
+/// A decision time in s as ns, µs or ms.
 pub fn fmt_time(s: f64) -> String {
     if !s.is_finite() {
         "–".to_owned()
+    } else if s < 1e-6 {
+        format!("{:.0} ns", s * 1e9)
     } else if s < 1e-3 {
         format!("{:.1} µs", s * 1e6)
     } else {
