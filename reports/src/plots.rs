@@ -328,26 +328,40 @@ where
         .map(|r| r.ti_mean_s * 1e6)
         .filter(|v| v.is_finite() && *v > 0.0)
         .collect();
+    // Plotted as log10(µs) on a linear axis with one label per decade.
     let lo = us.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = us.iter().copied().fold(0.0, f64::max);
     let (lo, hi) = if us.is_empty() {
-        (0.1, 10.0)
+        (-1.0, 1.0)
     } else {
-        (lo / 2.0, hi * 2.0)
+        let (l, h) = ((lo / 1.5).log10().floor(), (hi * 1.5).log10().ceil());
+        (l, h.max(l + 1.0))
     };
     let mut chart = ChartBuilder::on(area)
         .caption("Mean decision time per team-step", (FAMILY, 22))
         .margin(15)
         .x_label_area_size(50)
         .y_label_area_size(80)
-        .build_cartesian_2d(x0..x1, (lo..hi).log_scale())?;
+        .build_cartesian_2d(x0..x1, lo..hi)?;
+    let decade = |v: &f64| {
+        if (v - v.round()).abs() > 1e-6 {
+            return String::new();
+        }
+        let x = 10f64.powf(v.round());
+        if x >= 1.0 {
+            format!("{x:.0}")
+        } else {
+            format!("{x}")
+        }
+    };
     chart
         .configure_mesh()
         .x_desc("scale (agents per team)")
         .y_desc("decision time (µs, log scale)")
         .x_labels(scale_labels(x0, x1))
         .x_label_formatter(&scale_label)
-        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_labels((hi - lo).round() as usize + 1)
+        .y_label_formatter(&decade)
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
@@ -356,7 +370,7 @@ where
         let line: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| &r.method == m && r.ti_mean_s > 0.0)
-            .map(|r| (f64::from(r.scale), r.ti_mean_s * 1e6))
+            .map(|r| (f64::from(r.scale), (r.ti_mean_s * 1e6).log10()))
             .collect();
         if line.is_empty() {
             continue;
