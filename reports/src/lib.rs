@@ -23,5 +23,5 @@ pub mod sprt;
 pub mod stats;
 pub mod tables;
 
-pub use report::{ReportError, ReportSummary, write_report};
+pub use report::{ReportError, ReportOptions, ReportSummary, write_report, write_report_with};
 pub use schema::MATCH_CSV_SCHEMA;

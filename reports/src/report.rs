@@ -81,8 +81,20 @@ fn cell(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-/// Reads `dir` and writes the report into it.
+/// Settings of a report.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ReportOptions {
+    /// The hypotheses and error rates of the "is A better than B" test.
+    pub sprt: SprtSpec,
+}
+
+/// Reads `dir` and writes the report into it with the default [`ReportOptions`].
 pub fn write_report(dir: &Path) -> Result<ReportSummary, ReportError> {
+    write_report_with(dir, &ReportOptions::default())
+}
+
+/// Reads `dir` and writes the report into it.
+pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportSummary, ReportError> {
     let t = data::load(dir)?;
     let tables_dir = dir.join(files::TABLES_DIR);
     let plots_dir = dir.join(files::PLOTS_DIR);
@@ -94,7 +106,7 @@ pub fn write_report(dir: &Path) -> Result<ReportSummary, ReportError> {
     let by_scale = tables::by_scale(&t);
     let by_sweep = tables::by_sweep(&t);
     let ratings = tables::ratings(&t);
-    let sprt_spec = SprtSpec::default();
+    let sprt_spec = opts.sprt;
     let sprts = tables::sprts(&t, sprt_spec);
     let faults = tables::faults(&t);
     let team_rows = tables::team_rows(&t);
@@ -365,10 +377,12 @@ fn markdown(t: &Tournament, s: &Sections<'_>) -> String {
     let _ = writeln!(
         o,
         "\n### Is A better than B? (SPRT)\n\nSequential probability ratio test on A's pair \
-         scores, H0: A − B = {:+} Elo, H1: A − B = {:+} Elo, α = β = {}; bounds [{:.2}, {:.2}].\n",
+         scores, H0: A − B = {:+} Elo, H1: A − B = {:+} Elo, α = {}, β = {}; bounds \
+         [{:.2}, {:.2}] (other hypotheses: `arena report DIR --sprt-elo0 … --sprt-elo1 …`).\n",
         s.sprt_spec.elo0,
         s.sprt_spec.elo1,
         s.sprt_spec.alpha,
+        s.sprt_spec.beta,
         (s.sprt_spec.beta / (1.0 - s.sprt_spec.alpha)).ln(),
         ((1.0 - s.sprt_spec.beta) / s.sprt_spec.alpha).ln()
     );
