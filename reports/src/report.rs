@@ -55,7 +55,16 @@ fn write_err(path: &Path, e: impl ToString) -> ReportError {
     }
 }
 
-fn write_csv<T: Serialize>(path: &Path, rows: &[T]) -> Result<(), ReportError> {
+/// Writes rows with a header line (also when there are none, so that every table loads).
+fn write_csv<T: Serialize + Default>(path: &Path, rows: &[T]) -> Result<(), ReportError> {
+    if rows.is_empty() {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(T::default()).map_err(|e| write_err(path, e))?;
+        let bytes = w.into_inner().map_err(|e| write_err(path, e))?;
+        let text = String::from_utf8_lossy(&bytes);
+        let header = text.lines().next().unwrap_or_default();
+        return std::fs::write(path, format!("{header}\n")).map_err(|e| write_err(path, e));
+    }
     let mut w = csv::Writer::from_path(path).map_err(|e| write_err(path, e))?;
     for r in rows {
         w.serialize(r).map_err(|e| write_err(path, e))?;

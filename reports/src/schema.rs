@@ -26,10 +26,13 @@ pub mod files {
 }
 
 /// Which entrant of a pairing played blue.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Colour {
     /// `entrant_a` blue, `entrant_b` red.
+    #[default]
     ABlue,
     /// `entrant_b` blue, `entrant_a` red.
     BBlue,
@@ -55,7 +58,7 @@ pub const BASE_SWEEP: &str = "base";
 ///
 /// Every column is a pure function of the match key and the strategies, except the
 /// [`TIMING_COLUMNS`] (wall-clock decision times), which are last.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct MatchRow {
     /// The match key: `A|B|V<scale>|<sweep>|<instance>|<colour>`, unique in the file.
     pub match_id: String,
@@ -131,7 +134,7 @@ pub fn match_csv_header() -> String {
         .has_headers(true)
         .from_writer(Vec::new());
     // Serialising one row writes the header derived from the struct fields.
-    let _ = w.serialize(MatchRow::example());
+    let _ = w.serialize(MatchRow::default());
     let bytes = w.into_inner().unwrap_or_default();
     String::from_utf8_lossy(&bytes)
         .lines()
@@ -175,40 +178,6 @@ impl Outcome {
 }
 
 impl MatchRow {
-    fn example() -> MatchRow {
-        MatchRow {
-            match_id: String::new(),
-            entrant_a: String::new(),
-            entrant_b: String::new(),
-            scale: 0,
-            sweep: String::new(),
-            instance: 0,
-            colour: Colour::ABlue,
-            seed: 0,
-            blue: String::new(),
-            red: String::new(),
-            winner: String::new(),
-            reason: String::new(),
-            steps: 0,
-            blue_survivors: 0,
-            red_survivors: 0,
-            blue_eliminations: 0,
-            red_eliminations: 0,
-            blue_re: 0.0,
-            red_re: 0.0,
-            blue_collisions: 0,
-            red_collisions: 0,
-            blue_faults: 0,
-            red_faults: 0,
-            blue_calls: 0,
-            red_calls: 0,
-            blue_ti_mean_s: 0.0,
-            red_ti_mean_s: 0.0,
-            blue_ti_max_s: 0.0,
-            red_ti_max_s: 0.0,
-        }
-    }
-
     /// Whether entrant A played blue.
     pub fn a_is_blue(&self) -> bool {
         self.colour == Colour::ABlue
@@ -392,7 +361,7 @@ mod tests {
 
     #[test]
     fn outcomes_follow_colour() {
-        let mut r = MatchRow::example();
+        let mut r = MatchRow::default();
         r.winner = "blue".into();
         assert_eq!(r.outcome_a(), Outcome::Win);
         r.colour = Colour::BBlue;

@@ -131,7 +131,7 @@ impl Acc {
 }
 
 /// A row of Table I: one opponent × method × scale (× sweep point).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct Table1Row {
     /// The opponent.
     pub opponent: String,
@@ -227,7 +227,7 @@ fn entrant_index(t: &Tournament) -> impl Fn(&str) -> usize + '_ {
 }
 
 /// A cell of the pairwise win-rate matrix: `row` against `column`, all scales and sweep points.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct PairwiseRow {
     /// The entrant whose win rate this is.
     pub row: String,
@@ -292,7 +292,7 @@ pub fn pairwise(t: &Tournament) -> Vec<PairwiseRow> {
 }
 
 /// One method at one scale, over all its opponents and sweep points.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct ScaleRow {
     /// The method.
     pub method: String,
@@ -342,7 +342,7 @@ pub fn by_scale(t: &Tournament) -> Vec<ScaleRow> {
 }
 
 /// One method at one sweep point, over all its opponents and scales.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct SweepRow {
     /// The method.
     pub method: String,
@@ -394,7 +394,7 @@ pub fn by_sweep(t: &Tournament) -> Vec<SweepRow> {
 }
 
 /// One entrant's Bradley–Terry rating.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct RatingRow {
     /// The entrant.
     pub entrant: String,
@@ -444,7 +444,7 @@ pub fn ratings(t: &Tournament) -> Vec<RatingRow> {
 }
 
 /// The SPRT of one pairing ("is A better than B"), all scales and sweep points pooled.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct SprtRow {
     /// Entrant A.
     pub a: String,
@@ -490,7 +490,7 @@ pub fn sprts(t: &Tournament, spec: SprtSpec) -> Vec<SprtRow> {
 }
 
 /// Faults of one entrant of one kind.
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct FaultRow {
     /// The entrant at fault.
     pub entrant: String,
@@ -522,7 +522,7 @@ pub fn faults(t: &Tournament) -> Vec<FaultRow> {
 }
 
 /// One entrant in one match: the long form of `matches.csv` (two rows per match).
-#[derive(Clone, Debug, Serialize, PartialEq)]
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
 pub struct TeamRow {
     /// Match key.
     pub match_id: String,
