@@ -160,3 +160,50 @@ pub fn sweep_order(a: &str, b: &str) -> std::cmp::Ordering {
     }
     a.cmp(b)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(instance: u64, colour: Colour, winner: &str) -> MatchRow {
+        MatchRow {
+            match_id: crate::schema::match_id("a", "b", 3, "base", instance, colour),
+            entrant_a: "a".into(),
+            entrant_b: "b".into(),
+            scale: 3,
+            sweep: "base".into(),
+            instance,
+            colour,
+            winner: winner.into(),
+            ..MatchRow::default()
+        }
+    }
+
+    #[test]
+    fn pairs_join_both_colours_of_an_instance() {
+        let rows = vec![
+            // Instance 1: A wins as blue, draws as red → 0.75.
+            row(1, Colour::ABlue, "blue"),
+            row(1, Colour::BBlue, "draw"),
+            // Instance 2: blue wins both times, i.e. one win each → 0.5.
+            row(2, Colour::BBlue, "blue"),
+            row(2, Colour::ABlue, "blue"),
+            // Instance 3: only one colour finished → left out.
+            row(3, Colour::ABlue, "red"),
+        ];
+        let p = pairs(&rows);
+        assert_eq!(p.len(), 2);
+        assert_eq!(p[0].score_a, 0.75);
+        assert_eq!(p[1].score_a, 0.5);
+        assert_eq!(p[1].a_blue.colour, Colour::ABlue);
+        assert_eq!(p[1].b_blue.colour, Colour::BBlue);
+    }
+
+    #[test]
+    fn sweep_labels_sort_by_value() {
+        let mut v = vec!["x=0.2;y=a", "x=0.05;y=b", "x=0.05;y=a", "x=0.1;y=a"];
+        v.sort_by(|a, b| sweep_order(a, b));
+        assert_eq!(v, ["x=0.05;y=a", "x=0.05;y=b", "x=0.1;y=a", "x=0.2;y=a"]);
+        assert_eq!(sweep_values("base"), Vec::<(String, String)>::new());
+    }
+}
