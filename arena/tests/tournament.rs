@@ -285,43 +285,51 @@ fn report_numbers_match_the_csv() {
     );
     let md = std::fs::read_to_string(dir.join(files::REPORT)).expect("report.md");
 
-    // rush against idle at V5, message_loss = 0.2, computed from the rows.
-    let sel: Vec<&MatchRow> = rows
-        .iter()
-        .filter(|r| r.scale == 5 && r.sweep == "message_loss=0.2")
-        .collect();
-    assert_eq!(sel.len(), 8);
-    let (mut w, mut d, mut l) = (0, 0, 0);
-    let mut re = Vec::new();
-    for r in &sel {
-        match r.outcome_a() {
-            Outcome::Win => w += 1,
-            Outcome::Draw => d += 1,
-            Outcome::Loss => l += 1,
+    // Table I of report.md pools the sweep points: rush against idle at V5, from the rows.
+    let v5: Vec<&MatchRow> = rows.iter().filter(|r| r.scale == 5).collect();
+    let summary = |sel: &[&MatchRow]| {
+        let (mut w, mut d, mut l) = (0u32, 0u32, 0u32);
+        let mut re = Vec::new();
+        for r in sel {
+            match r.outcome_a() {
+                Outcome::Win => w += 1,
+                Outcome::Draw => d += 1,
+                Outcome::Loss => l += 1,
+            }
+            re.push(r.metrics_a().re);
         }
-        re.push(r.metrics_a().re);
-    }
-    let (mean, sd) = reports::stats::mean_sd(&re);
-    let (lo, hi) = reports::stats::wilson(f64::from(w), 8.0, reports::stats::Z95);
-    let line = format!("| rush | V5 | message_loss=0.2 | {mean:.2} ± {sd:.2} |");
+        let (mean, sd) = reports::stats::mean_sd(&re);
+        (w, d, l, mean, sd)
+    };
+    let (w, d, l, mean, sd) = summary(&v5);
+    let n = v5.len();
+    assert_eq!(n, 16);
+    let (lo, hi) = reports::stats::wilson(f64::from(w), n as f64, reports::stats::Z95);
+    let line = format!("| rush | V5 | {mean:.2} ± {sd:.2} |");
     let row = md
         .lines()
         .find(|l| l.starts_with(&line))
         .unwrap_or_else(|| panic!("no Table I row starting {line:?} in\n{md}"));
     let wr = format!(
-        "| {:.2} [{lo:.2}, {hi:.2}] | {w}/{d}/{l} | 8 |",
-        f64::from(w) / 8.0
+        "| {:.2} [{lo:.2}, {hi:.2}] | {w}/{d}/{l} | {n} |",
+        f64::from(w) / n as f64
     );
     assert!(row.ends_with(&wr), "{row:?} should end with {wr:?}");
 
-    // The tidy table agrees too.
-    let t1 = std::fs::read_to_string(dir.join("tables/table1.csv")).expect("table1.csv");
+    // The per-sweep-point tidy table agrees with the rows of one sweep point.
+    let sel: Vec<&MatchRow> = v5
+        .iter()
+        .copied()
+        .filter(|r| r.sweep == "message_loss=0.2")
+        .collect();
+    let (w, _, _, mean, _) = summary(&sel);
+    let t1 = std::fs::read_to_string(dir.join("tables/table1_by_sweep.csv")).expect("csv");
     let mut reader = csv::Reader::from_reader(t1.as_bytes());
     let recs: Vec<csv::StringRecord> = reader.records().map(|r| r.expect("record")).collect();
     let hit = recs
         .iter()
         .find(|r| &r[0] == "idle" && &r[1] == "rush" && &r[2] == "5" && &r[3] == "message_loss=0.2")
-        .expect("table1 row");
+        .expect("table1_by_sweep row");
     assert_eq!(&hit[4], "8");
     assert_eq!(hit[8].parse::<u32>().expect("wins"), w);
     assert!((hit[5].parse::<f64>().expect("re") - mean).abs() < 1e-9);

@@ -110,7 +110,8 @@ pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportSumma
     for d in [&tables_dir, &plots_dir] {
         std::fs::create_dir_all(d).map_err(|e| write_err(d, e))?;
     }
-    let table1 = tables::table1(&t);
+    let table1 = tables::table1(&t, false);
+    let table1_by_sweep = tables::table1(&t, true);
     let pairwise = tables::pairwise(&t);
     let by_scale = tables::by_scale(&t);
     let by_sweep = tables::by_sweep(&t);
@@ -129,6 +130,7 @@ pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportSumma
         }};
     }
     csv_out!("table1.csv", &table1);
+    csv_out!("table1_by_sweep.csv", &table1_by_sweep);
     csv_out!("pairwise.csv", &pairwise);
     csv_out!("by_scale.csv", &by_scale);
     csv_out!("by_sweep.csv", &by_sweep);
@@ -282,12 +284,13 @@ fn markdown(t: &Tournament, s: &Sections<'_>) -> String {
         "\n## Table I\n\nPer opponent × method × scale: Re. is the method's episode return \
          (mean ± sd over matches), Ti. its mean wall-clock decision time per team-step, W.R. its \
          win rate (wins / matches, draws are not wins) with a Wilson 95 % interval, and W/D/L \
-         its wins, draws and losses. Both colours of every instance are included.\n"
+         its wins, draws and losses. Both colours of every instance are included{}.\n",
+        if m.sweep_axes.is_empty() {
+            ""
+        } else {
+            ", and every sweep point pooled (per sweep point: `tables/table1_by_sweep.csv`)"
+        }
     );
-    let sweeps = s
-        .table1
-        .iter()
-        .any(|r| r.sweep != crate::schema::BASE_SWEEP);
     let mut opponents: Vec<&str> = Vec::new();
     for r in s.table1 {
         if !opponents.contains(&r.opponent.as_str()) {
@@ -298,21 +301,14 @@ fn markdown(t: &Tournament, s: &Sections<'_>) -> String {
         let _ = writeln!(o, "### vs {}\n", cell(opp));
         let _ = writeln!(
             o,
-            "| method | scale |{} Re. | Ti. | W.R. [95 % CI] | W/D/L | n |\n|---|---|{}---|---|---|---|---|",
-            if sweeps { " sweep |" } else { "" },
-            if sweeps { "---|" } else { "" }
+            "| method | scale | Re. | Ti. | W.R. [95 % CI] | W/D/L | n |\n|---|---|---|---|---|---|---|"
         );
         for r in s.table1.iter().filter(|r| r.opponent == opp) {
             let _ = writeln!(
                 o,
-                "| {} | V{} |{} {:.2} ± {:.2} | {} | {:.2} [{:.2}, {:.2}] | {}/{}/{} | {} |",
+                "| {} | V{} | {:.2} ± {:.2} | {} | {:.2} [{:.2}, {:.2}] | {}/{}/{} | {} |",
                 cell(&r.method),
                 r.scale,
-                if sweeps {
-                    format!(" {} |", cell(&r.sweep))
-                } else {
-                    String::new()
-                },
                 r.re_mean,
                 r.re_sd,
                 fmt_time(r.ti_mean_s),
@@ -484,7 +480,7 @@ fn markdown(t: &Tournament, s: &Sections<'_>) -> String {
     }
     let _ = writeln!(
         o,
-        "\n## Files\n\n- `{}`: one row per match (schema {}), `{}`: fault records, `{}`: how this ran.\n- `{}/`: tidy CSVs (table1, pairwise, by_scale, by_sweep, ratings, sprt, faults, team_results, matches_sorted).\n- `{}/`: PNG and SVG plots.",
+        "\n## Files\n\n- `{}`: one row per match (schema {}), `{}`: fault records, `{}`: how this ran.\n- `{}/`: tidy CSVs (table1, table1_by_sweep, pairwise, by_scale, by_sweep, ratings, sprt, faults, team_results, matches_sorted).\n- `{}/`: PNG and SVG plots.",
         files::MATCHES,
         crate::schema::MATCH_CSV_SCHEMA,
         files::FAULTS,

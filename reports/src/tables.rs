@@ -163,9 +163,19 @@ pub struct Table1Row {
     pub win_rate_hi: f64,
 }
 
-/// Table I, ordered by opponent, method (manifest order), scale and sweep point.
-pub fn table1(t: &Tournament) -> Vec<Table1Row> {
+/// The sweep label of rows pooled over every sweep point.
+pub const ALL_SWEEP: &str = "all";
+
+/// Table I, ordered by opponent, method (manifest order), scale and sweep point. With
+/// `per_sweep = false` the sweep points are pooled (label [`ALL_SWEEP`], or `base` when the
+/// tournament has no sweep).
+pub fn table1(t: &Tournament, per_sweep: bool) -> Vec<Table1Row> {
     let order = entrant_index(t);
+    let pooled_label = if sweep_points(t).len() > 1 {
+        ALL_SWEEP.to_owned()
+    } else {
+        crate::schema::BASE_SWEEP.to_owned()
+    };
     let sweeps = sweep_points(t);
     let sweep_idx = |s: &str| sweeps.iter().position(|x| x == s).unwrap_or(usize::MAX);
     // (opponent, method, scale, sweep) → (opponent, method, sweep label, counts)
@@ -176,7 +186,11 @@ pub fn table1(t: &Tournament) -> Vec<Table1Row> {
             order(v.opponent),
             order(v.method),
             v.row.scale,
-            sweep_idx(&v.row.sweep),
+            if per_sweep {
+                sweep_idx(&v.row.sweep)
+            } else {
+                0
+            },
         );
         groups
             .entry(key)
@@ -184,7 +198,11 @@ pub fn table1(t: &Tournament) -> Vec<Table1Row> {
                 (
                     v.opponent.to_owned(),
                     v.method.to_owned(),
-                    v.row.sweep.clone(),
+                    if per_sweep {
+                        v.row.sweep.clone()
+                    } else {
+                        pooled_label.clone()
+                    },
                     Acc::default(),
                 )
             })
