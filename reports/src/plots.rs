@@ -30,7 +30,7 @@ type PlotResult = Result<(), Box<dyn Error>>;
 fn register() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        // The bytes are a valid TrueType file, checked by the plot tests.
+        // The bytes are a valid TrueType file (the tests below draw text with it).
         let _ = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT);
     });
 }
@@ -617,4 +617,48 @@ where
         .label_font((FAMILY, 14))
         .draw()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scale_row(method: &str, scale: u32, wins: u32) -> ScaleRow {
+        let (lo, hi) = crate::stats::wilson(f64::from(wins), 20.0, crate::stats::Z95);
+        ScaleRow {
+            method: method.into(),
+            scale,
+            n: 20,
+            wins,
+            win_rate: f64::from(wins) / 20.0,
+            win_rate_lo: lo,
+            win_rate_hi: hi,
+            ti_mean_s: 1e-6 * f64::from(scale),
+        }
+    }
+
+    #[test]
+    fn font_registers_and_plots_are_written() {
+        register();
+        assert!(
+            FontDesc::new(FontFamily::Name(FAMILY), 12.0, FontStyle::Normal)
+                .box_size("V9")
+                .is_ok(),
+            "bundled font usable"
+        );
+        let dir = tempfile::tempdir().expect("tempdir");
+        let methods = vec!["a".to_owned(), "b/c".to_owned()];
+        let rows: Vec<ScaleRow> = [3, 5, 9]
+            .iter()
+            .flat_map(|&s| [scale_row("a", s, 12), scale_row("b/c", s, 5)])
+            .collect();
+        let mut files = winrate_vs_scale(dir.path(), &methods, &rows).expect("plot");
+        files.extend(decision_time_vs_scale(dir.path(), &methods, &rows).expect("plot"));
+        assert_eq!(files.len(), 4);
+        for f in files {
+            let len = std::fs::metadata(&f).expect("written").len();
+            assert!(len > 1000, "{} is {len} bytes", f.display());
+        }
+        assert_eq!(slug("HRL/FB"), "HRL_FB");
+    }
 }
