@@ -216,8 +216,7 @@ fn killed_run_resumes_to_the_same_rows() {
 #[test]
 fn missing_plugins_are_named_and_can_be_skipped() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let extra =
-        "[[entrants]]\nname = \"HRL/FB\"\nplugin = \"hrl\"\nconfig = { variant = \"fb\" }\n";
+    let extra = "[[entrants]]\nname = \"HRL/FB\"\nplugin = \"hrl\"\nconfig = { variant = \"fb\" }\n[[entrants]]\nname = \"mine\"\nplugin = \"no/such/libstrategy_mine.so\"\n";
     let text =
         std::fs::read_to_string(config(tmp.path(), "miss", "[3]", 2, "")).expect("read") + extra;
     let cfg = tmp.path().join("miss.toml");
@@ -233,6 +232,10 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`HRL/FB` needs plugin `hrl`"), "{err}");
+    assert!(
+        err.contains("`mine` needs plugin `no/such/libstrategy_mine.so`"),
+        "{err}"
+    );
     assert!(err.contains("--skip-missing"), "{err}");
     assert!(!out_dir.join(files::MATCHES).exists(), "nothing written");
 
@@ -240,7 +243,10 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     skip.push("--skip-missing");
     ok(&run(&skip));
     assert_eq!(rows(&out_dir).len(), 4);
-    assert_eq!(manifest(&out_dir).skipped, vec!["HRL/FB".to_owned()]);
+    assert_eq!(
+        manifest(&out_dir).skipped,
+        vec!["HRL/FB".to_owned(), "mine".to_owned()]
+    );
     // A second run into the same directory is refused rather than overwriting results.
     let again = run(&skip);
     assert!(!again.status.success());

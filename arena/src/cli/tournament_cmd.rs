@@ -120,6 +120,14 @@ fn load_entrants(
                     config: e.config_text(),
                 }));
             }
+            Err(PluginError::Open { path, .. }) if !path.exists() => {
+                missing.push(Missing {
+                    name: e.name.clone(),
+                    plugin: e.plugin.clone(),
+                    file: path.display().to_string(),
+                });
+                loaded.push(None);
+            }
             Err(PluginError::NotFound { file, .. }) => {
                 missing.push(Missing {
                     name: e.name.clone(),
