@@ -6,6 +6,7 @@
 //! - [`replay`]: the JSONL replay format, writer and reader.
 //! - [`viewer`]: a self-contained HTML replay viewer and PNG/SVG snapshots of steps.
 //! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
+//! - [`tournament`]: tournaments (configuration, schedule, parallel runner, resumable results).
 //!
 //! The binary `arena` (see `src/main.rs`) is the command-line front end.
 #![deny(missing_docs)]
@@ -16,4 +17,5 @@ pub mod math;
 pub mod plugin;
 pub mod replay;
 pub mod sim;
+pub mod tournament;
 pub mod viewer;

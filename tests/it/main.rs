@@ -6,3 +6,4 @@ mod determinism;
 mod faults;
 mod physics;
 mod rules;
+mod tournament;

@@ -5,6 +5,8 @@ mod match_cmd;
 mod new_plugin_cmd;
 mod plugins_cmd;
 mod replay_cmd;
+mod report_cmd;
+mod tournament_cmd;
 
 use std::{path::PathBuf, process::ExitCode};
 
@@ -37,6 +39,11 @@ enum Command {
     /// Conformance run of a plugin: matches at V3, V9, V20 vs rush and idle, faults,
     /// determinism, decision time; exit code 0 when nothing failed, 1 otherwise.
     CheckPlugin(check_plugin_cmd::CheckPluginArgs),
+    /// Play a tournament (every pairing × scale × instance × colour) in parallel into a
+    /// directory, resumable after an interruption, and write its report.
+    Tournament(tournament_cmd::TournamentArgs),
+    /// Write the report (report.md, tidy CSVs, plots) of a tournament directory.
+    Report(report_cmd::ReportArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -52,5 +59,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Replay(args) => replay_cmd::run(args),
         Command::NewPlugin(args) => new_plugin_cmd::run(args),
         Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
+        Command::Tournament(args) => tournament_cmd::run(&host, args),
+        Command::Report(args) => report_cmd::run(args),
     }
 }
