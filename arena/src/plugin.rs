@@ -163,6 +163,14 @@ pub fn name_of_file(file: &str) -> Option<&str> {
         .strip_suffix(env::consts::DLL_SUFFIX)
 }
 
+/// Whether a plugin reference is a path to a library rather than a plugin name: it contains a
+/// path separator or ends with the platform's library suffix (`.so`).
+pub fn is_path(name_or_path: &str) -> bool {
+    name_or_path.contains(std::path::MAIN_SEPARATOR)
+        || name_or_path.contains('/')
+        || name_or_path.ends_with(env::consts::DLL_SUFFIX)
+}
+
 /// The default search path: the executable's directory, then `ARENA_PLUGIN_PATH`.
 pub fn default_search_path() -> Vec<PathBuf> {
     let mut dirs = Vec::new();
@@ -210,10 +218,7 @@ impl PluginHost {
 
     /// The file a name or path refers to.
     pub fn resolve(&self, name_or_path: &str) -> Result<PathBuf, PluginError> {
-        let looks_like_path = name_or_path.contains(std::path::MAIN_SEPARATOR)
-            || name_or_path.contains('/')
-            || name_or_path.ends_with(env::consts::DLL_SUFFIX);
-        if looks_like_path {
+        if is_path(name_or_path) {
             return Ok(PathBuf::from(name_or_path));
         }
         let file = file_name(name_or_path);

@@ -151,7 +151,55 @@ fn scaffold_build_check_and_play() {
     ]));
     assert!(out.status.success(), "{}", errors(&out));
     assert!(text(&out).contains(&name), "{}", text(&out));
-    // TODO-LEAD: add the tournament step here once `arena tournament` is merged.
+
+    // 5. It plays a small tournament against rush and idle, given by a path relative to the
+    //    configuration file, and the report names it.
+    let config = format!(
+        r#"name = "newcomer"
+format = "round-robin"
+scales = [3]
+
+[seeds.evaluation]
+start = 1000000
+count = 2
+
+[[entrants]]
+name = "mine"
+plugin = "lib/{file}"
+config = {{ speed = 0.9 }}
+
+[[entrants]]
+name = "rush"
+plugin = "rush"
+
+[[entrants]]
+name = "idle"
+plugin = "idle"
+"#
+    );
+    let config_path = tmp.path().join("tournament.toml");
+    std::fs::write(&config_path, config).expect("write tournament.toml");
+    let runs = tmp.path().join("runs");
+    let out = arena(&[
+        "tournament",
+        utf8(&config_path),
+        "--out",
+        utf8(&runs),
+        "--jobs",
+        "2",
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", errors(&out));
+    let csv = std::fs::read_to_string(runs.join("matches.csv")).expect("matches.csv");
+    // 3 pairings × 1 scale × 2 instances × 2 colours, plus the header.
+    assert_eq!(csv.lines().count(), 1 + 12, "{csv}");
+    assert_eq!(
+        csv.lines().skip(1).filter(|l| l.contains("mine")).count(),
+        8,
+        "{csv}"
+    );
+    let report = std::fs::read_to_string(runs.join("report.md")).expect("report.md");
+    assert!(report.contains("mine"), "{report}");
 }
 
 #[test]

@@ -232,8 +232,10 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("`HRL/FB` needs plugin `hrl`"), "{err}");
+    // A relative library path is taken relative to the configuration file.
+    let expected = tmp.path().join("no/such/libstrategy_mine.so");
     assert!(
-        err.contains("`mine` needs plugin `no/such/libstrategy_mine.so`"),
+        err.contains(&format!("`mine` needs plugin `{}`", expected.display())),
         "{err}"
     );
     assert!(err.contains("--skip-missing"), "{err}");

@@ -218,13 +218,24 @@ pub fn load(path: &Path) -> Result<Tournament, ConfigError> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "tournament".to_owned());
-    parse(&text, &stem).map_err(|e| match e {
+    let mut t = parse(&text, &stem).map_err(|e| match e {
         ConfigError::Parse { message, .. } => ConfigError::Parse {
             path: Some(path.display().to_string()),
             message,
         },
         other => other,
-    })
+    })?;
+    // A relative library path means relative to the configuration file; the resolved
+    // configuration (and so `--resume`) records it absolute.
+    let base = path.parent().unwrap_or(Path::new(""));
+    for e in &mut t.config.entrants {
+        if crate::plugin::is_path(&e.plugin) && Path::new(&e.plugin).is_relative() {
+            let joined = base.join(&e.plugin);
+            let absolute = std::path::absolute(&joined).unwrap_or(joined);
+            e.plugin = absolute.display().to_string();
+        }
+    }
+    Ok(t)
 }
 
 /// Applies TOML overrides to parameters and validates the result.
