@@ -1,0 +1,360 @@
+//! `expert`: the rule-based hierarchical task allocation and path planning of SPEC §8 (the
+//! paper's Expert, ref. hou2023hierarchical), on the toolkit's planner and trajectory predictor.
+//!
+//! Every step, for every agent (docs in `strategies/expert/README.md`):
+//! 1. **Chase** the nearest visible enemy if my advantage over it (cos of the angle between my
+//!    heading and the line to it) is at least its advantage over me; else **escape** to the
+//!    nearest random free candidate farther than d4 from every predicted cluster centre
+//!    (eq. 18–19). A chase, once begun, holds while its target stays visible.
+//! 2. With no enemy visible, **support** the nearest ally in communication range that is chasing
+//!    or escaping.
+//! 3. Otherwise **search** toward the nearest predicted cluster centre (eq. 17), recomputed when
+//!    the task changes, every h steps, or within 0.4 m of it.
+//!
+//! Motion goes through the toolkit's planner (never a move the arena would cut) with avoidance
+//! of allies; a chase closes in on the target's flank when it is not facing us head-on and coming.
+
+use glam::Vec2;
+use plugins_sdk::{
+    AgentView, Command, EnemyInfo, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use toolkit::{
+    geometry::{advantage, to_glam, to_sdk},
+    planner::Planner,
+    predict::{Prediction, Tracker, escape_candidates, nearest},
+};
+
+mod engage;
+
+pub use engage::{Engagement, engage};
+
+/// Distance to a search subgoal under which it is recomputed, m (SPEC §8).
+pub const SEARCH_REACHED: f32 = 0.4;
+/// How much worse my advantage (cos θ) may be than the enemy's for me to still chase it. An agent
+/// turns on the spot in one step, so a small deficit is one step's turn away; 1.0 makes the
+/// comparison escape only from an enemy behind me (my cos θ < 0) that faces me, the paper's
+/// escape condition `Adv < 0` (§III-C).
+pub const ADVANTAGE_TOLERANCE: f32 = 1.0;
+/// A searching agent farther than this (plus 0.25 m × √N) from the team's centroid rejoins it;
+/// one ahead of it by this much slows down, m.
+pub const COHESION_RADIUS: f32 = 1.5;
+/// Allies closer than this are steered away from, m.
+pub const ALLY_AVOID_RADIUS: f32 = 0.75;
+
+/// What one agent remembers between steps.
+#[derive(Clone, Copy, Debug)]
+struct Memory {
+    task: Task,
+    goal: Vec2,
+    since: u32,
+    target: Option<u32>,
+}
+
+/// The Expert strategy of SPEC §8.
+pub struct Expert {
+    params: Params,
+    map: MapInfo,
+    planner: Planner,
+    tracker: Tracker,
+    prediction: Prediction,
+    predicted_at: Option<(u32, usize)>,
+    candidates: Vec<Vec2>,
+    rng: ChaCha8Rng,
+    memory: Vec<Memory>,
+    scale: u32,
+    /// Enemy spawn zone centre x, for searching before anything is known.
+    enemy_x: f32,
+    /// Centroid of the living agents this step.
+    centroid: Vec2,
+    /// Living agents this step.
+    alive: usize,
+}
+
+impl Expert {
+    fn refresh_prediction(&mut self, step: u32) {
+        let n = self.tracker.tracks().len();
+        let stale = match self.predicted_at {
+            None => true,
+            Some((at, count)) => {
+                count != n || step >= at + self.params.subtask_steps.max(1)
+            }
+        };
+        if !stale {
+            return;
+        }
+        self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
+        let rng = &mut self.rng;
+        let mut uniform = || rng.random::<f32>();
+        self.candidates = escape_candidates(
+            self.prediction.centres(),
+            self.params.escape_distance,
+            self.params.escape_candidates,
+            &self.planner,
+            &self.map,
+            &mut uniform,
+        );
+        self.predicted_at = Some((step, n));
+    }
+
+    /// A search goal when no enemy has ever been located: sweep the enemy's spawn zone, one lane
+    /// per agent, then random free points.
+    fn blind_search_goal(&mut self, id: u32, pos: Vec2) -> Vec2 {
+        let lane = (id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
+        let g = self.planner.nearest_free(Vec2::new(self.enemy_x, lane));
+        if pos.distance(g) > 1.0 {
+            return g;
+        }
+        let p = Vec2::new(
+            self.rng.random::<f32>() * self.map.width,
+            self.rng.random::<f32>() * self.map.height,
+        );
+        self.planner.nearest_free(p)
+    }
+
+    fn decide_agent(&mut self, step: u32, a: &AgentView) -> Command {
+        let id = a.me.id;
+        let me = to_glam(a.me.pos);
+        let heading = a.me.heading;
+        let mem = self.memory[id as usize];
+        let max_step = self.params.max_speed * self.params.dt;
+        let allies: Vec<Vec2> = a.allies.iter().map(|x| to_glam(x.state.pos)).collect();
+
+        // 1. An enemy in view: chase or escape.
+        let visible = |e: &EnemyInfo| e.pos.is_finite() && e.vel.is_finite();
+        let nearest_enemy = a
+            .enemies
+            .iter()
+            .filter(|e| visible(e))
+            .min_by(|x, y| {
+                me.distance_squared(to_glam(x.pos))
+                    .total_cmp(&me.distance_squared(to_glam(y.pos)))
+            })
+            .copied();
+        if let Some(e) = nearest_enemy {
+            let target = if mem.task == Task::Chase {
+                // Hold the chase on its target while that one stays visible.
+                mem.target
+                    .and_then(|t| a.enemies.iter().find(|x| x.id == t && visible(x)).copied())
+                    .unwrap_or(e)
+            } else {
+                e
+            };
+            let ep = to_glam(target.pos);
+            let mine = advantage(me, heading, ep);
+            let theirs = advantage(ep, target.heading, me);
+            let keep = mem.task == Task::Chase && mem.target.is_some();
+            if keep || mine >= theirs - ADVANTAGE_TOLERANCE {
+                let others: Vec<EnemyInfo> = a
+                    .enemies
+                    .iter()
+                    .filter(|x| x.id != target.id && visible(x))
+                    .copied()
+                    .collect();
+                let Engagement { heading: h, speed } =
+                    engage(&self.planner, &self.params, me, heading, &target, &others, &allies);
+                let h = if speed > 0.0 {
+                    self.planner.avoid(me, h, speed * self.params.dt, &allies, 0.45)
+                } else {
+                    h
+                };
+                self.memory[id as usize] = Memory {
+                    task: Task::Chase,
+                    goal: ep,
+                    since: if mem.task == Task::Chase { mem.since } else { step },
+                    target: Some(target.id),
+                };
+                return Command {
+                    id,
+                    speed,
+                    heading: h,
+                    task: Task::Chase,
+                    subgoal: to_sdk(ep),
+                };
+            }
+            // Escape (eq. 19): the nearest candidate, kept for the subtask unless reached.
+            let goal = if mem.task == Task::Escape
+                && step < mem.since + self.params.subtask_steps
+                && me.distance(mem.goal) > SEARCH_REACHED
+            {
+                mem.goal
+            } else {
+                nearest(&self.candidates, me)
+                    .unwrap_or_else(|| self.planner.nearest_free(me + (me - ep).normalize_or_zero() * 3.0))
+            };
+            let since = if mem.task == Task::Escape && goal == mem.goal {
+                mem.since
+            } else {
+                step
+            };
+            self.memory[id as usize] = Memory {
+                task: Task::Escape,
+                goal,
+                since,
+                target: None,
+            };
+            return self.go(id, me, heading, goal, max_step, &allies, Task::Escape);
+        }
+
+        // 2. Support the nearest ally that is chasing or escaping.
+        let helped = a
+            .allies
+            .iter()
+            .filter(|x| matches!(x.task, Task::Chase | Task::Escape))
+            .min_by(|x, y| {
+                me.distance_squared(to_glam(x.state.pos))
+                    .total_cmp(&me.distance_squared(to_glam(y.state.pos)))
+            });
+        if let Some(ally) = helped {
+            // Head for what the ally is after (its subgoal) when chasing, else the ally.
+            let goal = if ally.task == Task::Chase && ally.subgoal.is_finite() {
+                to_glam(ally.subgoal)
+            } else {
+                to_glam(ally.state.pos)
+            };
+            self.memory[id as usize] = Memory {
+                task: Task::Support,
+                goal,
+                since: step,
+                target: None,
+            };
+            return self.go(id, me, heading, goal, max_step, &allies, Task::Support);
+        }
+
+        // 3. Search toward the nearest predicted cluster centre.
+        let recompute = mem.task != Task::Search
+            || step >= mem.since + self.params.subtask_steps
+            || me.distance(mem.goal) < SEARCH_REACHED;
+        let (goal, since) = if recompute {
+            let g = match self.prediction.nearest_centre(self.centroid) {
+                Some(c) => self.planner.nearest_free(c),
+                None => self.blind_search_goal(id, me),
+            };
+            (g, step)
+        } else {
+            (mem.goal, mem.since)
+        };
+        self.memory[id as usize] = Memory {
+            task: Task::Search,
+            goal,
+            since,
+            target: None,
+        };
+        // Search as one body (ours): an agent far from the team's centroid rejoins it first, and
+        // one ahead of it slows down, so that the team meets enemies together and outnumbers
+        // them where it fights.
+        let c = self.centroid;
+        let reach = COHESION_RADIUS + 0.25 * (self.alive as f32).sqrt();
+        if self.alive > 1 && me.distance(c) > reach {
+            return self.go_scaled(id, me, heading, c, goal, max_step, &allies, Task::Search);
+        }
+        let dir = (goal - c).normalize_or_zero();
+        let lead = (me - c).dot(dir);
+        let scale = (1.0 - lead / COHESION_RADIUS).clamp(0.35, 1.0);
+        self.go_scaled(id, me, heading, goal, goal, max_step * scale, &allies, Task::Search)
+    }
+
+    /// Like [`Expert::go`] toward `toward`, declaring `subgoal`.
+    #[allow(clippy::too_many_arguments)]
+    fn go_scaled(
+        &self,
+        id: u32,
+        me: Vec2,
+        heading: f32,
+        toward: Vec2,
+        subgoal: Vec2,
+        max_step: f32,
+        allies: &[Vec2],
+        task: Task,
+    ) -> Command {
+        let mut c = self.go(id, me, heading, toward, max_step, allies, task);
+        c.subgoal = to_sdk(subgoal);
+        c
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn go(
+        &self,
+        id: u32,
+        me: Vec2,
+        heading: f32,
+        goal: Vec2,
+        max_step: f32,
+        allies: &[Vec2],
+        task: Task,
+    ) -> Command {
+        let (h, len) = self.planner.steer(me, goal, max_step, heading);
+        let h = self
+            .planner
+            .avoid(me, h, len, allies, ALLY_AVOID_RADIUS);
+        Command {
+            id,
+            speed: len / self.params.dt,
+            heading: h,
+            task,
+            subgoal: to_sdk(goal),
+        }
+    }
+}
+
+impl Strategy for Expert {
+    const NAME: &'static str = "expert";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const DESCRIPTION: &'static str =
+        "rule-based task allocation (chase/escape/support/search) with trajectory prediction (SPEC §8)";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        if !info.config.trim().is_empty() {
+            return Err(format!(
+                "invalid configuration: expert takes no configuration, got {:?}",
+                info.config.as_str()
+            ));
+        }
+        let params = info.params;
+        let enemy_x = match info.side {
+            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
+            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
+        };
+        Ok(Expert {
+            planner: Planner::new(&info.map, &params),
+            map: info.map.clone(),
+            params,
+            tracker: Tracker::new(),
+            prediction: Prediction::default(),
+            predicted_at: None,
+            candidates: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(info.seed),
+            memory: vec![
+                Memory {
+                    task: Task::Search,
+                    goal: Vec2::ZERO,
+                    since: 0,
+                    target: None,
+                };
+                info.scale as usize
+            ],
+            scale: info.scale,
+            enemy_x,
+            centroid: Vec2::ZERO,
+            alive: 0,
+        })
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        self.tracker.update(view, &self.params, self.planner.rects());
+        self.refresh_prediction(view.step);
+        let n = view.agents.len().max(1) as f32;
+        self.alive = view.agents.len();
+        self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
+        for a in view.agents.iter() {
+            if a.me.id as usize >= self.memory.len() {
+                return Err(format!("agent id {} out of range", a.me.id));
+            }
+            out.push(self.decide_agent(view.step, a));
+        }
+        Ok(())
+    }
+}
+
+plugins_sdk::export_strategy!(Expert);
