@@ -1,0 +1,149 @@
+//! The fitness of one candidate move: benefit − threat − collision risk (+ positional guidance).
+
+use glam::Vec2;
+use plugins_sdk::{EnemyInfo, Params};
+use toolkit::{
+    geometry::{advantage, in_sector, line_of_sight, to_glam, unit},
+    planner::Planner,
+};
+
+/// Weights of the fitness terms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights {
+    /// Weight of the expected hits enemies make on me (benefit has weight 1).
+    pub threat: f32,
+    /// Penalty per ally within 2ρ2 of the candidate position.
+    pub ally_contact: f32,
+    /// Penalty for a move the arena would cut (obstacle or wall contact).
+    pub blocked: f32,
+    /// Weight of the angular-advantage term (mine − its, over enemies within reach).
+    pub advantage: f32,
+    /// Weight per metre of distance to the nearest enemy beyond the attack radius.
+    pub closing: f32,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights {
+            threat: 1.0,
+            ally_contact: 0.3,
+            blocked: 5.0,
+            advantage: 0.08,
+            closing: 0.15,
+        }
+    }
+}
+
+/// An enemy as the fitness sees it: where it will be after its move, its heading, whether it
+/// is likely to aim at me (I am the nearest of my team to it).
+#[derive(Clone, Copy, Debug)]
+struct Foe {
+    next: Vec2,
+    heading: f32,
+    /// Distance from it to the nearest of my allies (other than me).
+    nearest_ally: f32,
+}
+
+/// What one agent's fitness evaluations share in a step.
+#[derive(Clone, Debug)]
+pub struct Scene<'a> {
+    params: &'a Params,
+    planner: &'a Planner,
+    me: Vec2,
+    foes: Vec<Foe>,
+    allies: Vec<Vec2>,
+}
+
+impl<'a> Scene<'a> {
+    /// The scene of an agent at `me` with `enemies` in reach, `allies` in communication range,
+    /// and the positions of the whole `team` (to judge whom an enemy will aim at).
+    pub fn new(
+        params: &'a Params,
+        planner: &'a Planner,
+        me: Vec2,
+        enemies: &[EnemyInfo],
+        allies: &[Vec2],
+        team: &[Vec2],
+    ) -> Scene<'a> {
+        let foes = enemies
+            .iter()
+            .map(|e| {
+                let p = to_glam(e.pos);
+                let nearest_ally = team
+                    .iter()
+                    .filter(|t| t.distance_squared(me) > 1e-8)
+                    .map(|t| t.distance(p))
+                    .fold(f32::INFINITY, f32::min);
+                Foe {
+                    next: p + to_glam(e.vel) * params.dt,
+                    heading: e.heading,
+                    nearest_ally,
+                }
+            })
+            .collect();
+        Scene {
+            params,
+            planner,
+            me,
+            foes,
+            allies: allies.to_vec(),
+        }
+    }
+}
+
+/// Fitness of moving at `speed` with `heading` this step.
+///
+/// - benefit: ε if an enemy (at its predicted next position) lies in my sector and sight;
+/// - threat: for each enemy in range and sight of the new position, ε × the chance it shoots
+///   me: 1 when I would be the nearest of my team to it (it can turn onto me in one step),
+///   0.3 when someone else is nearer but I am in its current sector, 0.05 otherwise;
+/// - collision risk: a cut move, allies within 2ρ2;
+/// - guidance: advantage cos θ (mine minus its, its counted only when it would aim at me)
+///   toward enemies within reach, and distance to the nearest one beyond attack range.
+pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 {
+    let p = scene.params;
+    let next = scene.me + unit(heading) * speed * p.dt;
+    if !scene.planner.move_ok(scene.me, next) && speed > 0.0 {
+        return -w.blocked;
+    }
+    let rects = scene.planner.rects();
+    let half = 0.5 * p.attack_angle;
+    let eps = p.hit_probability;
+    let mut benefit: f32 = 0.0;
+    let mut threat = 0.0;
+    let mut guide = 0.0;
+    let mut nearest = f32::INFINITY;
+    for f in &scene.foes {
+        let d = next.distance(f.next);
+        nearest = nearest.min(d);
+        let sight = d <= p.attack_radius && line_of_sight(next, f.next, rects);
+        if sight && in_sector(next, heading, f.next, p.attack_radius, half) {
+            benefit = eps;
+        }
+        let aims_at_me = d <= f.nearest_ally;
+        if sight {
+            let chance = if aims_at_me {
+                1.0
+            } else if in_sector(f.next, f.heading, next, p.attack_radius, half) {
+                0.3
+            } else {
+                0.05
+            };
+            threat += eps * chance;
+        }
+        let theirs = if aims_at_me {
+            advantage(f.next, f.heading, next)
+        } else {
+            -1.0
+        };
+        guide += (advantage(next, heading, f.next) - theirs) / (1.0 + d);
+    }
+    let mut contact = 0.0;
+    for a in &scene.allies {
+        if a.distance_squared(next) < (2.0 * p.body_radius).powi(2) {
+            contact += 1.0;
+        }
+    }
+    benefit - w.threat * threat - w.ally_contact * contact + w.advantage * guide
+        - w.closing * (nearest - p.attack_radius * 0.85).max(0.0)
+}

@@ -1,0 +1,268 @@
+//! `heuristic`: the evolutionary attack strategy of SPEC §8 (the paper's Heuristic, ref.
+//! liu2022evolutionary), a documented reconstruction (design and parameters in
+//! `strategies/heuristic/README.md`).
+//!
+//! Each step, every agent with an enemy in reach evolves a small population of candidate next
+//! moves (speed, heading) within one step of reach: Gaussian mutation around the fittest, with
+//! elitist selection, over a few generations. A candidate's fitness is the expected hits it can
+//! make from its next position and heading, minus the expected hits the enemies can make on it,
+//! minus a collision risk, plus a small positional term (angular advantage and closing distance)
+//! that guides the search between shots. With nothing in reach the agent approaches the nearest
+//! predicted enemy location along the toolkit's planner. Randomness comes from a ChaCha8 stream
+//! seeded with the match seed of `MatchInfo`, so a match is reproducible.
+
+use glam::Vec2;
+use plugins_sdk::{
+    AgentView, Command, EnemyInfo, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use toolkit::{
+    geometry::{advantage, heading_of, in_sector, line_of_sight, to_glam, to_sdk, unit},
+    planner::Planner,
+    predict::{Prediction, Tracker},
+};
+
+mod fitness;
+
+pub use fitness::{Scene, Weights, fitness};
+
+/// Parameters of the evolutionary search (see the README for their reasons).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evolution {
+    /// Candidates per generation.
+    pub population: usize,
+    /// Generations per step.
+    pub generations: usize,
+    /// Survivors kept unchanged into the next generation (elitism).
+    pub elite: usize,
+    /// Initial standard deviation of the heading mutation, rad.
+    pub sigma_heading: f32,
+    /// Initial standard deviation of the speed mutation, as a fraction of max speed.
+    pub sigma_speed: f32,
+    /// Factor applied to both deviations after each generation.
+    pub anneal: f32,
+    /// An enemy within this distance (and line of sight) puts the agent in evolutionary mode, m.
+    pub reach: f32,
+}
+
+impl Default for Evolution {
+    fn default() -> Self {
+        Evolution {
+            population: 16,
+            generations: 4,
+            elite: 4,
+            sigma_heading: 0.6,
+            sigma_speed: 0.35,
+            anneal: 0.6,
+            reach: 3.0,
+        }
+    }
+}
+
+/// The Heuristic strategy of SPEC §8.
+pub struct Heuristic {
+    params: Params,
+    map: MapInfo,
+    planner: Planner,
+    tracker: Tracker,
+    prediction: Prediction,
+    predicted_at: Option<(u32, usize)>,
+    rng: ChaCha8Rng,
+    evolution: Evolution,
+    weights: Weights,
+    scale: u32,
+    enemy_x: f32,
+    /// Scratch: (speed, heading, fitness) of the population.
+    pop: Vec<(f32, f32, f32)>,
+}
+
+impl Heuristic {
+    fn refresh_prediction(&mut self, step: u32) {
+        let n = self.tracker.tracks().len();
+        let stale = match self.predicted_at {
+            None => true,
+            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
+        };
+        if stale {
+            self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
+            self.predicted_at = Some((step, n));
+        }
+    }
+
+    fn approach_goal(&mut self, id: u32, me: Vec2) -> Vec2 {
+        if let Some(t) = self
+            .tracker
+            .tracks()
+            .iter()
+            .min_by(|a, b| a.pos.distance_squared(me).total_cmp(&b.pos.distance_squared(me)))
+        {
+            return self.planner.nearest_free(t.pos);
+        }
+        if let Some(c) = self.prediction.nearest_centre(me) {
+            return self.planner.nearest_free(c);
+        }
+        let lane = (id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
+        let g = self.planner.nearest_free(Vec2::new(self.enemy_x, lane));
+        if me.distance(g) > 1.0 {
+            g
+        } else {
+            self.planner.nearest_free(Vec2::new(
+                self.rng.random::<f32>() * self.map.width,
+                self.rng.random::<f32>() * self.map.height,
+            ))
+        }
+    }
+
+    fn decide_agent(&mut self, a: &AgentView, team: &[Vec2]) -> Command {
+        let id = a.me.id;
+        let me = to_glam(a.me.pos);
+        let dt = self.params.dt;
+        let max_step = self.params.max_speed * dt;
+        let allies: Vec<Vec2> = a.allies.iter().map(|x| to_glam(x.state.pos)).collect();
+        let rects = self.planner.rects();
+        let near: Vec<EnemyInfo> = a
+            .enemies
+            .iter()
+            .filter(|e| {
+                let p = to_glam(e.pos);
+                p.is_finite()
+                    && e.vel.is_finite()
+                    && p.distance(me) <= self.evolution.reach
+                    && line_of_sight(me, p, rects)
+            })
+            .copied()
+            .collect();
+        if near.is_empty() {
+            let goal = self.approach_goal(id, me);
+            let (h, len) = self.planner.steer(me, goal, max_step, a.me.heading);
+            let h = self.planner.avoid(me, h, len, &allies, 0.9);
+            return Command {
+                id,
+                speed: len / dt,
+                heading: h,
+                task: Task::Search,
+                subgoal: to_sdk(goal),
+            };
+        }
+        let scene = Scene::new(&self.params, &self.planner, me, &near, &allies, team);
+        let nearest = near
+            .iter()
+            .map(|e| to_glam(e.pos))
+            .min_by(|x, y| x.distance_squared(me).total_cmp(&y.distance_squared(me)))
+            .expect("non-empty");
+        let face = heading_of(nearest - me, a.me.heading);
+        let ev = self.evolution;
+        let vmax = self.params.max_speed;
+        // Seeds: stand facing the nearest enemy, rush it, back away, keep the last heading,
+        // then random moves.
+        self.pop.clear();
+        for (s, h) in [
+            (0.0, face),
+            (vmax, face),
+            (vmax, face + std::f32::consts::PI),
+            (vmax, a.me.heading),
+            (0.5 * vmax, face + 1.2),
+            (0.5 * vmax, face - 1.2),
+        ] {
+            self.pop.push((s, h, 0.0));
+        }
+        while self.pop.len() < ev.population {
+            let s = self.rng.random::<f32>() * vmax;
+            let h = (self.rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
+            self.pop.push((s, h, 0.0));
+        }
+        let (mut sh, mut ss) = (ev.sigma_heading, ev.sigma_speed * vmax);
+        for g in 0..ev.generations {
+            for c in self.pop.iter_mut() {
+                c.2 = fitness(&scene, &self.weights, c.0, c.1);
+            }
+            self.pop.sort_by(|x, y| y.2.total_cmp(&x.2));
+            if g + 1 == ev.generations {
+                break;
+            }
+            // Children of the elite replace the rest.
+            for k in ev.elite..ev.population {
+                let parent = self.pop[k % ev.elite];
+                let ns = (parent.0 + gauss(&mut self.rng) * ss).clamp(0.0, vmax);
+                let nh = parent.1 + gauss(&mut self.rng) * sh;
+                self.pop[k] = (ns, nh, 0.0);
+            }
+            sh *= ev.anneal;
+            ss *= ev.anneal;
+        }
+        let (speed, heading, _) = self.pop[0];
+        let heading = toolkit::geometry::wrap_angle(heading);
+        let next = me + unit(heading) * speed * dt;
+        let task = if next.distance(nearest) > me.distance(nearest) + 0.5 * max_step
+            && advantage(nearest, face + std::f32::consts::PI, me) > 0.0
+        {
+            Task::Escape
+        } else {
+            Task::Chase
+        };
+        let _ = in_sector;
+        Command {
+            id,
+            speed,
+            heading,
+            task,
+            subgoal: to_sdk(if task == Task::Chase { nearest } else { next }),
+        }
+    }
+}
+
+/// A standard normal draw (Box–Muller), from the strategy's own stream.
+fn gauss(rng: &mut ChaCha8Rng) -> f32 {
+    let u1: f32 = rng.random::<f32>().max(1e-7);
+    let u2: f32 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
+impl Strategy for Heuristic {
+    const NAME: &'static str = "heuristic";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const DESCRIPTION: &'static str =
+        "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        if !info.config.trim().is_empty() {
+            return Err(format!(
+                "invalid configuration: heuristic takes no configuration, got {:?}",
+                info.config.as_str()
+            ));
+        }
+        let params = info.params;
+        let enemy_x = match info.side {
+            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
+            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
+        };
+        let evolution = Evolution::default();
+        Ok(Heuristic {
+            planner: Planner::new(&info.map, &params),
+            map: info.map.clone(),
+            params,
+            tracker: Tracker::new(),
+            prediction: Prediction::default(),
+            predicted_at: None,
+            rng: ChaCha8Rng::seed_from_u64(info.seed),
+            evolution,
+            weights: Weights::default(),
+            scale: info.scale,
+            enemy_x,
+            pop: Vec::with_capacity(evolution.population),
+        })
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        self.tracker.update(view, &self.params, self.planner.rects());
+        self.refresh_prediction(view.step);
+        let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
+        for a in view.agents.iter() {
+            out.push(self.decide_agent(a, &team));
+        }
+        Ok(())
+    }
+}
+
+plugins_sdk::export_strategy!(Heuristic);
