@@ -72,7 +72,7 @@ pub fn engage(
         }
     };
     if near && los && !aimed_at_me {
-        return close_to((nearest_ally + 0.12).clamp(0.5, HOLD_DISTANCE));
+        return close_to((nearest_ally + 0.12).clamp(0.65, HOLD_DISTANCE));
     }
     if d <= params.attack_radius * 0.97 && los {
         return close_to(HOLD_DISTANCE);

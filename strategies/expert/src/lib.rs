@@ -24,6 +24,7 @@ use toolkit::{
     geometry::{advantage, to_glam, to_sdk},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
+    team::{cohesive, ring_slot},
 };
 
 mod engage;
@@ -39,9 +40,9 @@ pub const SEARCH_REACHED: f32 = 0.4;
 pub const ADVANTAGE_TOLERANCE: f32 = 1.0;
 /// A searching agent farther than this (plus 0.25 m × √N) from the team's centroid rejoins it;
 /// one ahead of it by this much slows down, m.
-pub const COHESION_RADIUS: f32 = 1.5;
+pub const COHESION_RADIUS: f32 = 2.5;
 /// Allies closer than this are steered away from, m.
-pub const ALLY_AVOID_RADIUS: f32 = 0.75;
+pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
 /// What one agent remembers between steps.
 #[derive(Clone, Copy, Debug)]
@@ -228,7 +229,9 @@ impl Expert {
             || me.distance(mem.goal) < SEARCH_REACHED;
         let (goal, since) = if recompute {
             let g = match self.prediction.nearest_centre(self.centroid) {
-                Some(c) => self.planner.nearest_free(c),
+                // Each agent aims at its own slot on a ring around the centre, so that the team
+                // does not pile onto one point.
+                Some(c) => self.planner.nearest_free(ring_slot(c, id, self.scale)),
                 None => self.blind_search_goal(id, me),
             };
             (g, step)
@@ -244,15 +247,9 @@ impl Expert {
         // Search as one body (ours): an agent far from the team's centroid rejoins it first, and
         // one ahead of it slows down, so that the team meets enemies together and outnumbers
         // them where it fights.
-        let c = self.centroid;
-        let reach = COHESION_RADIUS + 0.25 * (self.alive as f32).sqrt();
-        if self.alive > 1 && me.distance(c) > reach {
-            return self.go_scaled(id, me, heading, c, goal, max_step, &allies, Task::Search);
-        }
-        let dir = (goal - c).normalize_or_zero();
-        let lead = (me - c).dot(dir);
-        let scale = (1.0 - lead / COHESION_RADIUS).clamp(0.35, 1.0);
-        self.go_scaled(id, me, heading, goal, goal, max_step * scale, &allies, Task::Search)
+        let (toward, scale) =
+            cohesive(me, self.centroid, goal, self.alive, COHESION_RADIUS);
+        self.go_scaled(id, me, heading, toward, goal, max_step * scale, &allies, Task::Search)
     }
 
     /// Like [`Expert::go`] toward `toward`, declaring `subgoal`.

@@ -29,7 +29,7 @@ impl Default for Weights {
             ally_contact: 0.3,
             blocked: 5.0,
             advantage: 0.08,
-            closing: 0.15,
+            closing: 0.5,
         }
     }
 }
@@ -42,6 +42,8 @@ struct Foe {
     heading: f32,
     /// Distance from it to the nearest of my allies (other than me).
     nearest_ally: f32,
+    /// Whether it has been seen to move or turn (a standing enemy keeps its sector fixed).
+    active: bool,
 }
 
 /// What one agent's fitness evaluations share in a step.
@@ -52,6 +54,8 @@ pub struct Scene<'a> {
     me: Vec2,
     foes: Vec<Foe>,
     allies: Vec<Vec2>,
+    /// The planner's next waypoint toward the nearest enemy (the enemy itself when in sight).
+    waypoint: Vec2,
 }
 
 impl<'a> Scene<'a> {
@@ -62,12 +66,14 @@ impl<'a> Scene<'a> {
         planner: &'a Planner,
         me: Vec2,
         enemies: &[EnemyInfo],
+        active: &[bool],
         allies: &[Vec2],
         team: &[Vec2],
     ) -> Scene<'a> {
-        let foes = enemies
+        let foes: Vec<Foe> = enemies
             .iter()
-            .map(|e| {
+            .zip(active)
+            .map(|(e, &active)| {
                 let p = to_glam(e.pos);
                 let nearest_ally = team
                     .iter()
@@ -78,15 +84,22 @@ impl<'a> Scene<'a> {
                     next: p + to_glam(e.vel) * params.dt,
                     heading: e.heading,
                     nearest_ally,
+                    active,
                 }
             })
             .collect();
+        let nearest = foes
+            .iter()
+            .map(|f: &Foe| f.next)
+            .min_by(|a, b| a.distance_squared(me).total_cmp(&b.distance_squared(me)))
+            .unwrap_or(me);
         Scene {
             params,
             planner,
             me,
             foes,
             allies: allies.to_vec(),
+            waypoint: planner.next_waypoint(me, nearest),
         }
     }
 }
@@ -95,8 +108,9 @@ impl<'a> Scene<'a> {
 ///
 /// - benefit: ε if an enemy (at its predicted next position) lies in my sector and sight;
 /// - threat: for each enemy in range and sight of the new position, ε × the chance it shoots
-///   me: 1 when I would be the nearest of my team to it (it can turn onto me in one step),
-///   0.3 when someone else is nearer but I am in its current sector, 0.05 otherwise;
+///   me: for an enemy never seen to move or turn, 1 inside its current sector and 0 outside;
+///   for an active one, 1 when I would be the nearest of my team to it (it can turn onto me in
+///   one step), 0.3 when someone else is nearer but I am in its current sector, 0.05 otherwise;
 /// - collision risk: a cut move, allies within 2ρ2;
 /// - guidance: advantage cos θ (mine minus its, its counted only when it would aim at me)
 ///   toward enemies within reach, and distance to the nearest one beyond attack range.
@@ -121,17 +135,18 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
             benefit = eps;
         }
         let aims_at_me = d <= f.nearest_ally;
+        let in_its_sector = in_sector(f.next, f.heading, next, p.attack_radius, half);
         if sight {
-            let chance = if aims_at_me {
-                1.0
-            } else if in_sector(f.next, f.heading, next, p.attack_radius, half) {
-                0.3
-            } else {
-                0.05
+            let chance = match (f.active, aims_at_me, in_its_sector) {
+                (false, _, true) => 1.0,
+                (false, _, false) => 0.0,
+                (true, true, _) => 1.0,
+                (true, false, true) => 0.3,
+                (true, false, false) => 0.05,
             };
             threat += eps * chance;
         }
-        let theirs = if aims_at_me {
+        let theirs = if aims_at_me || !f.active {
             advantage(f.next, f.heading, next)
         } else {
             -1.0
@@ -145,5 +160,25 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
         }
     }
     benefit - w.threat * threat - w.ally_contact * contact + w.advantage * guide
-        - w.closing * (nearest - p.attack_radius * 0.85).max(0.0)
+        - w.closing * closing(scene, next, nearest)
 }
+
+/// Distance still to close: to the nearest enemy beyond 0.85 ρ1 when the way is straight, else
+/// along the planner's path (its next waypoint plus the straight rest), so that a wall between
+/// agent and enemy does not trap the search in a local optimum.
+fn closing(scene: &Scene<'_>, next: Vec2, nearest: f32) -> f32 {
+    let keep = scene.params.attack_radius * 0.85;
+    let wp = scene.waypoint;
+    let target = scene
+        .foes
+        .iter()
+        .map(|f| f.next)
+        .min_by(|a, b| a.distance_squared(scene.me).total_cmp(&b.distance_squared(scene.me)))
+        .unwrap_or(wp);
+    if wp.distance_squared(target) < 1e-6 {
+        (nearest - keep).max(0.0)
+    } else {
+        next.distance(wp) + wp.distance(target) - keep
+    }
+}
+

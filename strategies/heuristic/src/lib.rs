@@ -21,7 +21,11 @@ use toolkit::{
     geometry::{advantage, heading_of, in_sector, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker},
+    team::{cohesive, ring_slot},
 };
+
+/// Cohesion radius of the approach (as the Expert's), m.
+pub const COHESION_RADIUS: f32 = 2.5;
 
 mod fitness;
 
@@ -73,6 +77,8 @@ pub struct Heuristic {
     weights: Weights,
     scale: u32,
     enemy_x: f32,
+    /// Centroid of the living agents this step.
+    centroid: Vec2,
     /// Scratch: (speed, heading, fitness) of the population.
     pop: Vec<(f32, f32, f32)>,
 }
@@ -91,13 +97,15 @@ impl Heuristic {
     }
 
     fn approach_goal(&mut self, id: u32, me: Vec2) -> Vec2 {
+        // The known enemy nearest to the team, approached on the agent's own ring slot.
+        let c = self.centroid;
         if let Some(t) = self
             .tracker
             .tracks()
             .iter()
-            .min_by(|a, b| a.pos.distance_squared(me).total_cmp(&b.pos.distance_squared(me)))
+            .min_by(|a, b| a.pos.distance_squared(c).total_cmp(&b.pos.distance_squared(c)))
         {
-            return self.planner.nearest_free(t.pos);
+            return self.planner.nearest_free(ring_slot(t.pos, id, self.scale));
         }
         if let Some(c) = self.prediction.nearest_centre(me) {
             return self.planner.nearest_free(c);
@@ -135,7 +143,10 @@ impl Heuristic {
             .collect();
         if near.is_empty() {
             let goal = self.approach_goal(id, me);
-            let (h, len) = self.planner.steer(me, goal, max_step, a.me.heading);
+            let (toward, scale) = cohesive(me, self.centroid, goal, team.len(), COHESION_RADIUS);
+            let (h, len) = self
+                .planner
+                .steer(me, toward, max_step * scale, a.me.heading);
             let h = self.planner.avoid(me, h, len, &allies, 0.9);
             return Command {
                 id,
@@ -145,7 +156,11 @@ impl Heuristic {
                 subgoal: to_sdk(goal),
             };
         }
-        let scene = Scene::new(&self.params, &self.planner, me, &near, &allies, team);
+        let active: Vec<bool> = near
+            .iter()
+            .map(|e| self.tracker.get(e.id).is_none_or(|t| t.active))
+            .collect();
+        let scene = Scene::new(&self.params, &self.planner, me, &near, &active, &allies, team);
         let nearest = near
             .iter()
             .map(|e| to_glam(e.pos))
@@ -251,6 +266,7 @@ impl Strategy for Heuristic {
             scale: info.scale,
             enemy_x,
             pop: Vec::with_capacity(evolution.population),
+            centroid: Vec2::ZERO,
         })
     }
 
@@ -258,6 +274,7 @@ impl Strategy for Heuristic {
         self.tracker.update(view, &self.params, self.planner.rects());
         self.refresh_prediction(view.step);
         let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
+        self.centroid = team.iter().copied().sum::<Vec2>() / team.len().max(1) as f32;
         for a in view.agents.iter() {
             out.push(self.decide_agent(a, &team));
         }

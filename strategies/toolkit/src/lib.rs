@@ -7,6 +7,7 @@
 //!   of allies;
 //! - [`predict`]: the trajectory prediction model of the paper (eq. 14–19): enemy tracks, the
 //!   second-order rollout with potential-field correction, and the search and escape subgoals;
+//! - [`team`]: moving as one body (cohesion, ring slots around a shared goal);
 //! - [`cluster`]: Ward agglomerative clustering (kodama) with the cut chosen by silhouette score.
 //!
 //! The crate depends on the SDK, glam and kodama only; randomness (escape candidates) comes from
@@ -18,5 +19,6 @@ pub mod cluster;
 pub mod geometry;
 pub mod planner;
 pub mod predict;
+pub mod team;
 
 pub use glam::Vec2;

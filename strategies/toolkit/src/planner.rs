@@ -13,12 +13,16 @@ use plugins_sdk::{MapInfo, Params};
 
 use crate::geometry::{Aabb, heading_of, unit};
 
-/// Extra clearance beyond the body radius kept from obstacles while planning, m.
-pub const DEFAULT_MARGIN: f32 = 0.12;
+/// Extra clearance beyond the body radius kept from obstacles while planning, m: with it the
+/// centre stays farther than ρ2 + ρ3 from every covering circle (no collision event).
+pub const DEFAULT_MARGIN: f32 = 0.16;
 
 /// How far corner nodes sit outside the grown rectangles, m, so that a path along an edge is
 /// clear of it.
 const NODE_OFFSET: f32 = 0.02;
+
+/// Margin of the fallback planner for narrow gaps, m.
+const FALLBACK_MARGIN: f32 = 0.03;
 
 /// A planner for one static map.
 #[derive(Clone, Debug)]
@@ -39,6 +43,9 @@ pub struct Planner {
     /// Bounds of a centre the arena accepts (body radius from the walls).
     hard_lo: Vec2,
     hard_hi: Vec2,
+    /// The same map with a hair of margin, used where the margin closes every way (obstacles
+    /// may stand only 0.8 m apart, less than twice the planning clearance).
+    fallback: Option<Box<Planner>>,
 }
 
 impl Planner {
@@ -66,6 +73,7 @@ impl Planner {
             hi,
             hard_lo,
             hard_hi,
+            fallback: None,
         };
         let mut nodes = Vec::new();
         for r in &p.soft {
@@ -94,6 +102,9 @@ impl Planner {
         }
         p.nodes = nodes;
         p.adj = adj;
+        if margin > FALLBACK_MARGIN {
+            p.fallback = Some(Box::new(Planner::with_margin(map, body, FALLBACK_MARGIN)));
+        }
         p
     }
 
@@ -235,8 +246,12 @@ impl Planner {
             }
         }
         if !dist[n + 1].is_finite() {
-            // Unreachable with clearance (should not happen on arena maps): head straight.
-            return vec![goal];
+            // The margin closes every way: plan through the narrow gaps with a hair of margin;
+            // if even that fails (not on arena maps), head straight.
+            return match &self.fallback {
+                Some(f) => f.path(start, goal),
+                None => vec![goal],
+            };
         }
         let mut out = vec![goal];
         let mut k = prev[n + 1];
@@ -280,7 +295,8 @@ impl Planner {
 
     /// Bends a step of `len` metres in direction `heading` away from `others` (allies) within
     /// `radius`, keeping the step free of obstacles; returns the new heading. The bend is a
-    /// blend of the desired direction and a repulsion, so the goal is still approached.
+    /// blend of the desired direction and a repulsion that grows as an ally nears contact, when it
+    /// may turn the agent away for a step.
     pub fn avoid(&self, pos: Vec2, heading: f32, len: f32, others: &[Vec2], radius: f32) -> f32 {
         let want = unit(heading);
         let mut push = Vec2::ZERO;
@@ -294,13 +310,10 @@ impl Planner {
         if push == Vec2::ZERO {
             return heading;
         }
-        let dir = (want + push * 1.5).normalize_or(want);
-        // Never turn back: keep progress toward the goal.
-        let dir = if dir.dot(want) < 0.2 {
-            (want + (dir - want * dir.dot(want)).normalize_or_zero() * 0.9).normalize_or(want)
-        } else {
-            dir
-        };
+        // Weak pushes blend in; a push from an ally nearly in contact dominates (it may slow
+        // progress for a step but keeps bodies apart).
+        let strength = push.length();
+        let dir = (want + push * (1.5 + 4.0 * strength)).normalize_or(want);
         let h = heading_of(dir, heading);
         if len <= 0.0 || self.move_ok(pos, pos + dir * len) {
             h
@@ -419,10 +432,15 @@ mod tests {
         let m = map(&[]);
         let p = Planner::new(&m, &Params::default());
         let pos = Vec2::new(5.0, 5.0);
-        let h = p.avoid(pos, 0.0, 0.2, &[Vec2::new(5.3, 5.1)], 0.8);
+        // An ally ahead and to the left, not yet close: bend right, keep going forward.
+        let h = p.avoid(pos, 0.0, 0.2, &[Vec2::new(5.6, 5.3)], 0.8);
         let dir = unit(h);
         assert!(dir.x > 0.0, "still forward: {dir}");
         assert!(dir.y < 0.0, "bent away from the ally: {dir}");
+        // Nearly in contact: the step takes it away from the ally.
+        let ally = Vec2::new(5.3, 5.1);
+        let h = p.avoid(pos, 0.0, 0.2, &[ally], 0.8);
+        assert!((pos + unit(h) * 0.2).distance(ally) > pos.distance(ally));
         assert_eq!(p.avoid(pos, 0.0, 0.2, &[Vec2::new(9.0, 5.0)], 0.8), 0.0);
     }
 }

@@ -31,6 +31,9 @@ pub struct Track {
     pub heading: f32,
     /// Step of the last observation.
     pub seen: u32,
+    /// Whether it has ever been seen to turn or move (an enemy that never does, such as a
+    /// standing one, keeps its attack sector where it is).
+    pub active: bool,
 }
 
 /// The history of the enemies, updated from each step's team view.
@@ -48,6 +51,14 @@ impl Tracker {
     /// The current tracks, in id order.
     pub fn tracks(&self) -> &[Track] {
         &self.tracks
+    }
+
+    /// The track of enemy `id`, if any.
+    pub fn get(&self, id: u32) -> Option<&Track> {
+        self.tracks
+            .binary_search_by_key(&id, |t| t.id)
+            .ok()
+            .map(|k| &self.tracks[k])
     }
 
     /// Folds in what the team learns this step: team intel first, then each agent's own
@@ -70,6 +81,9 @@ impl Tracker {
                         return;
                     }
                     t.prev_vel = if t.seen + 1 == step { t.vel } else { vel };
+                    t.active |= (e.heading - t.heading).abs() > 1e-4
+                        || pos.distance_squared(t.pos) > 1e-6
+                        || vel.length_squared() > 1e-6;
                     t.vel = vel;
                     t.pos = pos;
                     t.heading = e.heading;
@@ -84,6 +98,7 @@ impl Tracker {
                         prev_vel: vel,
                         heading: e.heading,
                         seen: step,
+                        active: vel.length_squared() > 1e-6,
                     },
                 ),
             }
@@ -245,6 +260,7 @@ mod tests {
             prev_vel: prev,
             heading: 0.0,
             seen: 0,
+            active: true,
         }
     }
 

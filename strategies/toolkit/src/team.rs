@@ -1,0 +1,60 @@
+//! Team-level movement shared by the strategies: moving as one body.
+
+use glam::Vec2;
+
+/// Where an agent of a team moving as one body toward `goal` should head this step, and the
+/// fraction of its full step to take.
+///
+/// An agent farther than `radius + 0.25·√alive` from the team's `centroid` rejoins it (full
+/// step toward the centroid); one ahead of the centroid along the way to the goal slows down
+/// (down to 35 % of a step when it leads by `radius`), so that the team meets the enemy together
+/// and outnumbers it where it fights.
+pub fn cohesive(me: Vec2, centroid: Vec2, goal: Vec2, alive: usize, radius: f32) -> (Vec2, f32) {
+    let reach = radius + 0.25 * (alive as f32).sqrt();
+    if alive > 1 && me.distance(centroid) > reach {
+        return (centroid, 1.0);
+    }
+    let dir = (goal - centroid).normalize_or_zero();
+    let lead = (me - centroid).dot(dir);
+    (goal, (1.0 - lead / radius).clamp(0.35, 1.0))
+}
+
+/// The slot of agent `id` of `n` on a ring of radius `0.45·√n` around `centre`, so that a team
+/// heading for one point does not pile onto it.
+pub fn ring_slot(centre: Vec2, id: u32, n: u32) -> Vec2 {
+    let ring = 0.45 * (n as f32).sqrt();
+    let a = std::f32::consts::TAU * id as f32 / n.max(1) as f32;
+    centre + crate::geometry::unit(a) * ring
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stragglers_rejoin_and_leaders_wait() {
+        let c = Vec2::new(5.0, 10.0);
+        let goal = Vec2::new(25.0, 10.0);
+        let (to, f) = cohesive(Vec2::new(5.0, 2.0), c, goal, 5, 2.5);
+        assert_eq!((to, f), (c, 1.0));
+        let (to, f) = cohesive(Vec2::new(6.5, 10.0), c, goal, 5, 2.5);
+        assert_eq!(to, goal);
+        assert!((f - 0.4).abs() < 1e-5, "{f}");
+        let (_, f) = cohesive(Vec2::new(4.0, 10.0), c, goal, 5, 2.5);
+        assert_eq!(f, 1.0);
+        // Alone: always straight to the goal at full step.
+        assert_eq!(cohesive(Vec2::new(0.0, 0.0), c, goal, 1, 2.5), (goal, 1.0));
+    }
+
+    #[test]
+    fn ring_slots_are_distinct_and_at_the_radius() {
+        let c = Vec2::new(10.0, 10.0);
+        let slots: Vec<Vec2> = (0..9).map(|i| ring_slot(c, i, 9)).collect();
+        for (i, a) in slots.iter().enumerate() {
+            assert!((a.distance(c) - 1.35).abs() < 1e-4);
+            for b in &slots[i + 1..] {
+                assert!(a.distance(*b) > 0.9);
+            }
+        }
+    }
+}
