@@ -1,21 +1,25 @@
-//! How a chasing agent moves against its target (the "path planning" half of a chase).
+//! How a chasing agent moves against its target (the "path planning" half of a chase): a fixed
+//! set of candidate steps judged by rules on the toolkit's one-step enemy model.
 
 use glam::Vec2;
-use plugins_sdk::{EnemyInfo, Params};
+use plugins_sdk::Params;
 use toolkit::{
-    geometry::{heading_of, in_sector, line_of_sight, to_glam, unit, wrap_angle},
+    geometry::{heading_of, unit},
     planner::Planner,
+    threat::EnemyModel,
 };
 
-/// Distance kept from a target in range, m: close enough that a step of the target keeps it in
-/// range, far enough to stay out of its body (no collision event).
-pub const HOLD_DISTANCE: f32 = 0.85;
-/// Angle off the target's heading beyond which an approach is safe (outside its sector with a
-/// margin), rad.
-pub const FLANK_ANGLE: f32 = 1.25;
-/// Radius of the orbit around a target while flanking it, m (outside its attack radius plus
-/// one step of ours).
-pub const ORBIT_RADIUS: f32 = 1.45;
+/// Within this distance of its target an agent picks its step by the engagement rules; farther
+/// away it follows the planner's path, m.
+pub const ENGAGE_DISTANCE: f32 = 2.2;
+/// Distance of the flank staging point from the target, m (just outside its range after a step).
+pub const STAGING_DISTANCE: f32 = 1.15;
+/// Angle of the staging point off the target's heading, rad (well outside its sector).
+pub const STAGING_ANGLE: f32 = 1.9;
+/// Allies within this distance of me count as the group I can fall back onto, m.
+pub const GROUP_DISTANCE: f32 = 2.5;
+/// Headings tried per step.
+const HEADINGS: usize = 16;
 
 /// Heading and speed for one step of a chase.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,96 +30,138 @@ pub struct Engagement {
     pub speed: f32,
 }
 
-/// One step of a chase of `target` by an agent at `me` facing `heading`; `others` are the other
-/// enemies in view (their sectors are avoided while flanking), `allies` the allies in
-/// communication range.
+/// What the engagement rules need to know.
+#[derive(Clone, Copy, Debug)]
+pub struct Situation<'a> {
+    /// Scenario parameters.
+    pub params: &'a Params,
+    /// The static map's planner.
+    pub planner: &'a Planner,
+    /// My position.
+    pub me: Vec2,
+    /// My heading.
+    pub heading: f32,
+    /// The target's model.
+    pub target: &'a EnemyModel,
+    /// Models of every enemy near me (the target included).
+    pub near: &'a [EnemyModel],
+    /// The next positions of the allies already decided this step (they may shield me).
+    pub allies: &'a [Vec2],
+    /// The positions of all my other agents (planned where decided, else current).
+    pub team: &'a [Vec2],
+}
+
+/// One step of a chase (SPEC §8's Expert, motion part). Candidates: standing facing the target,
+/// and full and half steps in 16 headings; a step the arena would cut is never taken. In order:
+/// 1. a step from which I can hit the target and no enemy will shoot me (standing preferred,
+///    then the farthest such point from the target);
+/// 2. if standing would be safe: a safe step toward the flank staging point
+///    ([`STAGING_DISTANCE`] from the target, [`STAGING_ANGLE`] off its heading, on my side);
+/// 3. if its fire is coming and allies are behind me (within [`GROUP_DISTANCE`], farther from
+///    it): a safe step back toward them, drawing it into their fire;
+/// 4. a step that hits (a trade of shots when I cannot avoid its fire; the nearest of us to an
+///    enemy holds it so that the allies deciding after it can close in under its cover);
+/// 5. a safe step toward the staging point;
+/// 6. otherwise stand facing the target.
 ///
-/// An enemy fires at the nearest of us in its sector, so only the one of us nearest to it is at
-/// risk; the others may close in freely as long as they stay farther than that one.
-/// - I am not the nearest: face it and close in to just beyond the nearest ally's distance (at
-///   least 0.5 m), firing once in range.
-/// - I am the nearest, it is in range and sight: face it and stand (a shot every step).
-/// - I am the nearest and it is coming at me: hold still facing it, so it enters my range no
-///   later than I enter its and my allies catch up.
-/// - I am the nearest and it faces me without coming (standing, stuck): orbit it outside its
-///   range until I am off its heading by [`FLANK_ANGLE`], then close in from there.
-/// - Otherwise: the planner's path to it.
-pub fn engage(
-    planner: &Planner,
-    params: &Params,
-    me: Vec2,
-    heading: f32,
-    target: &EnemyInfo,
-    others: &[EnemyInfo],
-    allies: &[Vec2],
-) -> Engagement {
-    let dt = params.dt;
-    let max_step = params.max_speed * dt;
-    let centre = to_glam(target.pos);
-    let ep = centre + to_glam(target.vel) * dt;
-    let to = ep - me;
-    let d = to.length();
-    let face = heading_of(to, heading);
-    let los = line_of_sight(me, ep, planner.rects());
-    let nearest_ally = allies
-        .iter()
-        .map(|a| a.distance(centre))
-        .fold(f32::INFINITY, f32::min);
-    let aimed_at_me = me.distance(centre) <= nearest_ally;
-    let near = d < params.attack_radius + 4.0 * max_step;
-    let close_to = |keep: f32| {
-        let step = (d - keep).clamp(0.0, max_step);
-        let ok = step == 0.0 || planner.move_ok(me, me + unit(face) * step);
-        Engagement {
-            heading: face,
-            speed: if ok { step / dt } else { 0.0 },
-        }
+/// Beyond [`ENGAGE_DISTANCE`] the agent follows the planner's path to the target.
+pub fn engage(s: &Situation<'_>) -> Engagement {
+    let p = s.params;
+    let dt = p.dt;
+    let max_step = p.max_speed * dt;
+    let t = s.target;
+    let face = heading_of(t.next - s.me, s.heading);
+    if s.me.distance(t.pos) > ENGAGE_DISTANCE {
+        let (h, len) = s.planner.steer(s.me, t.next, max_step, s.heading);
+        return Engagement {
+            heading: h,
+            speed: len / dt,
+        };
+    }
+    let side = {
+        let rel = s.me - t.next;
+        let f = unit(t.heading);
+        if f.perp_dot(rel) >= 0.0 { 1.0 } else { -1.0 }
     };
-    if near && los && !aimed_at_me {
-        return close_to((nearest_ally + 0.12).clamp(0.65, HOLD_DISTANCE));
-    }
-    if d <= params.attack_radius * 0.97 && los {
-        return close_to(HOLD_DISTANCE);
-    }
-    let from = me - centre;
-    let bearing = heading_of(from, 0.0);
-    let off = wrap_angle(bearing - target.heading);
-    let exposed = off.abs() < FLANK_ANGLE;
-    let tv = to_glam(target.vel);
-    let coming = tv.length() > 0.3 * params.max_speed
-        && tv.dot(from.normalize_or_zero()) > 0.5 * tv.length();
-    if exposed && near && los {
-        if coming {
-            return Engagement {
-                heading: face,
-                speed: 0.0,
-            };
+    let staging = t.next + unit(t.heading + side * STAGING_ANGLE) * STAGING_DISTANCE;
+    let staging = s.planner.nearest_free(staging);
+
+    let mut best_safe_hit: Option<(f32, Engagement)> = None;
+    let mut best_hit: Option<(f32, Engagement)> = None;
+    let mut best_safe_move: Option<(f32, Engagement)> = None;
+    let mut best_fallback: Option<(f32, Engagement)> = None;
+    // The allies behind me: falling back onto them draws the enemy into their fire.
+    let group: Vec<Vec2> = s
+        .team
+        .iter()
+        .copied()
+        .filter(|a| a.distance(s.me) < GROUP_DISTANCE && a.distance(t.next) > s.me.distance(t.next))
+        .collect();
+    let rally = (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
+    let mut consider = |heading: f32, len: f32| {
+        let next = s.me + unit(heading) * len;
+        if len > 0.0 && !s.planner.move_ok(s.me, next) {
+            return;
         }
-        // Orbit toward the side I am already on.
-        let side = if off >= 0.0 { 1.0 } else { -1.0 };
-        for s in [side, -side] {
-            let w = centre + unit(bearing + s * 0.7) * ORBIT_RADIUS;
-            let threatened = others.iter().any(|o| {
-                in_sector(
-                    to_glam(o.pos),
-                    o.heading,
-                    w,
-                    params.attack_radius + 0.35,
-                    0.5 * params.attack_angle + 0.3,
-                )
-            });
-            if planner.is_free(w) && !threatened && planner.segment_clear(me, w) {
-                let step = me.distance(w).min(max_step);
-                return Engagement {
-                    heading: heading_of(w - me, heading),
-                    speed: step / dt,
-                };
+        let safe = !s
+            .near
+            .iter()
+            .any(|m| m.threatens(next, s.allies, p, s.planner));
+        let hits = t.hittable_from(next, heading, p, s.planner);
+        let e = Engagement {
+            heading,
+            speed: len / dt,
+        };
+        let d = next.distance(t.next);
+        if hits && safe {
+            // Standing first (bonus), then the farthest from the target.
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 };
+            if best_safe_hit.is_none_or(|(b, _)| score > b) {
+                best_safe_hit = Some((score, e));
+            }
+        } else if hits {
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 };
+            if best_hit.is_none_or(|(b, _)| score > b) {
+                best_hit = Some((score, e));
+            }
+        } else if safe {
+            let score = -next.distance(staging);
+            if best_safe_move.is_none_or(|(b, _)| score > b) {
+                best_safe_move = Some((score, e));
+            }
+            if let Some(r) = rally {
+                let score = -next.distance(r);
+                if best_fallback.is_none_or(|(b, _)| score > b) {
+                    best_fallback = Some((score, e));
+                }
             }
         }
+    };
+    consider(face, 0.0);
+    for k in 0..HEADINGS {
+        let h = face + std::f32::consts::TAU * k as f32 / HEADINGS as f32;
+        let h = toolkit::geometry::wrap_angle(h);
+        consider(h, max_step);
+        consider(h, 0.5 * max_step);
     }
-    let (h, len) = planner.steer(me, ep, max_step, heading);
-    Engagement {
-        heading: h,
-        speed: len / dt,
-    }
+    // A trade is taken only when it cannot be avoided by standing: against an enemy that is
+    // not (yet) able to shoot me, a safe step toward its flank beats walking into its sector.
+    let standing_safe = !s
+        .near
+        .iter()
+        .any(|m| m.threatens(s.me, s.allies, p, s.planner));
+    let ordered = if standing_safe {
+        best_safe_hit.or(best_safe_move).or(best_hit)
+    } else {
+        best_safe_hit
+            .or(best_fallback)
+            .or(best_hit)
+            .or(best_safe_move)
+    };
+    ordered
+        .map(|(_, e)| e)
+        .unwrap_or(Engagement {
+            heading: face,
+            speed: 0.0,
+        })
 }

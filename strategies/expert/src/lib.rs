@@ -21,15 +21,16 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
-    geometry::{advantage, to_glam, to_sdk},
+    geometry::{advantage, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
     team::{cohesive, ring_slot},
+    threat::EnemyModel,
 };
 
 mod engage;
 
-pub use engage::{Engagement, engage};
+pub use engage::{Engagement, Situation, engage};
 
 /// Distance to a search subgoal under which it is recomputed, m (SPEC §8).
 pub const SEARCH_REACHED: f32 = 0.4;
@@ -71,6 +72,18 @@ pub struct Expert {
     centroid: Vec2,
     /// Living agents this step.
     alive: usize,
+    /// Our agents' positions this step, in view order.
+    team: Vec<Vec2>,
+    /// Our agents' next positions as decided so far this step (current positions for the rest).
+    planned: Vec<Vec2>,
+    /// Which agents (by view index) are decided this step.
+    decided: Vec<bool>,
+    /// View index of the agent being decided.
+    current: usize,
+    /// Scratch: view indices in decision order.
+    order: Vec<(f32, usize)>,
+    /// One-step models of the known enemies.
+    models: Vec<EnemyModel>,
 }
 
 impl Expert {
@@ -147,19 +160,45 @@ impl Expert {
             let theirs = advantage(ep, target.heading, me);
             let keep = mem.task == Task::Chase && mem.target.is_some();
             if keep || mine >= theirs - ADVANTAGE_TOLERANCE {
-                let others: Vec<EnemyInfo> = a
-                    .enemies
+                let near: Vec<EnemyModel> = self
+                    .models
                     .iter()
-                    .filter(|x| x.id != target.id && visible(x))
+                    .filter(|m| m.pos.distance(me) < 3.0 || m.id == target.id)
                     .copied()
                     .collect();
-                let Engagement { heading: h, speed } =
-                    engage(&self.planner, &self.params, me, heading, &target, &others, &allies);
-                let h = if speed > 0.0 {
-                    self.planner.avoid(me, h, speed * self.params.dt, &allies, 0.45)
-                } else {
-                    h
-                };
+                let tm = near
+                    .iter()
+                    .find(|m| m.id == target.id)
+                    .copied()
+                    .unwrap_or_else(|| {
+                        EnemyModel::predict(&target, true, &self.team, &self.planner, &self.params)
+                    });
+                // Only allies already decided this step can shield me (their next positions are
+                // known); the others may still move away.
+                let others: Vec<Vec2> = self
+                    .planned
+                    .iter()
+                    .zip(&self.decided)
+                    .filter(|(_, d)| **d)
+                    .map(|(p, _)| *p)
+                    .collect();
+                let mates: Vec<Vec2> = self
+                    .planned
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| *k != self.current)
+                    .map(|(_, p)| *p)
+                    .collect();
+                let Engagement { heading: h, speed } = engage(&Situation {
+                    params: &self.params,
+                    planner: &self.planner,
+                    me,
+                    heading,
+                    target: &tm,
+                    near: &near,
+                    allies: &others,
+                    team: &mates,
+                });
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
                     goal: ep,
@@ -335,6 +374,12 @@ impl Strategy for Expert {
             enemy_x,
             centroid: Vec2::ZERO,
             alive: 0,
+            team: Vec::new(),
+            planned: Vec::new(),
+            decided: Vec::new(),
+            current: 0,
+            order: Vec::new(),
+            models: Vec::new(),
         })
     }
 
@@ -344,12 +389,54 @@ impl Strategy for Expert {
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
         self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
-        for a in view.agents.iter() {
+        self.team.clear();
+        self.team.extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.planned.clear();
+        self.planned.extend_from_slice(&self.team);
+        self.models.clear();
+        for t in self.tracker.tracks() {
+            let e = EnemyInfo {
+                id: t.id,
+                pos: to_sdk(t.pos),
+                vel: to_sdk(t.vel),
+                heading: t.heading,
+            };
+            self.models.push(EnemyModel::predict(
+                &e,
+                t.active,
+                &self.team,
+                &self.planner,
+                &self.params,
+            ));
+        }
+        // Agents nearest to an enemy decide first, so that those behind know where the front
+        // will be (an enemy shoots the nearest of us in its sector).
+        self.order.clear();
+        for (k, p) in self.team.iter().enumerate() {
+            let d = self
+                .models
+                .iter()
+                .map(|m| m.pos.distance_squared(*p))
+                .fold(f32::INFINITY, f32::min);
+            self.order.push((d, k));
+        }
+        self.order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.decided.clear();
+        self.decided.resize(self.team.len(), false);
+        let start = out.len();
+        for i in 0..self.order.len() {
+            let k = self.order[i].1;
+            let a = &view.agents[k];
             if a.me.id as usize >= self.memory.len() {
                 return Err(format!("agent id {} out of range", a.me.id));
             }
-            out.push(self.decide_agent(view.step, a));
+            self.current = k;
+            let cmd = self.decide_agent(view.step, a);
+            self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;
+            self.decided[k] = true;
+            out.push(cmd);
         }
+        out[start..].sort_by_key(|c| c.id);
         Ok(())
     }
 }

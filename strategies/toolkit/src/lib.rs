@@ -7,6 +7,7 @@
 //!   of allies;
 //! - [`predict`]: the trajectory prediction model of the paper (eq. 14–19): enemy tracks, the
 //!   second-order rollout with potential-field correction, and the search and escape subgoals;
+//! - [`threat`]: a one-step model of each enemy (it aims at our nearest) and who it can hit;
 //! - [`team`]: moving as one body (cohesion, ring slots around a shared goal);
 //! - [`cluster`]: Ward agglomerative clustering (kodama) with the cut chosen by silhouette score.
 //!
@@ -20,5 +21,6 @@ pub mod geometry;
 pub mod planner;
 pub mod predict;
 pub mod team;
+pub mod threat;
 
 pub use glam::Vec2;

@@ -1,0 +1,170 @@
+//! A one-step model of what an enemy will do, and who it can hit.
+//!
+//! The model: an enemy that has been seen to move or turn aims at the nearest of our agents
+//! (as naive and rule-based chasers do) and steps toward it at full speed unless the arena would
+//! cut that move; one that never moved or turned stays where it is, facing where it faces. After
+//! the moves, it fires at the nearest of us inside its sector and in sight (SPEC §4), so an agent
+//! is exposed only when no ally is nearer to it inside that sector.
+
+use glam::Vec2;
+use plugins_sdk::{EnemyInfo, Params};
+
+use crate::geometry::{heading_of, in_sector, line_of_sight, to_glam, unit};
+use crate::planner::Planner;
+
+/// Angular safety margin on the enemy's sector half-angle, rad.
+pub const SECTOR_MARGIN: f32 = 0.08;
+/// Safety margin on the enemy's attack radius, m.
+pub const RANGE_MARGIN: f32 = 0.04;
+
+/// Where an enemy will be and face after its next move.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnemyModel {
+    /// Enemy id.
+    pub id: u32,
+    /// Its position now.
+    pub pos: Vec2,
+    /// Its predicted position after the move.
+    pub next: Vec2,
+    /// Its predicted heading.
+    pub heading: f32,
+}
+
+impl EnemyModel {
+    /// Predicts enemy `e` against our `team` (current positions); `active` says whether it has
+    /// ever moved or turned.
+    pub fn predict(
+        e: &EnemyInfo,
+        active: bool,
+        team: &[Vec2],
+        planner: &Planner,
+        params: &Params,
+    ) -> EnemyModel {
+        let pos = to_glam(e.pos);
+        if !active {
+            return EnemyModel {
+                id: e.id,
+                pos,
+                next: pos,
+                heading: e.heading,
+            };
+        }
+        let aim = team
+            .iter()
+            .copied()
+            .min_by(|a, b| a.distance_squared(pos).total_cmp(&b.distance_squared(pos)));
+        let Some(aim) = aim else {
+            return EnemyModel {
+                id: e.id,
+                pos,
+                next: pos,
+                heading: e.heading,
+            };
+        };
+        let heading = heading_of(aim - pos, e.heading);
+        let step = (params.max_speed * params.dt).min(pos.distance(aim));
+        let next = pos + unit(heading) * step;
+        EnemyModel {
+            id: e.id,
+            pos,
+            next: if planner.move_ok(pos, next) { next } else { pos },
+            heading,
+        }
+    }
+
+    /// Whether an agent at `p` is inside this enemy's predicted sector (with the safety margins)
+    /// and in sight.
+    pub fn covers(&self, p: Vec2, params: &Params, planner: &Planner) -> bool {
+        in_sector(
+            self.next,
+            self.heading,
+            p,
+            params.attack_radius + RANGE_MARGIN,
+            0.5 * params.attack_angle + SECTOR_MARGIN,
+        ) && line_of_sight(self.next, p, planner.rects())
+    }
+
+    /// Whether an agent at `p` would be the one this enemy shoots: it covers `p` and covers no
+    /// ally of `others` nearer to it.
+    pub fn threatens(&self, p: Vec2, others: &[Vec2], params: &Params, planner: &Planner) -> bool {
+        if !self.covers(p, params, planner) {
+            return false;
+        }
+        let d2 = p.distance_squared(self.next);
+        !others
+            .iter()
+            .any(|o| o.distance_squared(self.next) < d2 && self.covers(*o, params, planner))
+    }
+
+    /// Whether an agent at `p` facing `heading` can hit this enemy at its predicted position
+    /// (with the range margin taken inward).
+    pub fn hittable_from(&self, p: Vec2, heading: f32, params: &Params, planner: &Planner) -> bool {
+        in_sector(
+            p,
+            heading,
+            self.next,
+            params.attack_radius - RANGE_MARGIN,
+            0.5 * params.attack_angle - 0.02,
+        ) && line_of_sight(p, self.next, planner.rects())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{MapInfo, RVec, Vec2f};
+
+    fn planner() -> Planner {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        Planner::new(&map, &Params::default())
+    }
+
+    fn enemy(x: f32, y: f32, heading: f32) -> EnemyInfo {
+        EnemyInfo {
+            id: 3,
+            pos: Vec2f::new(x, y),
+            vel: Vec2f::ZERO,
+            heading,
+        }
+    }
+
+    #[test]
+    fn active_enemy_steps_toward_our_nearest() {
+        let (p, params) = (planner(), Params::default());
+        let team = [Vec2::new(10.0, 10.0), Vec2::new(14.0, 10.0)];
+        let m = EnemyModel::predict(&enemy(12.0, 12.0, 0.0), true, &team, &p, &params);
+        // Both at the same distance: the first listed wins ties.
+        assert!((m.next - (Vec2::new(12.0, 12.0) + (team[0] - Vec2::new(12.0, 12.0)).normalize() * 0.2)).length() < 1e-5);
+        let m = EnemyModel::predict(&enemy(13.0, 10.5, 0.0), true, &team, &p, &params);
+        assert!(m.next.distance(team[1]) < Vec2::new(13.0, 10.5).distance(team[1]));
+        let idle = EnemyModel::predict(&enemy(13.0, 10.5, 1.0), false, &team, &p, &params);
+        assert_eq!((idle.next, idle.heading), (Vec2::new(13.0, 10.5), 1.0));
+    }
+
+    #[test]
+    fn only_the_nearest_inside_the_sector_is_threatened() {
+        let (p, params) = (planner(), Params::default());
+        let m = EnemyModel {
+            id: 0,
+            pos: Vec2::new(10.0, 10.0),
+            next: Vec2::new(10.0, 10.0),
+            heading: 0.0,
+        };
+        let front = Vec2::new(10.6, 10.0);
+        let behind_it = Vec2::new(10.9, 10.1);
+        assert!(m.threatens(front, &[behind_it], &params, &p));
+        assert!(!m.threatens(behind_it, &[front], &params, &p));
+        // Outside the sector (at 90°) nobody is threatened, even alone.
+        assert!(!m.threatens(Vec2::new(10.0, 10.7), &[], &params, &p));
+        // Out of range.
+        assert!(!m.threatens(Vec2::new(11.1, 10.0), &[], &params, &p));
+        // Hittable from the side, facing it.
+        assert!(m.hittable_from(Vec2::new(10.0, 10.7), -std::f32::consts::FRAC_PI_2, &params, &p));
+        assert!(!m.hittable_from(Vec2::new(10.0, 10.7), 0.0, &params, &p));
+    }
+}
