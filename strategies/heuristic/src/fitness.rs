@@ -1,25 +1,26 @@
-//! The fitness of one candidate move: benefit − threat − collision risk (+ positional guidance).
+//! The fitness of one candidate move: benefit − threat − collision risk (+ guidance).
 
 use glam::Vec2;
-use plugins_sdk::{EnemyInfo, Params};
+use plugins_sdk::Params;
 use toolkit::{
-    geometry::{advantage, in_sector, line_of_sight, to_glam, unit},
+    geometry::{heading_of, unit, wrap_angle},
     planner::Planner,
+    threat::EnemyModel,
 };
 
-/// Weights of the fitness terms.
+/// Weights of the fitness terms (benefit has weight 1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Weights {
-    /// Weight of the expected hits enemies make on me (benefit has weight 1).
+    /// Weight of the expected hits enemies make on me.
     pub threat: f32,
     /// Penalty per ally within 2ρ2 of the candidate position.
     pub ally_contact: f32,
     /// Penalty for a move the arena would cut (obstacle or wall contact).
     pub blocked: f32,
-    /// Weight of the angular-advantage term (mine − its, over enemies within reach).
-    pub advantage: f32,
-    /// Weight per metre of distance to the nearest enemy beyond the attack radius.
+    /// Weight per metre still to close to the nearest enemy (beyond 0.85 ρ1, along the path).
     pub closing: f32,
+    /// Weight of being off the nearest enemy's heading (0 in front of it, 1 behind it).
+    pub flank: f32,
 }
 
 impl Default for Weights {
@@ -28,22 +29,10 @@ impl Default for Weights {
             threat: 1.0,
             ally_contact: 0.3,
             blocked: 5.0,
-            advantage: 0.08,
-            closing: 0.5,
+            closing: 0.3,
+            flank: 0.15,
         }
     }
-}
-
-/// An enemy as the fitness sees it: where it will be after its move, its heading, whether it
-/// is likely to aim at me (I am the nearest of my team to it).
-#[derive(Clone, Copy, Debug)]
-struct Foe {
-    next: Vec2,
-    heading: f32,
-    /// Distance from it to the nearest of my allies (other than me).
-    nearest_ally: f32,
-    /// Whether it has been seen to move or turn (a standing enemy keeps its sector fixed).
-    active: bool,
 }
 
 /// What one agent's fitness evaluations share in a step.
@@ -52,133 +41,162 @@ pub struct Scene<'a> {
     params: &'a Params,
     planner: &'a Planner,
     me: Vec2,
-    foes: Vec<Foe>,
-    allies: Vec<Vec2>,
-    /// The planner's next waypoint toward the nearest enemy (the enemy itself when in sight).
+    foes: &'a [EnemyModel],
+    /// Next positions of allies decided before me (they may shield me).
+    shields: &'a [Vec2],
+    /// Positions of all my other agents (planned where decided).
+    mates: &'a [Vec2],
+    /// The nearest enemy's predicted position and the planner's next waypoint toward it.
+    target: Vec2,
+    target_heading: f32,
     waypoint: Vec2,
 }
 
 impl<'a> Scene<'a> {
-    /// The scene of an agent at `me` with `enemies` in reach, `allies` in communication range,
-    /// and the positions of the whole `team` (to judge whom an enemy will aim at).
+    /// The scene of an agent at `me` against the enemy models `foes` (non-empty), with the
+    /// next positions of the allies decided before it (`shields`) and of all its other agents
+    /// (`mates`).
     pub fn new(
         params: &'a Params,
         planner: &'a Planner,
         me: Vec2,
-        enemies: &[EnemyInfo],
-        active: &[bool],
-        allies: &[Vec2],
-        team: &[Vec2],
+        foes: &'a [EnemyModel],
+        shields: &'a [Vec2],
+        mates: &'a [Vec2],
     ) -> Scene<'a> {
-        let foes: Vec<Foe> = enemies
+        let t = foes
             .iter()
-            .zip(active)
-            .map(|(e, &active)| {
-                let p = to_glam(e.pos);
-                let nearest_ally = team
-                    .iter()
-                    .filter(|t| t.distance_squared(me) > 1e-8)
-                    .map(|t| t.distance(p))
-                    .fold(f32::INFINITY, f32::min);
-                Foe {
-                    next: p + to_glam(e.vel) * params.dt,
-                    heading: e.heading,
-                    nearest_ally,
-                    active,
-                }
-            })
-            .collect();
-        let nearest = foes
-            .iter()
-            .map(|f: &Foe| f.next)
-            .min_by(|a, b| a.distance_squared(me).total_cmp(&b.distance_squared(me)))
-            .unwrap_or(me);
+            .min_by(|a, b| a.next.distance_squared(me).total_cmp(&b.next.distance_squared(me)))
+            .copied();
+        let (target, target_heading) = t.map_or((me, 0.0), |t| (t.next, t.heading));
         Scene {
             params,
             planner,
             me,
             foes,
-            allies: allies.to_vec(),
-            waypoint: planner.next_waypoint(me, nearest),
+            shields,
+            mates,
+            target,
+            target_heading,
+            waypoint: planner.next_waypoint(me, target),
         }
     }
 }
 
-/// Fitness of moving at `speed` with `heading` this step.
+/// Fitness of moving at `speed` with `heading` this step, on the toolkit's one-step enemy
+/// model (each enemy aims at our nearest and steps toward it; a standing one stays put):
 ///
-/// - benefit: ε if an enemy (at its predicted next position) lies in my sector and sight;
-/// - threat: for each enemy in range and sight of the new position, ε × the chance it shoots
-///   me: for an enemy never seen to move or turn, 1 inside its current sector and 0 outside;
-///   for an active one, 1 when I would be the nearest of my team to it (it can turn onto me in
-///   one step), 0.3 when someone else is nearer but I am in its current sector, 0.05 otherwise;
+/// - benefit: ε if an enemy's predicted position lies in my sector and sight;
+/// - threat: ε for each enemy that would shoot me there (I am in its predicted sector and no
+///   ally decided before me is nearer to it inside that sector);
 /// - collision risk: a cut move, allies within 2ρ2;
-/// - guidance: advantage cos θ (mine minus its, its counted only when it would aim at me)
-///   toward enemies within reach, and distance to the nearest one beyond attack range.
+/// - guidance: the distance still to close to the nearest enemy (along the planner's path when
+///   a wall is in the way), and how far off that enemy's heading I stand.
 pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 {
     let p = scene.params;
     let next = scene.me + unit(heading) * speed * p.dt;
-    if !scene.planner.move_ok(scene.me, next) && speed > 0.0 {
+    if speed > 0.0 && !scene.planner.move_ok(scene.me, next) {
         return -w.blocked;
     }
-    let rects = scene.planner.rects();
-    let half = 0.5 * p.attack_angle;
     let eps = p.hit_probability;
     let mut benefit: f32 = 0.0;
     let mut threat = 0.0;
-    let mut guide = 0.0;
-    let mut nearest = f32::INFINITY;
-    for f in &scene.foes {
-        let d = next.distance(f.next);
-        nearest = nearest.min(d);
-        let sight = d <= p.attack_radius && line_of_sight(next, f.next, rects);
-        if sight && in_sector(next, heading, f.next, p.attack_radius, half) {
+    for f in scene.foes {
+        if benefit == 0.0 && f.hittable_from(next, heading, p, scene.planner) {
             benefit = eps;
         }
-        let aims_at_me = d <= f.nearest_ally;
-        let in_its_sector = in_sector(f.next, f.heading, next, p.attack_radius, half);
-        if sight {
-            let chance = match (f.active, aims_at_me, in_its_sector) {
-                (false, _, true) => 1.0,
-                (false, _, false) => 0.0,
-                (true, true, _) => 1.0,
-                (true, false, true) => 0.3,
-                (true, false, false) => 0.05,
-            };
-            threat += eps * chance;
-        }
-        let theirs = if aims_at_me || !f.active {
-            advantage(f.next, f.heading, next)
-        } else {
-            -1.0
-        };
-        guide += (advantage(next, heading, f.next) - theirs) / (1.0 + d);
-    }
-    let mut contact = 0.0;
-    for a in &scene.allies {
-        if a.distance_squared(next) < (2.0 * p.body_radius).powi(2) {
-            contact += 1.0;
+        if f.threatens(next, scene.shields, p, scene.planner) {
+            threat += eps;
         }
     }
-    benefit - w.threat * threat - w.ally_contact * contact + w.advantage * guide
-        - w.closing * closing(scene, next, nearest)
+    let contact = scene
+        .mates
+        .iter()
+        .filter(|a| a.distance_squared(next) < (2.0 * p.body_radius).powi(2))
+        .count() as f32;
+    let off = wrap_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
+    let flank = (1.0 - off.cos()) * 0.5;
+    benefit - w.threat * threat - w.ally_contact * contact - w.closing * closing(scene, next)
+        + w.flank * flank
 }
 
 /// Distance still to close: to the nearest enemy beyond 0.85 ρ1 when the way is straight, else
 /// along the planner's path (its next waypoint plus the straight rest), so that a wall between
 /// agent and enemy does not trap the search in a local optimum.
-fn closing(scene: &Scene<'_>, next: Vec2, nearest: f32) -> f32 {
+fn closing(scene: &Scene<'_>, next: Vec2) -> f32 {
     let keep = scene.params.attack_radius * 0.85;
     let wp = scene.waypoint;
-    let target = scene
-        .foes
-        .iter()
-        .map(|f| f.next)
-        .min_by(|a, b| a.distance_squared(scene.me).total_cmp(&b.distance_squared(scene.me)))
-        .unwrap_or(wp);
-    if wp.distance_squared(target) < 1e-6 {
-        (nearest - keep).max(0.0)
+    if wp.distance_squared(scene.target) < 1e-6 {
+        (next.distance(scene.target) - keep).max(0.0)
     } else {
-        next.distance(wp) + wp.distance(target) - keep
+        (next.distance(wp) + wp.distance(scene.target) - keep).max(0.0)
     }
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{MapInfo, RVec};
+
+    fn planner() -> Planner {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        Planner::new(&map, &Params::default())
+    }
+
+    fn standing(x: f32, y: f32, heading: f32) -> EnemyModel {
+        EnemyModel {
+            id: 0,
+            pos: Vec2::new(x, y),
+            next: Vec2::new(x, y),
+            heading,
+        }
+    }
+
+    #[test]
+    fn hitting_from_behind_beats_a_frontal_duel() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(10.0, 10.0, 0.0)];
+        let w = Weights::default();
+        // Behind it (it faces +x), standing, facing it: a free shot.
+        let behind = Scene::new(&params, &planner, Vec2::new(9.3, 10.0), &foes, &[], &[]);
+        let f_behind = fitness(&behind, &w, 0.0, 0.0);
+        // In front of it, facing it: a trade.
+        let front = Scene::new(&params, &planner, Vec2::new(10.7, 10.0), &foes, &[], &[]);
+        let f_front = fitness(&front, &w, 0.0, std::f32::consts::PI);
+        assert!(f_behind > f_front + 0.4, "{f_behind} vs {f_front}");
+        assert!(f_behind > 0.4);
+    }
+
+    #[test]
+    fn cut_moves_and_contacts_are_penalised() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(20.0, 10.0, 0.0)];
+        let w = Weights::default();
+        // Next to the bottom wall, a step into it is cut.
+        let s = Scene::new(&params, &planner, Vec2::new(5.0, 0.35), &foes, &[], &[]);
+        assert_eq!(fitness(&s, &w, 2.0, -std::f32::consts::FRAC_PI_2), -w.blocked);
+        let mates = [Vec2::new(5.2, 5.0)];
+        let s = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &mates);
+        let into = fitness(&s, &w, 2.0, 0.0);
+        let s2 = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &[]);
+        assert!((fitness(&s2, &w, 2.0, 0.0) - into - w.ally_contact).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_nearer_decided_ally_in_its_sector_shields_me() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(10.0, 10.0, 0.0)];
+        let w = Weights::default();
+        let me = Vec2::new(10.9, 10.1);
+        let alone = Scene::new(&params, &planner, me, &foes, &[], &[]);
+        let shield = [Vec2::new(10.6, 10.0)];
+        let shielded = Scene::new(&params, &planner, me, &foes, &shield, &shield);
+        let h = std::f32::consts::PI;
+        assert!(fitness(&shielded, &w, 0.0, h) > fitness(&alone, &w, 0.0, h) + 0.4);
+    }
+}

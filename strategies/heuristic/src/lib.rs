@@ -18,10 +18,11 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
-    geometry::{advantage, heading_of, in_sector, line_of_sight, to_glam, to_sdk, unit},
+    geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker},
     team::{cohesive, ring_slot},
+    threat::EnemyModel,
 };
 
 /// Cohesion radius of the approach (as the Expert's), m.
@@ -79,6 +80,16 @@ pub struct Heuristic {
     enemy_x: f32,
     /// Centroid of the living agents this step.
     centroid: Vec2,
+    /// Our agents' positions this step, in view order.
+    team: Vec<Vec2>,
+    /// Next positions as decided so far this step (current positions for the rest).
+    planned: Vec<Vec2>,
+    /// Which agents are decided this step.
+    decided: Vec<bool>,
+    /// View index of the agent being decided.
+    current: usize,
+    /// One-step models of the known enemies.
+    models: Vec<EnemyModel>,
     /// Scratch: (speed, heading, fitness) of the population.
     pop: Vec<(f32, f32, f32)>,
 }
@@ -122,28 +133,25 @@ impl Heuristic {
         }
     }
 
-    fn decide_agent(&mut self, a: &AgentView, team: &[Vec2]) -> Command {
+    fn decide_agent(&mut self, a: &AgentView) -> Command {
         let id = a.me.id;
         let me = to_glam(a.me.pos);
         let dt = self.params.dt;
         let max_step = self.params.max_speed * dt;
         let allies: Vec<Vec2> = a.allies.iter().map(|x| to_glam(x.state.pos)).collect();
-        let rects = self.planner.rects();
-        let near: Vec<EnemyInfo> = a
-            .enemies
+        let near: Vec<EnemyModel> = self
+            .models
             .iter()
-            .filter(|e| {
-                let p = to_glam(e.pos);
-                p.is_finite()
-                    && e.vel.is_finite()
-                    && p.distance(me) <= self.evolution.reach
-                    && line_of_sight(me, p, rects)
+            .filter(|m| {
+                m.pos.distance(me) <= self.evolution.reach
+                    && line_of_sight(me, m.pos, self.planner.rects())
             })
             .copied()
             .collect();
         if near.is_empty() {
             let goal = self.approach_goal(id, me);
-            let (toward, scale) = cohesive(me, self.centroid, goal, team.len(), COHESION_RADIUS);
+            let (toward, scale) =
+                cohesive(me, self.centroid, goal, self.team.len(), COHESION_RADIUS);
             let (h, len) = self
                 .planner
                 .steer(me, toward, max_step * scale, a.me.heading);
@@ -156,14 +164,24 @@ impl Heuristic {
                 subgoal: to_sdk(goal),
             };
         }
-        let active: Vec<bool> = near
+        let shields: Vec<Vec2> = self
+            .planned
             .iter()
-            .map(|e| self.tracker.get(e.id).is_none_or(|t| t.active))
+            .zip(&self.decided)
+            .filter(|(_, d)| **d)
+            .map(|(p, _)| *p)
             .collect();
-        let scene = Scene::new(&self.params, &self.planner, me, &near, &active, &allies, team);
+        let mates: Vec<Vec2> = self
+            .planned
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != self.current)
+            .map(|(_, p)| *p)
+            .collect();
+        let scene = Scene::new(&self.params, &self.planner, me, &near, &shields, &mates);
         let nearest = near
             .iter()
-            .map(|e| to_glam(e.pos))
+            .map(|m| m.next)
             .min_by(|x, y| x.distance_squared(me).total_cmp(&y.distance_squared(me)))
             .expect("non-empty");
         let face = heading_of(nearest - me, a.me.heading);
@@ -216,7 +234,6 @@ impl Heuristic {
         } else {
             Task::Chase
         };
-        let _ = in_sector;
         Command {
             id,
             speed,
@@ -267,17 +284,64 @@ impl Strategy for Heuristic {
             enemy_x,
             pop: Vec::with_capacity(evolution.population),
             centroid: Vec2::ZERO,
+            team: Vec::new(),
+            planned: Vec::new(),
+            decided: Vec::new(),
+            current: 0,
+            models: Vec::new(),
         })
     }
 
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
         self.tracker.update(view, &self.params, self.planner.rects());
         self.refresh_prediction(view.step);
-        let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
-        self.centroid = team.iter().copied().sum::<Vec2>() / team.len().max(1) as f32;
-        for a in view.agents.iter() {
-            out.push(self.decide_agent(a, &team));
+        self.team.clear();
+        self.team.extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.centroid = self.team.iter().copied().sum::<Vec2>() / self.team.len().max(1) as f32;
+        self.planned.clear();
+        self.planned.extend_from_slice(&self.team);
+        self.models.clear();
+        for t in self.tracker.tracks() {
+            let e = EnemyInfo {
+                id: t.id,
+                pos: to_sdk(t.pos),
+                vel: to_sdk(t.vel),
+                heading: t.heading,
+            };
+            self.models.push(EnemyModel::predict(
+                &e,
+                t.active,
+                &self.team,
+                &self.planner,
+                &self.params,
+            ));
         }
+        // Nearest to an enemy first, so that the ones behind know where the front will be.
+        let mut order: Vec<(f32, usize)> = self
+            .team
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let d = self
+                    .models
+                    .iter()
+                    .map(|m| m.pos.distance_squared(*p))
+                    .fold(f32::INFINITY, f32::min);
+                (d, k)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.decided.clear();
+        self.decided.resize(self.team.len(), false);
+        let start = out.len();
+        for (_, k) in order {
+            self.current = k;
+            let cmd = self.decide_agent(&view.agents[k]);
+            self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;
+            self.decided[k] = true;
+            out.push(cmd);
+        }
+        out[start..].sort_by_key(|c| c.id);
         Ok(())
     }
 }
