@@ -16,6 +16,9 @@ pub const ENGAGE_DISTANCE: f32 = 2.2;
 pub const STAGING_DISTANCE: f32 = 1.15;
 /// Angle of the staging point off the target's heading, rad (well outside its sector).
 pub const STAGING_ANGLE: f32 = 1.9;
+/// Steps of a chase after which a trade of shots is accepted rather than waiting for a safe
+/// step.
+pub const PATIENCE: u32 = 15;
 /// Allies within this distance of me count as the group I can fall back onto, m.
 pub const GROUP_DISTANCE: f32 = 2.5;
 /// Headings tried per step.
@@ -49,6 +52,9 @@ pub struct Situation<'a> {
     pub allies: &'a [Vec2],
     /// The positions of all my other agents (planned where decided, else current).
     pub team: &'a [Vec2],
+    /// Whether this chase has lasted [`PATIENCE`] steps or more: a target that no safe step can
+    /// reach (one that keeps turning onto me, or a stuck one facing me) is then traded with.
+    pub impatient: bool,
 }
 
 /// One step of a chase (SPEC §8's Expert, motion part). Candidates: standing facing the target,
@@ -64,7 +70,8 @@ pub struct Situation<'a> {
 /// 5. a safe step toward the staging point;
 /// 6. otherwise stand facing the target.
 ///
-/// Beyond [`ENGAGE_DISTANCE`] the agent follows the planner's path to the target.
+/// Beyond [`ENGAGE_DISTANCE`] the agent follows the planner's path to the target. After
+/// [`PATIENCE`] steps of a chase, rules 2 and 3 are dropped (a trade beats a stalemate).
 pub fn engage(s: &Situation<'_>) -> Engagement {
     let p = s.params;
     let dt = p.dt;
@@ -150,7 +157,9 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .near
         .iter()
         .any(|m| m.threatens(s.me, s.allies, p, s.planner));
-    let ordered = if standing_safe {
+    let ordered = if s.impatient {
+        best_safe_hit.or(best_hit).or(best_safe_move)
+    } else if standing_safe {
         best_safe_hit.or(best_safe_move).or(best_hit)
     } else {
         best_safe_hit

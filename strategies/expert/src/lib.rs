@@ -30,7 +30,7 @@ use toolkit::{
 
 mod engage;
 
-pub use engage::{Engagement, Situation, engage};
+pub use engage::{Engagement, PATIENCE, Situation, engage};
 
 /// Distance to a search subgoal under which it is recomputed, m (SPEC §8).
 pub const SEARCH_REACHED: f32 = 0.4;
@@ -198,6 +198,7 @@ impl Expert {
                     near: &near,
                     allies: &others,
                     team: &mates,
+                    impatient: mem.task == Task::Chase && step >= mem.since + PATIENCE,
                 });
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
