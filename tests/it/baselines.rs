@@ -67,7 +67,15 @@ fn baselines_are_reproducible_from_the_seed() {
     spec.params.message_loss = 0.1;
     let run = || {
         let r = play(&spec, &plugin("heuristic"), &plugin("expert")).expect("match runs");
-        (r.winner, r.steps, r.blue.survivors, r.red.survivors, r.blue.re, r.red.re, r.blue.collisions)
+        (
+            r.winner,
+            r.steps,
+            r.blue.survivors,
+            r.red.survivors,
+            r.blue.re,
+            r.red.re,
+            r.blue.collisions,
+        )
     };
     assert_eq!(run(), run());
 }

@@ -5,4 +5,5 @@ mod baselines;
 mod determinism;
 mod faults;
 mod physics;
+mod planner;
 mod rules;

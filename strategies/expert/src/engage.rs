@@ -104,7 +104,8 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .copied()
         .filter(|a| a.distance(s.me) < GROUP_DISTANCE && a.distance(t.next) > s.me.distance(t.next))
         .collect();
-    let rally = (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
+    let rally =
+        (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
     let mut consider = |heading: f32, len: f32| {
         let next = s.me + unit(heading) * len;
         if len > 0.0 && !s.planner.move_ok(s.me, next) {
@@ -167,10 +168,8 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             .or(best_hit)
             .or(best_safe_move)
     };
-    ordered
-        .map(|(_, e)| e)
-        .unwrap_or(Engagement {
-            heading: face,
-            speed: 0.0,
-        })
+    ordered.map(|(_, e)| e).unwrap_or(Engagement {
+        heading: face,
+        speed: 0.0,
+    })
 }

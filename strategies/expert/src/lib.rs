@@ -91,9 +91,7 @@ impl Expert {
         let n = self.tracker.tracks().len();
         let stale = match self.predicted_at {
             None => true,
-            Some((at, count)) => {
-                count != n || step >= at + self.params.subtask_steps.max(1)
-            }
+            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
         };
         if !stale {
             return;
@@ -203,7 +201,11 @@ impl Expert {
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
                     goal: ep,
-                    since: if mem.task == Task::Chase { mem.since } else { step },
+                    since: if mem.task == Task::Chase {
+                        mem.since
+                    } else {
+                        step
+                    },
                     target: Some(target.id),
                 };
                 return Command {
@@ -221,8 +223,10 @@ impl Expert {
             {
                 mem.goal
             } else {
-                nearest(&self.candidates, me)
-                    .unwrap_or_else(|| self.planner.nearest_free(me + (me - ep).normalize_or_zero() * 3.0))
+                nearest(&self.candidates, me).unwrap_or_else(|| {
+                    self.planner
+                        .nearest_free(me + (me - ep).normalize_or_zero() * 3.0)
+                })
             };
             let since = if mem.task == Task::Escape && goal == mem.goal {
                 mem.since
@@ -287,9 +291,17 @@ impl Expert {
         // Search as one body (ours): an agent far from the team's centroid rejoins it first, and
         // one ahead of it slows down, so that the team meets enemies together and outnumbers
         // them where it fights.
-        let (toward, scale) =
-            cohesive(me, self.centroid, goal, self.alive, COHESION_RADIUS);
-        self.go_scaled(id, me, heading, toward, goal, max_step * scale, &allies, Task::Search)
+        let (toward, scale) = cohesive(me, self.centroid, goal, self.alive, COHESION_RADIUS);
+        self.go_scaled(
+            id,
+            me,
+            heading,
+            toward,
+            goal,
+            max_step * scale,
+            &allies,
+            Task::Search,
+        )
     }
 
     /// Like [`Expert::go`] toward `toward`, declaring `subgoal`.
@@ -322,9 +334,7 @@ impl Expert {
         task: Task,
     ) -> Command {
         let (h, len) = self.planner.steer(me, goal, max_step, heading);
-        let h = self
-            .planner
-            .avoid(me, h, len, allies, ALLY_AVOID_RADIUS);
+        let h = self.planner.avoid(me, h, len, allies, ALLY_AVOID_RADIUS);
         Command {
             id,
             speed: len / self.params.dt,
@@ -338,8 +348,7 @@ impl Expert {
 impl Strategy for Expert {
     const NAME: &'static str = "expert";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str =
-        "rule-based task allocation (chase/escape/support/search) with trajectory prediction (SPEC §8)";
+    const DESCRIPTION: &'static str = "rule-based task allocation (chase/escape/support/search) with trajectory prediction (SPEC §8)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         if !info.config.trim().is_empty() {
@@ -385,13 +394,15 @@ impl Strategy for Expert {
     }
 
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-        self.tracker.update(view, &self.params, self.planner.rects());
+        self.tracker
+            .update(view, &self.params, self.planner.rects());
         self.refresh_prediction(view.step);
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
         self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
         self.team.clear();
-        self.team.extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.team
+            .extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
         self.planned.clear();
         self.planned.extend_from_slice(&self.team);
         self.models.clear();
@@ -421,7 +432,8 @@ impl Strategy for Expert {
                 .fold(f32::INFINITY, f32::min);
             self.order.push((d, k));
         }
-        self.order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.order
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         self.decided.clear();
         self.decided.resize(self.team.len(), false);
         let start = out.len();

@@ -66,7 +66,11 @@ impl<'a> Scene<'a> {
     ) -> Scene<'a> {
         let t = foes
             .iter()
-            .min_by(|a, b| a.next.distance_squared(me).total_cmp(&b.next.distance_squared(me)))
+            .min_by(|a, b| {
+                a.next
+                    .distance_squared(me)
+                    .total_cmp(&b.next.distance_squared(me))
+            })
             .copied();
         let (target, target_heading) = t.map_or((me, 0.0), |t| (t.next, t.heading));
         Scene {
@@ -179,7 +183,10 @@ mod tests {
         let w = Weights::default();
         // Next to the bottom wall, a step into it is cut.
         let s = Scene::new(&params, &planner, Vec2::new(5.0, 0.35), &foes, &[], &[]);
-        assert_eq!(fitness(&s, &w, 2.0, -std::f32::consts::FRAC_PI_2), -w.blocked);
+        assert_eq!(
+            fitness(&s, &w, 2.0, -std::f32::consts::FRAC_PI_2),
+            -w.blocked
+        );
         let mates = [Vec2::new(5.2, 5.0)];
         let s = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &mates);
         let into = fitness(&s, &w, 2.0, 0.0);

@@ -110,12 +110,11 @@ impl Heuristic {
     fn approach_goal(&mut self, id: u32, me: Vec2) -> Vec2 {
         // The known enemy nearest to the team, approached on the agent's own ring slot.
         let c = self.centroid;
-        if let Some(t) = self
-            .tracker
-            .tracks()
-            .iter()
-            .min_by(|a, b| a.pos.distance_squared(c).total_cmp(&b.pos.distance_squared(c)))
-        {
+        if let Some(t) = self.tracker.tracks().iter().min_by(|a, b| {
+            a.pos
+                .distance_squared(c)
+                .total_cmp(&b.pos.distance_squared(c))
+        }) {
             return self.planner.nearest_free(ring_slot(t.pos, id, self.scale));
         }
         if let Some(c) = self.prediction.nearest_centre(me) {
@@ -254,8 +253,7 @@ fn gauss(rng: &mut ChaCha8Rng) -> f32 {
 impl Strategy for Heuristic {
     const NAME: &'static str = "heuristic";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str =
-        "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
+    const DESCRIPTION: &'static str = "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         if !info.config.trim().is_empty() {
@@ -293,10 +291,12 @@ impl Strategy for Heuristic {
     }
 
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-        self.tracker.update(view, &self.params, self.planner.rects());
+        self.tracker
+            .update(view, &self.params, self.planner.rects());
         self.refresh_prediction(view.step);
         self.team.clear();
-        self.team.extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.team
+            .extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
         self.centroid = self.team.iter().copied().sum::<Vec2>() / self.team.len().max(1) as f32;
         self.planned.clear();
         self.planned.extend_from_slice(&self.team);

@@ -193,8 +193,16 @@ mod tests {
         pts.extend(blob(&mut rng, Vec2::new(25.0, 10.0), 1.0, 20));
         let cl = ward_silhouette(&pts, 10);
         assert_eq!(cl.centres.len(), 2);
-        assert!(cl.centres.iter().any(|c| c.distance(Vec2::new(5.0, 10.0)) < 0.5));
-        assert!(cl.centres.iter().any(|c| c.distance(Vec2::new(25.0, 10.0)) < 0.5));
+        assert!(
+            cl.centres
+                .iter()
+                .any(|c| c.distance(Vec2::new(5.0, 10.0)) < 0.5)
+        );
+        assert!(
+            cl.centres
+                .iter()
+                .any(|c| c.distance(Vec2::new(25.0, 10.0)) < 0.5)
+        );
     }
 
     #[test]
@@ -230,7 +238,10 @@ mod tests {
             Vec2::new(26.0, 10.0),
             Vec2::new(23.0, 16.0),
         ];
-        let pts: Vec<Vec2> = es.iter().flat_map(|&e| std::iter::repeat_n(e, 10)).collect();
+        let pts: Vec<Vec2> = es
+            .iter()
+            .flat_map(|&e| std::iter::repeat_n(e, 10))
+            .collect();
         let cl = ward_silhouette(&pts, 9);
         assert_eq!(cl.centres.len(), 3);
         for e in es {

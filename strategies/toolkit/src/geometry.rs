@@ -168,7 +168,13 @@ mod tests {
         assert!(!in_sector(p, 0.0, Vec2::new(1.001, 0.0), 1.0, FRAC_PI_4));
         let edge = unit(FRAC_PI_4) * 0.9;
         assert!(in_sector(p, 0.0, edge, 1.0, FRAC_PI_4));
-        assert!(!in_sector(p, 0.0, unit(FRAC_PI_4 + 0.01) * 0.9, 1.0, FRAC_PI_4));
+        assert!(!in_sector(
+            p,
+            0.0,
+            unit(FRAC_PI_4 + 0.01) * 0.9,
+            1.0,
+            FRAC_PI_4
+        ));
         assert!(!in_sector(p, 0.0, Vec2::new(-0.5, 0.0), 1.0, FRAC_PI_4));
         assert!(in_sector(p, 2.0, p, 1.0, FRAC_PI_4));
     }
@@ -201,7 +207,15 @@ mod tests {
         assert!(!b.hits_segment(Vec2::new(0.0, 2.01), Vec2::new(3.0, 2.01)));
         assert!(!b.hits_segment(Vec2::new(0.0, 0.0), Vec2::new(0.9, 0.9)));
         assert!(b.hits_segment(Vec2::new(0.0, 0.0), Vec2::new(3.0, 3.0)));
-        assert!(!line_of_sight(Vec2::new(0.0, 0.0), Vec2::new(3.0, 3.0), &[b]));
-        assert!(line_of_sight(Vec2::new(0.0, 3.0), Vec2::new(3.0, 3.0), &[b]));
+        assert!(!line_of_sight(
+            Vec2::new(0.0, 0.0),
+            Vec2::new(3.0, 3.0),
+            &[b]
+        ));
+        assert!(line_of_sight(
+            Vec2::new(0.0, 3.0),
+            Vec2::new(3.0, 3.0),
+            &[b]
+        ));
     }
 }

@@ -188,8 +188,8 @@ impl Prediction {
         for t in tracks {
             rollout(t, params.prediction_steps.max(1), params, map, &mut points);
         }
-        let clustering = (!points.is_empty())
-            .then(|| ward_silhouette(&points, tracks.len().clamp(2, 12)));
+        let clustering =
+            (!points.is_empty()).then(|| ward_silhouette(&points, tracks.len().clamp(2, 12)));
         Prediction { points, clustering }
     }
 
@@ -267,7 +267,11 @@ mod tests {
     #[test]
     fn rollout_is_the_second_order_model() {
         let params = Params::default();
-        let t = track(Vec2::new(5.0, 5.0), Vec2::new(1.0, 0.0), Vec2::new(0.5, 0.0));
+        let t = track(
+            Vec2::new(5.0, 5.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.5, 0.0),
+        );
         let mut out = Vec::new();
         rollout(&t, 3, &params, &empty_map(), &mut out);
         // a = (1 − 0.5)/0.1 = 5 m/s²: p1 = 5 + 0.1·1 + 0.5·0.01·5 = 5.125; v1 = 1.5;
@@ -298,7 +302,11 @@ mod tests {
     fn prediction_centres_follow_the_enemies() {
         let params = Params::default();
         let tracks = [
-            track(Vec2::new(25.0, 5.0), Vec2::new(-2.0, 0.0), Vec2::new(-2.0, 0.0)),
+            track(
+                Vec2::new(25.0, 5.0),
+                Vec2::new(-2.0, 0.0),
+                Vec2::new(-2.0, 0.0),
+            ),
             Track {
                 id: 1,
                 ..track(Vec2::new(25.0, 15.0), Vec2::ZERO, Vec2::ZERO)
@@ -377,12 +385,20 @@ mod tests {
         let params = Params::default();
         let mut tr = Tracker::new();
         tr.update(
-            &view(0, &[(0, Vec2::new(20.0, 5.0)), (2, Vec2::new(22.0, 5.0))], Vec2::ZERO),
+            &view(
+                0,
+                &[(0, Vec2::new(20.0, 5.0)), (2, Vec2::new(22.0, 5.0))],
+                Vec2::ZERO,
+            ),
             &params,
             &[],
         );
         assert_eq!(tr.tracks().len(), 2);
-        tr.update(&view(1, &[(2, Vec2::new(22.1, 5.0))], Vec2::ZERO), &params, &[]);
+        tr.update(
+            &view(1, &[(2, Vec2::new(22.1, 5.0))], Vec2::ZERO),
+            &params,
+            &[],
+        );
         assert_eq!(tr.tracks().len(), 1);
         assert_eq!(tr.tracks()[0].id, 2);
         assert_eq!(tr.tracks()[0].seen, 1);
@@ -390,7 +406,11 @@ mod tests {
         let mut local = params;
         local.intel = IntelMode::Local;
         let mut tr = Tracker::new();
-        tr.update(&view(0, &[(0, Vec2::new(20.0, 5.0))], Vec2::ZERO), &local, &[]);
+        tr.update(
+            &view(0, &[(0, Vec2::new(20.0, 5.0))], Vec2::ZERO),
+            &local,
+            &[],
+        );
         let mut v = view(1, &[], Vec2::ZERO);
         v.enemies_alive = 1;
         tr.update(&v, &local, &[]);

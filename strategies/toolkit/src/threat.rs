@@ -67,7 +67,11 @@ impl EnemyModel {
         EnemyModel {
             id: e.id,
             pos,
-            next: if planner.move_ok(pos, next) { next } else { pos },
+            next: if planner.move_ok(pos, next) {
+                next
+            } else {
+                pos
+            },
             heading,
         }
     }
@@ -139,7 +143,12 @@ mod tests {
         let team = [Vec2::new(10.0, 10.0), Vec2::new(14.0, 10.0)];
         let m = EnemyModel::predict(&enemy(12.0, 12.0, 0.0), true, &team, &p, &params);
         // Both at the same distance: the first listed wins ties.
-        assert!((m.next - (Vec2::new(12.0, 12.0) + (team[0] - Vec2::new(12.0, 12.0)).normalize() * 0.2)).length() < 1e-5);
+        assert!(
+            (m.next
+                - (Vec2::new(12.0, 12.0) + (team[0] - Vec2::new(12.0, 12.0)).normalize() * 0.2))
+                .length()
+                < 1e-5
+        );
         let m = EnemyModel::predict(&enemy(13.0, 10.5, 0.0), true, &team, &p, &params);
         assert!(m.next.distance(team[1]) < Vec2::new(13.0, 10.5).distance(team[1]));
         let idle = EnemyModel::predict(&enemy(13.0, 10.5, 1.0), false, &team, &p, &params);
@@ -164,7 +173,12 @@ mod tests {
         // Out of range.
         assert!(!m.threatens(Vec2::new(11.1, 10.0), &[], &params, &p));
         // Hittable from the side, facing it.
-        assert!(m.hittable_from(Vec2::new(10.0, 10.7), -std::f32::consts::FRAC_PI_2, &params, &p));
+        assert!(m.hittable_from(
+            Vec2::new(10.0, 10.7),
+            -std::f32::consts::FRAC_PI_2,
+            &params,
+            &p
+        ));
         assert!(!m.hittable_from(Vec2::new(10.0, 10.7), 0.0, &params, &p));
     }
 }
