@@ -92,6 +92,10 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
     };
     let staging = t.next + unit(t.heading + side * STAGING_ANGLE) * STAGING_DISTANCE;
     let staging = s.planner.nearest_free(staging);
+    // An ally already decided and in the target's sector draws its fire: close in behind it
+    // (safe steps only, so never nearer to the target than that ally) instead of going round.
+    let shielded = s.allies.iter().any(|a| t.covers(*a, p, s.planner));
+    let approach = if shielded { t.next } else { staging };
 
     let mut best_safe_hit: Option<(f32, Engagement)> = None;
     let mut best_hit: Option<(f32, Engagement)> = None;
@@ -133,7 +137,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
                 best_hit = Some((score, e));
             }
         } else if safe {
-            let score = -next.distance(staging);
+            let score = -next.distance(approach);
             if best_safe_move.is_none_or(|(b, _)| score > b) {
                 best_safe_move = Some((score, e));
             }
