@@ -21,6 +21,8 @@ pub const STAGING_ANGLE: f32 = 1.9;
 pub const PATIENCE: u32 = 15;
 /// Allies within this distance of me count as the group I can fall back onto, m.
 pub const GROUP_DISTANCE: f32 = 2.5;
+/// Centre distance below which two bodies collide (2ρ2 with the default radius), plus a hair, m.
+const CONTACT: f32 = 0.62;
 /// Headings tried per step.
 const HEADINGS: usize = 16;
 
@@ -125,24 +127,30 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             speed: len / dt,
         };
         let d = next.distance(t.next);
+        // Within each rule, a step into an ally's body (a collision event) comes last.
+        let crowded = s
+            .team
+            .iter()
+            .any(|a| a.distance_squared(next) < CONTACT * CONTACT);
+        let crowd = if crowded { 100.0 } else { 0.0 };
         if hits && safe {
             // Standing first (bonus), then the farthest from the target.
-            let score = d + if len == 0.0 { 10.0 } else { 0.0 };
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
             if best_safe_hit.is_none_or(|(b, _)| score > b) {
                 best_safe_hit = Some((score, e));
             }
         } else if hits {
-            let score = d + if len == 0.0 { 10.0 } else { 0.0 };
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
             if best_hit.is_none_or(|(b, _)| score > b) {
                 best_hit = Some((score, e));
             }
         } else if safe {
-            let score = -next.distance(approach);
+            let score = -next.distance(approach) - crowd;
             if best_safe_move.is_none_or(|(b, _)| score > b) {
                 best_safe_move = Some((score, e));
             }
             if let Some(r) = rally {
-                let score = -next.distance(r);
+                let score = -next.distance(r) - crowd;
                 if best_fallback.is_none_or(|(b, _)| score > b) {
                     best_fallback = Some((score, e));
                 }

@@ -24,7 +24,7 @@ use toolkit::{
     geometry::{advantage, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
-    team::{cohesive, ring_slot},
+    team::{cohesive, ring_slot, slot_or_centre},
     threat::EnemyModel,
 };
 
@@ -42,6 +42,9 @@ pub const ADVANTAGE_TOLERANCE: f32 = 1.0;
 /// A searching agent farther than this (plus 0.25 m × √N) from the team's centroid rejoins it;
 /// one ahead of it by this much slows down, m.
 pub const COHESION_RADIUS: f32 = 2.5;
+/// Within this distance of a search centre an agent heads for the centre itself, not its ring
+/// slot around it, m.
+pub const SLOT_NEAR: f32 = 3.0;
 /// Allies closer than this are steered away from, m.
 pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
@@ -275,7 +278,9 @@ impl Expert {
             let g = match self.prediction.nearest_centre(self.centroid) {
                 // Each agent aims at its own slot on a ring around the centre, so that the team
                 // does not pile onto one point.
-                Some(c) => self.planner.nearest_free(ring_slot(c, id, self.scale)),
+                Some(c) => self
+                    .planner
+                    .nearest_free(slot_or_centre(me, c, id, self.scale, SLOT_NEAR)),
                 None => self.blind_search_goal(id, me),
             };
             (g, step)
@@ -291,7 +296,11 @@ impl Expert {
         // Search as one body (ours): an agent far from the team's centroid rejoins it first, and
         // one ahead of it slows down, so that the team meets enemies together and outnumbers
         // them where it fights.
-        let (toward, scale) = cohesive(me, self.centroid, goal, self.alive, COHESION_RADIUS);
+        let rejoin = self
+            .planner
+            .nearest_free(ring_slot(self.centroid, id, self.scale));
+        let (toward, scale) =
+            cohesive(me, self.centroid, rejoin, goal, self.alive, COHESION_RADIUS);
         self.go_scaled(
             id,
             me,

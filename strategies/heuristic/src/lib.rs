@@ -21,10 +21,16 @@ use toolkit::{
     geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker},
-    team::{cohesive, ring_slot},
+    team::{cohesive, ring_slot, slot_or_centre},
     threat::EnemyModel,
 };
 
+/// Steps in contact after which the threat weight is multiplied by [`IMPATIENT_THREAT`].
+pub const PATIENCE: u32 = 15;
+/// Threat weight factor of an agent in contact for more than [`PATIENCE`] steps.
+pub const IMPATIENT_THREAT: f32 = 0.6;
+/// Within this distance of its goal an agent heads for the goal itself, not its ring slot, m.
+pub const SLOT_NEAR: f32 = 3.0;
 /// Cohesion radius of the approach (as the Expert's), m.
 pub const COHESION_RADIUS: f32 = 2.5;
 
@@ -54,8 +60,8 @@ pub struct Evolution {
 impl Default for Evolution {
     fn default() -> Self {
         Evolution {
-            population: 16,
-            generations: 4,
+            population: 24,
+            generations: 6,
             elite: 4,
             sigma_heading: 0.6,
             sigma_speed: 0.35,
@@ -90,6 +96,8 @@ pub struct Heuristic {
     current: usize,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
+    /// Consecutive steps each agent (by id) has spent with an enemy in reach.
+    engaged: Vec<u32>,
     /// Scratch: (speed, heading, fitness) of the population.
     pop: Vec<(f32, f32, f32)>,
 }
@@ -115,7 +123,9 @@ impl Heuristic {
                 .distance_squared(c)
                 .total_cmp(&b.pos.distance_squared(c))
         }) {
-            return self.planner.nearest_free(ring_slot(t.pos, id, self.scale));
+            return self
+                .planner
+                .nearest_free(slot_or_centre(me, t.pos, id, self.scale, SLOT_NEAR));
         }
         if let Some(c) = self.prediction.nearest_centre(me) {
             return self.planner.nearest_free(c);
@@ -148,9 +158,21 @@ impl Heuristic {
             .copied()
             .collect();
         if near.is_empty() {
+            if let Some(e) = self.engaged.get_mut(id as usize) {
+                *e = 0;
+            }
             let goal = self.approach_goal(id, me);
-            let (toward, scale) =
-                cohesive(me, self.centroid, goal, self.team.len(), COHESION_RADIUS);
+            let rejoin = self
+                .planner
+                .nearest_free(ring_slot(self.centroid, id, self.scale));
+            let (toward, scale) = cohesive(
+                me,
+                self.centroid,
+                rejoin,
+                goal,
+                self.team.len(),
+                COHESION_RADIUS,
+            );
             let (h, len) = self
                 .planner
                 .steer(me, toward, max_step * scale, a.me.heading);
@@ -178,6 +200,17 @@ impl Heuristic {
             .map(|(_, p)| *p)
             .collect();
         let scene = Scene::new(&self.params, &self.planner, me, &near, &shields, &mates);
+        // A long engagement without a decision is a stalemate: accept trades after PATIENCE
+        // steps in contact by weighing the threat less.
+        let slot = id as usize;
+        if slot >= self.engaged.len() {
+            self.engaged.resize(slot + 1, 0);
+        }
+        self.engaged[slot] += 1;
+        let mut weights = self.weights;
+        if self.engaged[slot] > PATIENCE {
+            weights.threat *= IMPATIENT_THREAT;
+        }
         let nearest = near
             .iter()
             .map(|m| m.next)
@@ -207,7 +240,7 @@ impl Heuristic {
         let (mut sh, mut ss) = (ev.sigma_heading, ev.sigma_speed * vmax);
         for g in 0..ev.generations {
             for c in self.pop.iter_mut() {
-                c.2 = fitness(&scene, &self.weights, c.0, c.1);
+                c.2 = fitness(&scene, &weights, c.0, c.1);
             }
             self.pop.sort_by(|x, y| y.2.total_cmp(&x.2));
             if g + 1 == ev.generations {
@@ -287,6 +320,7 @@ impl Strategy for Heuristic {
             decided: Vec::new(),
             current: 0,
             models: Vec::new(),
+            engaged: vec![0; info.scale as usize],
         })
     }
 

@@ -6,13 +6,21 @@ use glam::Vec2;
 /// fraction of its full step to take.
 ///
 /// An agent farther than `radius + 0.25·√alive` from the team's `centroid` rejoins it (full
-/// step toward the centroid); one ahead of the centroid along the way to the goal slows down
+/// step toward its ring slot `rejoin` around the centroid, so stragglers do not pile onto one
+/// point); one ahead of the centroid along the way to the goal slows down
 /// (down to 35 % of a step when it leads by `radius`), so that the team meets the enemy together
 /// and outnumbers it where it fights.
-pub fn cohesive(me: Vec2, centroid: Vec2, goal: Vec2, alive: usize, radius: f32) -> (Vec2, f32) {
+pub fn cohesive(
+    me: Vec2,
+    centroid: Vec2,
+    rejoin: Vec2,
+    goal: Vec2,
+    alive: usize,
+    radius: f32,
+) -> (Vec2, f32) {
     let reach = radius + 0.25 * (alive as f32).sqrt();
     if alive > 1 && me.distance(centroid) > reach {
-        return (centroid, 1.0);
+        return (rejoin, 1.0);
     }
     let dir = (goal - centroid).normalize_or_zero();
     let lead = (me - centroid).dot(dir);
@@ -27,6 +35,17 @@ pub fn ring_slot(centre: Vec2, id: u32, n: u32) -> Vec2 {
     centre + crate::geometry::unit(a) * ring
 }
 
+/// The goal of agent `id` of `n` at `me` heading for `centre`: its [`ring_slot`] while it is
+/// farther than `near` from the centre, the centre itself once within it (a slot behind a wall
+/// would otherwise hold an agent short of an enemy it cannot see).
+pub fn slot_or_centre(me: Vec2, centre: Vec2, id: u32, n: u32, near: f32) -> Vec2 {
+    if me.distance(centre) <= near {
+        centre
+    } else {
+        ring_slot(centre, id, n)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -35,15 +54,29 @@ mod tests {
     fn stragglers_rejoin_and_leaders_wait() {
         let c = Vec2::new(5.0, 10.0);
         let goal = Vec2::new(25.0, 10.0);
-        let (to, f) = cohesive(Vec2::new(5.0, 2.0), c, goal, 5, 2.5);
-        assert_eq!((to, f), (c, 1.0));
-        let (to, f) = cohesive(Vec2::new(6.5, 10.0), c, goal, 5, 2.5);
+        let slot = ring_slot(c, 1, 5);
+        let (to, f) = cohesive(Vec2::new(5.0, 2.0), c, slot, goal, 5, 2.5);
+        assert_eq!((to, f), (slot, 1.0));
+        let (to, f) = cohesive(Vec2::new(6.5, 10.0), c, slot, goal, 5, 2.5);
         assert_eq!(to, goal);
         assert!((f - 0.4).abs() < 1e-5, "{f}");
-        let (_, f) = cohesive(Vec2::new(4.0, 10.0), c, goal, 5, 2.5);
+        let (_, f) = cohesive(Vec2::new(4.0, 10.0), c, slot, goal, 5, 2.5);
         assert_eq!(f, 1.0);
         // Alone: always straight to the goal at full step.
-        assert_eq!(cohesive(Vec2::new(0.0, 0.0), c, goal, 1, 2.5), (goal, 1.0));
+        assert_eq!(
+            cohesive(Vec2::new(0.0, 0.0), c, slot, goal, 1, 2.5),
+            (goal, 1.0)
+        );
+    }
+
+    #[test]
+    fn slot_far_away_centre_up_close() {
+        let c = Vec2::new(10.0, 10.0);
+        assert_eq!(
+            slot_or_centre(Vec2::new(0.0, 0.0), c, 2, 9, 3.0),
+            ring_slot(c, 2, 9)
+        );
+        assert_eq!(slot_or_centre(Vec2::new(11.0, 11.0), c, 2, 9, 3.0), c);
     }
 
     #[test]
