@@ -5,7 +5,7 @@
 //! `docs/baselines.md`). Each bench plays live V9 matches on SPEC's parameters, seeds from
 //! [`SEED`] on: the measured strategy plays blue against the other baseline as red (Expert
 //! against Heuristic and the reverse), both loaded from their cdylibs as the arena plays them
-//! (the plugin boundary adds about 0.1 µs per call, `boundary/*` in `sim.rs`; two plugin rlibs
+//! (the plugin boundary adds a few nanoseconds per call, `boundary/*` in `sim.rs`; two plugin rlibs
 //! cannot be linked into one executable, each exports the same root-module symbol). One
 //! criterion iteration is one blue `decide` of a whole team-step on the current state; only that
 //! call is timed, while observing, the red decision and the world step run untimed between
