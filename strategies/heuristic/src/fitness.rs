@@ -202,7 +202,8 @@ mod tests {
         let me = Vec2::new(10.9, 10.1);
         let alone = Scene::new(&params, &planner, me, &foes, &[], &[]);
         let shield = [Vec2::new(10.6, 10.0)];
-        let shielded = Scene::new(&params, &planner, me, &foes, &shield, &shield);
+        // (The shield is left out of `mates` so that its contact penalty does not blur the test.)
+        let shielded = Scene::new(&params, &planner, me, &foes, &shield, &[]);
         let h = std::f32::consts::PI;
         assert!(fitness(&shielded, &w, 0.0, h) > fitness(&alone, &w, 0.0, h) + 0.4);
     }
