@@ -185,3 +185,111 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         speed: 0.0,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{MapInfo, RVec};
+
+    fn planner() -> Planner {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        Planner::new(&map, &Params::default())
+    }
+
+    fn standing(x: f32, y: f32, heading: f32) -> EnemyModel {
+        EnemyModel {
+            id: 0,
+            pos: Vec2::new(x, y),
+            next: Vec2::new(x, y),
+            heading,
+        }
+    }
+
+    fn situation<'a>(
+        params: &'a Params,
+        planner: &'a Planner,
+        me: Vec2,
+        target: &'a EnemyModel,
+        near: &'a [EnemyModel],
+    ) -> Situation<'a> {
+        Situation {
+            params,
+            planner,
+            me,
+            heading: 0.0,
+            target,
+            near,
+            allies: &[],
+            team: &[],
+            impatient: false,
+        }
+    }
+
+    #[test]
+    fn behind_a_standing_enemy_stand_and_fire() {
+        let (params, planner) = (Params::default(), planner());
+        let t = standing(10.0, 10.0, 0.0);
+        let e = engage(&situation(
+            &params,
+            &planner,
+            Vec2::new(9.2, 10.0),
+            &t,
+            &[t],
+        ));
+        assert_eq!(e.speed, 0.0);
+        assert!(t.hittable_from(Vec2::new(9.2, 10.0), e.heading, &params, &planner));
+    }
+
+    #[test]
+    fn in_front_of_a_standing_enemy_go_round_not_in() {
+        let (params, planner) = (Params::default(), planner());
+        // It faces -x; I am 1.3 m in front of it, out of its range.
+        let t = standing(10.0, 10.0, std::f32::consts::PI);
+        let me = Vec2::new(8.7, 10.0);
+        let e = engage(&situation(&params, &planner, me, &t, &[t]));
+        let next = me + unit(e.heading) * e.speed * params.dt;
+        assert!(
+            !t.covers(next, &params, &planner),
+            "stepped into its sector: {next}"
+        );
+        assert!(e.speed > 0.0);
+        // A few more steps bring me off its heading and then into a safe shot.
+        let mut p = me;
+        let mut h = 0.0;
+        let mut shot = false;
+        let near = [t];
+        for _ in 0..30 {
+            let mut s = situation(&params, &planner, p, &t, &near);
+            s.heading = h;
+            let e = engage(&s);
+            p += unit(e.heading) * e.speed * params.dt;
+            h = e.heading;
+            assert!(!t.covers(p, &params, &planner), "entered its sector at {p}");
+            if t.hittable_from(p, h, &params, &planner) {
+                shot = true;
+                break;
+            }
+        }
+        assert!(shot, "never reached a safe shot (at {p})");
+    }
+
+    #[test]
+    fn far_away_the_planner_path_is_followed() {
+        let (params, planner) = (Params::default(), planner());
+        let t = standing(20.0, 10.0, 0.0);
+        let e = engage(&situation(
+            &params,
+            &planner,
+            Vec2::new(5.0, 10.0),
+            &t,
+            &[t],
+        ));
+        assert!((e.speed - params.max_speed).abs() < 1e-5);
+        assert!(e.heading.abs() < 1e-5);
+    }
+}

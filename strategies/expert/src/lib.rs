@@ -464,3 +464,95 @@ impl Strategy for Expert {
 }
 
 plugins_sdk::export_strategy!(Expert);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{AgentState, RVec, Side, Vec2f};
+
+    fn info(scale: u32, config: &str) -> MatchInfo {
+        MatchInfo {
+            scale,
+            side: Side::Blue,
+            seed: 7,
+            params: Params::default(),
+            map: MapInfo {
+                width: 30.0,
+                height: 20.0,
+                rects: RVec::new(),
+                circles: RVec::new(),
+            },
+            config: config.into(),
+        }
+    }
+
+    fn agent(id: u32, x: f32, y: f32, heading: f32, enemies: Vec<EnemyInfo>) -> AgentView {
+        AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(x, y),
+                vel: Vec2f::ZERO,
+                heading,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::new(x, y),
+            allies: RVec::new(),
+            enemies: enemies.into(),
+        }
+    }
+
+    fn enemy(id: u32, x: f32, y: f32, heading: f32) -> EnemyInfo {
+        EnemyInfo {
+            id,
+            pos: Vec2f::new(x, y),
+            vel: Vec2f::ZERO,
+            heading,
+        }
+    }
+
+    #[test]
+    fn a_configuration_is_refused() {
+        assert!(Expert::new(&info(3, "x = 1")).is_err());
+        assert!(Expert::new(&info(3, "")).is_ok());
+    }
+
+    #[test]
+    fn one_command_per_agent_with_tasks_by_the_rules() {
+        let mut ex = Expert::new(&info(3, "")).expect("creates");
+        // Agent 0 faces an enemy 2 m ahead that faces away: chase. Agent 1 has an enemy right
+        // behind it, facing it: escape. Agent 2 sees nothing and has no ally: search.
+        let e0 = enemy(0, 7.0, 5.0, 0.0);
+        let e1 = enemy(1, 4.0, 15.0, 0.0);
+        let e2 = enemy(2, 25.0, 10.0, std::f32::consts::PI);
+        let view = TeamView {
+            step: 0,
+            agents: vec![
+                agent(0, 5.0, 5.0, 0.0, vec![e0]),
+                agent(1, 5.0, 15.0, 0.0, vec![e1]),
+                agent(2, 5.0, 10.0, 0.0, vec![]),
+            ]
+            .into(),
+            intel: vec![e0, e1, e2].into(),
+            enemies_alive: 3,
+        };
+        let mut out = RVec::new();
+        ex.decide(&view, &mut out).expect("decides");
+        let ids: Vec<u32> = out.iter().map(|c| c.id).collect();
+        assert_eq!(ids, vec![0, 1, 2]);
+        let tasks: Vec<Task> = out.iter().map(|c| c.task).collect();
+        assert_eq!(tasks, vec![Task::Chase, Task::Escape, Task::Search]);
+        for c in out.iter() {
+            assert!(c.speed.is_finite() && c.heading.is_finite() && c.subgoal.is_finite());
+        }
+        // The chase declares its target, the escape a candidate farther than d4 from every
+        // predicted centre.
+        assert_eq!(out[0].subgoal, e0.pos);
+        let esc = to_glam(out[1].subgoal);
+        assert!(
+            ex.prediction
+                .centres()
+                .iter()
+                .all(|c| c.distance(esc) > Params::default().escape_distance)
+        );
+    }
+}

@@ -381,3 +381,80 @@ impl Strategy for Heuristic {
 }
 
 plugins_sdk::export_strategy!(Heuristic);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{AgentState, RVec, Side, Vec2f};
+
+    fn info(seed: u64) -> MatchInfo {
+        MatchInfo {
+            scale: 2,
+            side: Side::Red,
+            seed,
+            params: Params::default(),
+            map: MapInfo {
+                width: 30.0,
+                height: 20.0,
+                rects: RVec::new(),
+                circles: RVec::new(),
+            },
+            config: "".into(),
+        }
+    }
+
+    fn view() -> TeamView {
+        let e = EnemyInfo {
+            id: 4,
+            pos: Vec2f::new(11.0, 10.0),
+            vel: Vec2f::new(-1.0, 0.0),
+            heading: std::f32::consts::PI,
+        };
+        let agent = |id: u32, x: f32, y: f32| AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(x, y),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::new(x, y),
+            allies: RVec::new(),
+            enemies: vec![e].into(),
+        };
+        TeamView {
+            step: 0,
+            agents: vec![agent(0, 9.5, 10.0), agent(1, 3.0, 3.0)].into(),
+            intel: vec![e].into(),
+            enemies_alive: 1,
+        }
+    }
+
+    #[test]
+    fn same_seed_same_commands_one_per_agent() {
+        let run = |seed| {
+            let mut h = Heuristic::new(&info(seed)).expect("creates");
+            let mut out = RVec::new();
+            h.decide(&view(), &mut out).expect("decides");
+            out.into_vec()
+        };
+        let a = run(5);
+        assert_eq!(a, run(5));
+        assert_eq!(a.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1]);
+        // Agent 0 has the enemy in reach: it evolves a move and declares a chase of it (or an
+        // escape); agent 1 is far away and searches.
+        assert!(matches!(a[0].task, Task::Chase | Task::Escape));
+        assert_eq!(a[1].task, Task::Search);
+        assert!(
+            a.iter()
+                .all(|c| c.speed.is_finite() && c.heading.is_finite())
+        );
+    }
+
+    #[test]
+    fn a_configuration_is_refused() {
+        let mut i = info(1);
+        i.config = "population = 3".into();
+        assert!(Heuristic::new(&i).is_err());
+    }
+}
