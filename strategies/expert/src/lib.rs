@@ -299,8 +299,12 @@ impl Expert {
         let rejoin = self
             .planner
             .nearest_free(ring_slot(self.centroid, id, self.scale));
-        let (toward, scale) =
-            cohesive(me, self.centroid, rejoin, goal, self.alive, COHESION_RADIUS);
+        // With nothing ever located (local intel) the agents sweep their own lanes instead.
+        let (toward, scale) = if self.prediction.centres().is_empty() {
+            (goal, 1.0)
+        } else {
+            cohesive(me, self.centroid, rejoin, goal, self.alive, COHESION_RADIUS)
+        };
         self.go_scaled(
             id,
             me,

@@ -165,14 +165,19 @@ impl Heuristic {
             let rejoin = self
                 .planner
                 .nearest_free(ring_slot(self.centroid, id, self.scale));
-            let (toward, scale) = cohesive(
-                me,
-                self.centroid,
-                rejoin,
-                goal,
-                self.team.len(),
-                COHESION_RADIUS,
-            );
+            // With nothing ever located (local intel) the agents sweep their own lanes instead.
+            let (toward, scale) = if self.tracker.tracks().is_empty() {
+                (goal, 1.0)
+            } else {
+                cohesive(
+                    me,
+                    self.centroid,
+                    rejoin,
+                    goal,
+                    self.team.len(),
+                    COHESION_RADIUS,
+                )
+            };
             let (h, len) = self
                 .planner
                 .steer(me, toward, max_step * scale, a.me.heading);
