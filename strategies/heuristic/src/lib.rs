@@ -216,11 +216,16 @@ impl Heuristic {
         if self.engaged[slot] > PATIENCE {
             weights.threat *= IMPATIENT_THREAT;
         }
-        let nearest = near
+        let closest = near
             .iter()
-            .map(|m| m.next)
-            .min_by(|x, y| x.distance_squared(me).total_cmp(&y.distance_squared(me)))
+            .min_by(|x, y| {
+                x.next
+                    .distance_squared(me)
+                    .total_cmp(&y.next.distance_squared(me))
+            })
+            .copied()
             .expect("non-empty");
+        let nearest = closest.next;
         let face = heading_of(nearest - me, a.me.heading);
         let ev = self.evolution;
         let vmax = self.params.max_speed;
@@ -265,7 +270,7 @@ impl Heuristic {
         let heading = toolkit::geometry::wrap_angle(heading);
         let next = me + unit(heading) * speed * dt;
         let task = if next.distance(nearest) > me.distance(nearest) + 0.5 * max_step
-            && advantage(nearest, face + std::f32::consts::PI, me) > 0.0
+            && advantage(nearest, closest.heading, me) > 0.0
         {
             Task::Escape
         } else {
