@@ -1,9 +1,11 @@
 //! All integration tests, built into one test binary. Each module says what belongs in it.
 
 mod abi;
+mod baselines;
 mod conformance;
 mod determinism;
 mod faults;
 mod physics;
+mod planner;
 mod rules;
 mod tournament;

@@ -1,0 +1,295 @@
+//! How a chasing agent moves against its target (the "path planning" half of a chase): a fixed
+//! set of candidate steps judged by rules on the toolkit's one-step enemy model.
+
+use glam::Vec2;
+use plugins_sdk::Params;
+use toolkit::{
+    geometry::{heading_of, unit},
+    planner::Planner,
+    threat::EnemyModel,
+};
+
+/// Within this distance of its target an agent picks its step by the engagement rules; farther
+/// away it follows the planner's path, m.
+pub const ENGAGE_DISTANCE: f32 = 2.2;
+/// Distance of the flank staging point from the target, m (just outside its range after a step).
+pub const STAGING_DISTANCE: f32 = 1.15;
+/// Angle of the staging point off the target's heading, rad (well outside its sector).
+pub const STAGING_ANGLE: f32 = 1.9;
+/// Steps of a chase after which a trade of shots is accepted rather than waiting for a safe
+/// step.
+pub const PATIENCE: u32 = 15;
+/// Allies within this distance of me count as the group I can fall back onto, m.
+pub const GROUP_DISTANCE: f32 = 2.5;
+/// Centre distance below which two bodies collide (2ρ2 with the default radius), plus a hair, m.
+const CONTACT: f32 = 0.62;
+/// Headings tried per step.
+const HEADINGS: usize = 16;
+
+/// Heading and speed for one step of a chase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Engagement {
+    /// Heading, rad.
+    pub heading: f32,
+    /// Speed, m/s.
+    pub speed: f32,
+}
+
+/// What the engagement rules need to know.
+#[derive(Clone, Copy, Debug)]
+pub struct Situation<'a> {
+    /// Scenario parameters.
+    pub params: &'a Params,
+    /// The static map's planner.
+    pub planner: &'a Planner,
+    /// My position.
+    pub me: Vec2,
+    /// My heading.
+    pub heading: f32,
+    /// The target's model.
+    pub target: &'a EnemyModel,
+    /// Models of every enemy near me (the target included).
+    pub near: &'a [EnemyModel],
+    /// The next positions of the allies already decided this step (they may shield me).
+    pub allies: &'a [Vec2],
+    /// The positions of all my other agents (planned where decided, else current).
+    pub team: &'a [Vec2],
+    /// Whether this chase has lasted [`PATIENCE`] steps or more: a target that no safe step can
+    /// reach (one that keeps turning onto me, or a stuck one facing me) is then traded with.
+    pub impatient: bool,
+}
+
+/// One step of a chase (SPEC §8's Expert, motion part). Candidates: standing facing the target,
+/// and full and half steps in 16 headings; a step the arena would cut is never taken. In order:
+/// 1. a step from which I can hit the target and no enemy will shoot me (standing preferred,
+///    then the farthest such point from the target);
+/// 2. if standing would be safe: a safe step toward the flank staging point
+///    ([`STAGING_DISTANCE`] from the target, [`STAGING_ANGLE`] off its heading, on my side);
+/// 3. if its fire is coming and allies are behind me (within [`GROUP_DISTANCE`], farther from
+///    it): a safe step back toward them, drawing it into their fire;
+/// 4. a step that hits (a trade of shots when I cannot avoid its fire; the nearest of us to an
+///    enemy holds it so that the allies deciding after it can close in under its cover);
+/// 5. a safe step toward the staging point;
+/// 6. otherwise stand facing the target.
+///
+/// Beyond [`ENGAGE_DISTANCE`] the agent follows the planner's path to the target. After
+/// [`PATIENCE`] steps of a chase, rules 2 and 3 are dropped (a trade beats a stalemate).
+pub fn engage(s: &Situation<'_>) -> Engagement {
+    let p = s.params;
+    let dt = p.dt;
+    let max_step = p.max_speed * dt;
+    let t = s.target;
+    let face = heading_of(t.next - s.me, s.heading);
+    if s.me.distance(t.pos) > ENGAGE_DISTANCE {
+        let (h, len) = s.planner.steer(s.me, t.next, max_step, s.heading);
+        return Engagement {
+            heading: h,
+            speed: len / dt,
+        };
+    }
+    let side = {
+        let rel = s.me - t.next;
+        let f = unit(t.heading);
+        if f.perp_dot(rel) >= 0.0 { 1.0 } else { -1.0 }
+    };
+    let staging = t.next + unit(t.heading + side * STAGING_ANGLE) * STAGING_DISTANCE;
+    let staging = s.planner.nearest_free(staging);
+    // An ally already decided and in the target's sector draws its fire: close in behind it
+    // (safe steps only, so never nearer to the target than that ally) instead of going round.
+    let shielded = s.allies.iter().any(|a| t.covers(*a, p, s.planner));
+    let approach = if shielded { t.next } else { staging };
+
+    let mut best_safe_hit: Option<(f32, Engagement)> = None;
+    let mut best_hit: Option<(f32, Engagement)> = None;
+    let mut best_safe_move: Option<(f32, Engagement)> = None;
+    let mut best_fallback: Option<(f32, Engagement)> = None;
+    // The allies behind me: falling back onto them draws the enemy into their fire.
+    let group: Vec<Vec2> = s
+        .team
+        .iter()
+        .copied()
+        .filter(|a| a.distance(s.me) < GROUP_DISTANCE && a.distance(t.next) > s.me.distance(t.next))
+        .collect();
+    let rally =
+        (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
+    let mut consider = |heading: f32, len: f32| {
+        let next = s.me + unit(heading) * len;
+        if len > 0.0 && !s.planner.move_ok(s.me, next) {
+            return;
+        }
+        let safe = !s
+            .near
+            .iter()
+            .any(|m| m.threatens(next, s.allies, p, s.planner));
+        let hits = t.hittable_from(next, heading, p, s.planner);
+        let e = Engagement {
+            heading,
+            speed: len / dt,
+        };
+        let d = next.distance(t.next);
+        // Within each rule, a step into an ally's body (a collision event) comes last.
+        let crowded = s
+            .team
+            .iter()
+            .any(|a| a.distance_squared(next) < CONTACT * CONTACT);
+        let crowd = if crowded { 100.0 } else { 0.0 };
+        if hits && safe {
+            // Standing first (bonus), then the farthest from the target.
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
+            if best_safe_hit.is_none_or(|(b, _)| score > b) {
+                best_safe_hit = Some((score, e));
+            }
+        } else if hits {
+            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
+            if best_hit.is_none_or(|(b, _)| score > b) {
+                best_hit = Some((score, e));
+            }
+        } else if safe {
+            let score = -next.distance(approach) - crowd;
+            if best_safe_move.is_none_or(|(b, _)| score > b) {
+                best_safe_move = Some((score, e));
+            }
+            if let Some(r) = rally {
+                let score = -next.distance(r) - crowd;
+                if best_fallback.is_none_or(|(b, _)| score > b) {
+                    best_fallback = Some((score, e));
+                }
+            }
+        }
+    };
+    consider(face, 0.0);
+    for k in 0..HEADINGS {
+        let h = face + std::f32::consts::TAU * k as f32 / HEADINGS as f32;
+        let h = toolkit::geometry::wrap_angle(h);
+        consider(h, max_step);
+        consider(h, 0.5 * max_step);
+    }
+    // A trade is taken only when it cannot be avoided by standing: against an enemy that is
+    // not (yet) able to shoot me, a safe step toward its flank beats walking into its sector.
+    let standing_safe = !s
+        .near
+        .iter()
+        .any(|m| m.threatens(s.me, s.allies, p, s.planner));
+    let ordered = if s.impatient {
+        best_safe_hit.or(best_hit).or(best_safe_move)
+    } else if standing_safe {
+        best_safe_hit.or(best_safe_move).or(best_hit)
+    } else {
+        best_safe_hit
+            .or(best_fallback)
+            .or(best_hit)
+            .or(best_safe_move)
+    };
+    ordered.map(|(_, e)| e).unwrap_or(Engagement {
+        heading: face,
+        speed: 0.0,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{MapInfo, RVec};
+
+    fn planner() -> Planner {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        Planner::new(&map, &Params::default())
+    }
+
+    fn standing(x: f32, y: f32, heading: f32) -> EnemyModel {
+        EnemyModel {
+            id: 0,
+            pos: Vec2::new(x, y),
+            next: Vec2::new(x, y),
+            heading,
+        }
+    }
+
+    fn situation<'a>(
+        params: &'a Params,
+        planner: &'a Planner,
+        me: Vec2,
+        target: &'a EnemyModel,
+        near: &'a [EnemyModel],
+    ) -> Situation<'a> {
+        Situation {
+            params,
+            planner,
+            me,
+            heading: 0.0,
+            target,
+            near,
+            allies: &[],
+            team: &[],
+            impatient: false,
+        }
+    }
+
+    #[test]
+    fn behind_a_standing_enemy_stand_and_fire() {
+        let (params, planner) = (Params::default(), planner());
+        let t = standing(10.0, 10.0, 0.0);
+        let e = engage(&situation(
+            &params,
+            &planner,
+            Vec2::new(9.2, 10.0),
+            &t,
+            &[t],
+        ));
+        assert_eq!(e.speed, 0.0);
+        assert!(t.hittable_from(Vec2::new(9.2, 10.0), e.heading, &params, &planner));
+    }
+
+    #[test]
+    fn in_front_of_a_standing_enemy_go_round_not_in() {
+        let (params, planner) = (Params::default(), planner());
+        // It faces -x; I am 1.3 m in front of it, out of its range.
+        let t = standing(10.0, 10.0, std::f32::consts::PI);
+        let me = Vec2::new(8.7, 10.0);
+        let e = engage(&situation(&params, &planner, me, &t, &[t]));
+        let next = me + unit(e.heading) * e.speed * params.dt;
+        assert!(
+            !t.covers(next, &params, &planner),
+            "stepped into its sector: {next}"
+        );
+        assert!(e.speed > 0.0);
+        // A few more steps bring me off its heading and then into a safe shot.
+        let mut p = me;
+        let mut h = 0.0;
+        let mut shot = false;
+        let near = [t];
+        for _ in 0..30 {
+            let mut s = situation(&params, &planner, p, &t, &near);
+            s.heading = h;
+            let e = engage(&s);
+            p += unit(e.heading) * e.speed * params.dt;
+            h = e.heading;
+            assert!(!t.covers(p, &params, &planner), "entered its sector at {p}");
+            if t.hittable_from(p, h, &params, &planner) {
+                shot = true;
+                break;
+            }
+        }
+        assert!(shot, "never reached a safe shot (at {p})");
+    }
+
+    #[test]
+    fn far_away_the_planner_path_is_followed() {
+        let (params, planner) = (Params::default(), planner());
+        let t = standing(20.0, 10.0, 0.0);
+        let e = engage(&situation(
+            &params,
+            &planner,
+            Vec2::new(5.0, 10.0),
+            &t,
+            &[t],
+        ));
+        assert!((e.speed - params.max_speed).abs() < 1e-5);
+        assert!(e.heading.abs() < 1e-5);
+    }
+}

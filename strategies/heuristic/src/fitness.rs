@@ -1,0 +1,210 @@
+//! The fitness of one candidate move: benefit − threat − collision risk (+ guidance).
+
+use glam::Vec2;
+use plugins_sdk::Params;
+use toolkit::{
+    geometry::{heading_of, unit, wrap_angle},
+    planner::Planner,
+    threat::EnemyModel,
+};
+
+/// Weights of the fitness terms (benefit has weight 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Weights {
+    /// Weight of the expected hits enemies make on me.
+    pub threat: f32,
+    /// Penalty per ally within 2ρ2 of the candidate position.
+    pub ally_contact: f32,
+    /// Penalty for a move the arena would cut (obstacle or wall contact).
+    pub blocked: f32,
+    /// Weight per metre still to close to the nearest enemy (beyond 0.85 ρ1, along the path).
+    pub closing: f32,
+    /// Weight of being off the nearest enemy's heading (0 in front of it, 1 behind it).
+    pub flank: f32,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights {
+            threat: 1.0,
+            ally_contact: 0.3,
+            blocked: 5.0,
+            closing: 0.3,
+            flank: 0.15,
+        }
+    }
+}
+
+/// What one agent's fitness evaluations share in a step.
+#[derive(Clone, Debug)]
+pub struct Scene<'a> {
+    params: &'a Params,
+    planner: &'a Planner,
+    me: Vec2,
+    foes: &'a [EnemyModel],
+    /// Next positions of allies decided before me (they may shield me).
+    shields: &'a [Vec2],
+    /// Positions of all my other agents (planned where decided).
+    mates: &'a [Vec2],
+    /// The nearest enemy's predicted position and the planner's next waypoint toward it.
+    target: Vec2,
+    target_heading: f32,
+    waypoint: Vec2,
+}
+
+impl<'a> Scene<'a> {
+    /// The scene of an agent at `me` against the enemy models `foes` (non-empty), with the
+    /// next positions of the allies decided before it (`shields`) and of all its other agents
+    /// (`mates`).
+    pub fn new(
+        params: &'a Params,
+        planner: &'a Planner,
+        me: Vec2,
+        foes: &'a [EnemyModel],
+        shields: &'a [Vec2],
+        mates: &'a [Vec2],
+    ) -> Scene<'a> {
+        let t = foes
+            .iter()
+            .min_by(|a, b| {
+                a.next
+                    .distance_squared(me)
+                    .total_cmp(&b.next.distance_squared(me))
+            })
+            .copied();
+        let (target, target_heading) = t.map_or((me, 0.0), |t| (t.next, t.heading));
+        Scene {
+            params,
+            planner,
+            me,
+            foes,
+            shields,
+            mates,
+            target,
+            target_heading,
+            waypoint: planner.next_waypoint(me, target),
+        }
+    }
+}
+
+/// Fitness of moving at `speed` with `heading` this step, on the toolkit's one-step enemy
+/// model (each enemy aims at our nearest and steps toward it; a standing one stays put):
+///
+/// - benefit: ε if an enemy's predicted position lies in my sector and sight;
+/// - threat: ε for each enemy that would shoot me there (I am in its predicted sector and no
+///   ally decided before me is nearer to it inside that sector);
+/// - collision risk: a cut move, allies within 2ρ2;
+/// - guidance: the distance still to close to the nearest enemy (along the planner's path when
+///   a wall is in the way), and how far off that enemy's heading I stand.
+pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 {
+    let p = scene.params;
+    let next = scene.me + unit(heading) * speed * p.dt;
+    if speed > 0.0 && !scene.planner.move_ok(scene.me, next) {
+        return -w.blocked;
+    }
+    let eps = p.hit_probability;
+    let mut benefit: f32 = 0.0;
+    let mut threat = 0.0;
+    for f in scene.foes {
+        if benefit == 0.0 && f.hittable_from(next, heading, p, scene.planner) {
+            benefit = eps;
+        }
+        if f.threatens(next, scene.shields, p, scene.planner) {
+            threat += eps;
+        }
+    }
+    let contact = scene
+        .mates
+        .iter()
+        .filter(|a| a.distance_squared(next) < (2.0 * p.body_radius).powi(2))
+        .count() as f32;
+    let off = wrap_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
+    let flank = (1.0 - off.cos()) * 0.5;
+    benefit - w.threat * threat - w.ally_contact * contact - w.closing * closing(scene, next)
+        + w.flank * flank
+}
+
+/// Distance still to close: to the nearest enemy beyond 0.85 ρ1 when the way is straight, else
+/// along the planner's path (its next waypoint plus the straight rest), so that a wall between
+/// agent and enemy does not trap the search in a local optimum.
+fn closing(scene: &Scene<'_>, next: Vec2) -> f32 {
+    let keep = scene.params.attack_radius * 0.85;
+    let wp = scene.waypoint;
+    if wp.distance_squared(scene.target) < 1e-6 {
+        (next.distance(scene.target) - keep).max(0.0)
+    } else {
+        (next.distance(wp) + wp.distance(scene.target) - keep).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{MapInfo, RVec};
+
+    fn planner() -> Planner {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        Planner::new(&map, &Params::default())
+    }
+
+    fn standing(x: f32, y: f32, heading: f32) -> EnemyModel {
+        EnemyModel {
+            id: 0,
+            pos: Vec2::new(x, y),
+            next: Vec2::new(x, y),
+            heading,
+        }
+    }
+
+    #[test]
+    fn hitting_from_behind_beats_a_frontal_duel() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(10.0, 10.0, 0.0)];
+        let w = Weights::default();
+        // Behind it (it faces +x), standing, facing it: a free shot.
+        let behind = Scene::new(&params, &planner, Vec2::new(9.3, 10.0), &foes, &[], &[]);
+        let f_behind = fitness(&behind, &w, 0.0, 0.0);
+        // In front of it, facing it: a trade.
+        let front = Scene::new(&params, &planner, Vec2::new(10.7, 10.0), &foes, &[], &[]);
+        let f_front = fitness(&front, &w, 0.0, std::f32::consts::PI);
+        assert!(f_behind > f_front + 0.4, "{f_behind} vs {f_front}");
+        assert!(f_behind > 0.4);
+    }
+
+    #[test]
+    fn cut_moves_and_contacts_are_penalised() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(20.0, 10.0, 0.0)];
+        let w = Weights::default();
+        // Next to the bottom wall, a step into it is cut.
+        let s = Scene::new(&params, &planner, Vec2::new(5.0, 0.35), &foes, &[], &[]);
+        assert_eq!(
+            fitness(&s, &w, 2.0, -std::f32::consts::FRAC_PI_2),
+            -w.blocked
+        );
+        let mates = [Vec2::new(5.2, 5.0)];
+        let s = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &mates);
+        let into = fitness(&s, &w, 2.0, 0.0);
+        let s2 = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &[]);
+        assert!((fitness(&s2, &w, 2.0, 0.0) - into - w.ally_contact).abs() < 1e-5);
+    }
+
+    #[test]
+    fn a_nearer_decided_ally_in_its_sector_shields_me() {
+        let (params, planner) = (Params::default(), planner());
+        let foes = [standing(10.0, 10.0, 0.0)];
+        let w = Weights::default();
+        let me = Vec2::new(10.9, 10.1);
+        let alone = Scene::new(&params, &planner, me, &foes, &[], &[]);
+        let shield = [Vec2::new(10.6, 10.0)];
+        // (The shield is left out of `mates` so that its contact penalty does not blur the test.)
+        let shielded = Scene::new(&params, &planner, me, &foes, &shield, &[]);
+        let h = std::f32::consts::PI;
+        assert!(fitness(&shielded, &w, 0.0, h) > fitness(&alone, &w, 0.0, h) + 0.4);
+    }
+}

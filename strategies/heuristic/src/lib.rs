@@ -1,0 +1,470 @@
+//! `heuristic`: the evolutionary attack strategy of SPEC §8 (the paper's Heuristic, ref.
+//! liu2022evolutionary), a documented reconstruction (design and parameters in
+//! `strategies/heuristic/README.md`).
+//!
+//! Each step, every agent with an enemy in reach evolves a small population of candidate next
+//! moves (speed, heading) within one step of reach: Gaussian mutation around the fittest, with
+//! elitist selection, over a few generations. A candidate's fitness is the expected hits it can
+//! make from its next position and heading, minus the expected hits the enemies can make on it,
+//! minus a collision risk, plus a small positional term (angular advantage and closing distance)
+//! that guides the search between shots. With nothing in reach the agent approaches the nearest
+//! predicted enemy location along the toolkit's planner. Randomness comes from a ChaCha8 stream
+//! seeded with the match seed of `MatchInfo`, so a match is reproducible.
+
+use glam::Vec2;
+use plugins_sdk::{
+    AgentView, Command, EnemyInfo, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView,
+};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use toolkit::{
+    geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
+    planner::Planner,
+    predict::{Prediction, Tracker},
+    team::{cohesive, ring_slot, slot_or_centre},
+    threat::EnemyModel,
+};
+
+/// Steps in contact after which the threat weight is multiplied by [`IMPATIENT_THREAT`].
+pub const PATIENCE: u32 = 15;
+/// Threat weight factor of an agent in contact for more than [`PATIENCE`] steps.
+pub const IMPATIENT_THREAT: f32 = 0.6;
+/// Within this distance of its goal an agent heads for the goal itself, not its ring slot, m.
+pub const SLOT_NEAR: f32 = 3.0;
+/// Cohesion radius of the approach (as the Expert's), m.
+pub const COHESION_RADIUS: f32 = 2.5;
+
+mod fitness;
+
+pub use fitness::{Scene, Weights, fitness};
+
+/// Parameters of the evolutionary search (see the README for their reasons).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evolution {
+    /// Candidates per generation.
+    pub population: usize,
+    /// Generations per step.
+    pub generations: usize,
+    /// Survivors kept unchanged into the next generation (elitism).
+    pub elite: usize,
+    /// Initial standard deviation of the heading mutation, rad.
+    pub sigma_heading: f32,
+    /// Initial standard deviation of the speed mutation, as a fraction of max speed.
+    pub sigma_speed: f32,
+    /// Factor applied to both deviations after each generation.
+    pub anneal: f32,
+    /// An enemy within this distance (and line of sight) puts the agent in evolutionary mode, m.
+    pub reach: f32,
+}
+
+impl Default for Evolution {
+    fn default() -> Self {
+        Evolution {
+            population: 24,
+            generations: 6,
+            elite: 4,
+            sigma_heading: 0.6,
+            sigma_speed: 0.35,
+            anneal: 0.6,
+            reach: 3.0,
+        }
+    }
+}
+
+/// The Heuristic strategy of SPEC §8.
+pub struct Heuristic {
+    params: Params,
+    map: MapInfo,
+    planner: Planner,
+    tracker: Tracker,
+    prediction: Prediction,
+    predicted_at: Option<(u32, usize)>,
+    rng: ChaCha8Rng,
+    evolution: Evolution,
+    weights: Weights,
+    scale: u32,
+    enemy_x: f32,
+    /// Centroid of the living agents this step.
+    centroid: Vec2,
+    /// Our agents' positions this step, in view order.
+    team: Vec<Vec2>,
+    /// Next positions as decided so far this step (current positions for the rest).
+    planned: Vec<Vec2>,
+    /// Which agents are decided this step.
+    decided: Vec<bool>,
+    /// View index of the agent being decided.
+    current: usize,
+    /// One-step models of the known enemies.
+    models: Vec<EnemyModel>,
+    /// Consecutive steps each agent (by id) has spent with an enemy in reach.
+    engaged: Vec<u32>,
+    /// Scratch: (speed, heading, fitness) of the population.
+    pop: Vec<(f32, f32, f32)>,
+}
+
+impl Heuristic {
+    fn refresh_prediction(&mut self, step: u32) {
+        let n = self.tracker.tracks().len();
+        let stale = match self.predicted_at {
+            None => true,
+            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
+        };
+        if stale {
+            self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
+            self.predicted_at = Some((step, n));
+        }
+    }
+
+    fn approach_goal(&mut self, id: u32, me: Vec2) -> Vec2 {
+        // The known enemy nearest to the team, approached on the agent's own ring slot.
+        let c = self.centroid;
+        if let Some(t) = self.tracker.tracks().iter().min_by(|a, b| {
+            a.pos
+                .distance_squared(c)
+                .total_cmp(&b.pos.distance_squared(c))
+        }) {
+            return self
+                .planner
+                .nearest_free(slot_or_centre(me, t.pos, id, self.scale, SLOT_NEAR));
+        }
+        if let Some(c) = self.prediction.nearest_centre(me) {
+            return self.planner.nearest_free(c);
+        }
+        let lane = (id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
+        let g = self.planner.nearest_free(Vec2::new(self.enemy_x, lane));
+        if me.distance(g) > 1.0 {
+            g
+        } else {
+            self.planner.nearest_free(Vec2::new(
+                self.rng.random::<f32>() * self.map.width,
+                self.rng.random::<f32>() * self.map.height,
+            ))
+        }
+    }
+
+    fn decide_agent(&mut self, a: &AgentView) -> Command {
+        let id = a.me.id;
+        let me = to_glam(a.me.pos);
+        let dt = self.params.dt;
+        let max_step = self.params.max_speed * dt;
+        let allies: Vec<Vec2> = a.allies.iter().map(|x| to_glam(x.state.pos)).collect();
+        let near: Vec<EnemyModel> = self
+            .models
+            .iter()
+            .filter(|m| {
+                m.pos.distance(me) <= self.evolution.reach
+                    && line_of_sight(me, m.pos, self.planner.rects())
+            })
+            .copied()
+            .collect();
+        if near.is_empty() {
+            if let Some(e) = self.engaged.get_mut(id as usize) {
+                *e = 0;
+            }
+            let goal = self.approach_goal(id, me);
+            let rejoin = self
+                .planner
+                .nearest_free(ring_slot(self.centroid, id, self.scale));
+            // With nothing ever located (local intel) the agents sweep their own lanes instead.
+            let (toward, scale) = if self.tracker.tracks().is_empty() {
+                (goal, 1.0)
+            } else {
+                cohesive(
+                    me,
+                    self.centroid,
+                    rejoin,
+                    goal,
+                    self.team.len(),
+                    COHESION_RADIUS,
+                )
+            };
+            let (h, len) = self
+                .planner
+                .steer(me, toward, max_step * scale, a.me.heading);
+            let h = self.planner.avoid(me, h, len, &allies, 0.9);
+            return Command {
+                id,
+                speed: len / dt,
+                heading: h,
+                task: Task::Search,
+                subgoal: to_sdk(goal),
+            };
+        }
+        let shields: Vec<Vec2> = self
+            .planned
+            .iter()
+            .zip(&self.decided)
+            .filter(|(_, d)| **d)
+            .map(|(p, _)| *p)
+            .collect();
+        let mates: Vec<Vec2> = self
+            .planned
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != self.current)
+            .map(|(_, p)| *p)
+            .collect();
+        let scene = Scene::new(&self.params, &self.planner, me, &near, &shields, &mates);
+        // A long engagement without a decision is a stalemate: accept trades after PATIENCE
+        // steps in contact by weighing the threat less.
+        let slot = id as usize;
+        if slot >= self.engaged.len() {
+            self.engaged.resize(slot + 1, 0);
+        }
+        self.engaged[slot] += 1;
+        let mut weights = self.weights;
+        if self.engaged[slot] > PATIENCE {
+            weights.threat *= IMPATIENT_THREAT;
+        }
+        let closest = near
+            .iter()
+            .min_by(|x, y| {
+                x.next
+                    .distance_squared(me)
+                    .total_cmp(&y.next.distance_squared(me))
+            })
+            .copied()
+            .expect("non-empty");
+        let nearest = closest.next;
+        let face = heading_of(nearest - me, a.me.heading);
+        let ev = self.evolution;
+        let vmax = self.params.max_speed;
+        // Seeds: stand facing the nearest enemy, rush it, back away, keep the last heading,
+        // then random moves.
+        self.pop.clear();
+        for (s, h) in [
+            (0.0, face),
+            (vmax, face),
+            (vmax, face + std::f32::consts::PI),
+            (vmax, a.me.heading),
+            (0.5 * vmax, face + 1.2),
+            (0.5 * vmax, face - 1.2),
+        ] {
+            self.pop.push((s, h, 0.0));
+        }
+        while self.pop.len() < ev.population {
+            let s = self.rng.random::<f32>() * vmax;
+            let h = (self.rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
+            self.pop.push((s, h, 0.0));
+        }
+        let (mut sh, mut ss) = (ev.sigma_heading, ev.sigma_speed * vmax);
+        for g in 0..ev.generations {
+            for c in self.pop.iter_mut() {
+                c.2 = fitness(&scene, &weights, c.0, c.1);
+            }
+            self.pop.sort_by(|x, y| y.2.total_cmp(&x.2));
+            if g + 1 == ev.generations {
+                break;
+            }
+            // Children of the elite replace the rest.
+            for k in ev.elite..ev.population {
+                let parent = self.pop[k % ev.elite];
+                let ns = (parent.0 + gauss(&mut self.rng) * ss).clamp(0.0, vmax);
+                let nh = parent.1 + gauss(&mut self.rng) * sh;
+                self.pop[k] = (ns, nh, 0.0);
+            }
+            sh *= ev.anneal;
+            ss *= ev.anneal;
+        }
+        let (speed, heading, _) = self.pop[0];
+        let heading = toolkit::geometry::wrap_angle(heading);
+        let next = me + unit(heading) * speed * dt;
+        let task = if next.distance(nearest) > me.distance(nearest) + 0.5 * max_step
+            && advantage(nearest, closest.heading, me) > 0.0
+        {
+            Task::Escape
+        } else {
+            Task::Chase
+        };
+        Command {
+            id,
+            speed,
+            heading,
+            task,
+            subgoal: to_sdk(if task == Task::Chase { nearest } else { next }),
+        }
+    }
+}
+
+/// A standard normal draw (Box–Muller), from the strategy's own stream.
+fn gauss(rng: &mut ChaCha8Rng) -> f32 {
+    let u1: f32 = rng.random::<f32>().max(1e-7);
+    let u2: f32 = rng.random();
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
+impl Strategy for Heuristic {
+    const NAME: &'static str = "heuristic";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const DESCRIPTION: &'static str = "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        if !info.config.trim().is_empty() {
+            return Err(format!(
+                "invalid configuration: heuristic takes no configuration, got {:?}",
+                info.config.as_str()
+            ));
+        }
+        let params = info.params;
+        let enemy_x = match info.side {
+            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
+            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
+        };
+        let evolution = Evolution::default();
+        Ok(Heuristic {
+            planner: Planner::new(&info.map, &params),
+            map: info.map.clone(),
+            params,
+            tracker: Tracker::new(),
+            prediction: Prediction::default(),
+            predicted_at: None,
+            rng: ChaCha8Rng::seed_from_u64(info.seed),
+            evolution,
+            weights: Weights::default(),
+            scale: info.scale,
+            enemy_x,
+            pop: Vec::with_capacity(evolution.population),
+            centroid: Vec2::ZERO,
+            team: Vec::new(),
+            planned: Vec::new(),
+            decided: Vec::new(),
+            current: 0,
+            models: Vec::new(),
+            engaged: vec![0; info.scale as usize],
+        })
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        self.tracker
+            .update(view, &self.params, self.planner.rects());
+        self.refresh_prediction(view.step);
+        self.team.clear();
+        self.team
+            .extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.centroid = self.team.iter().copied().sum::<Vec2>() / self.team.len().max(1) as f32;
+        self.planned.clear();
+        self.planned.extend_from_slice(&self.team);
+        self.models.clear();
+        for t in self.tracker.tracks() {
+            let e = EnemyInfo {
+                id: t.id,
+                pos: to_sdk(t.pos),
+                vel: to_sdk(t.vel),
+                heading: t.heading,
+            };
+            self.models.push(EnemyModel::predict(
+                &e,
+                t.active,
+                &self.team,
+                &self.planner,
+                &self.params,
+            ));
+        }
+        // Nearest to an enemy first, so that the ones behind know where the front will be.
+        let mut order: Vec<(f32, usize)> = self
+            .team
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let d = self
+                    .models
+                    .iter()
+                    .map(|m| m.pos.distance_squared(*p))
+                    .fold(f32::INFINITY, f32::min);
+                (d, k)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.decided.clear();
+        self.decided.resize(self.team.len(), false);
+        let start = out.len();
+        for (_, k) in order {
+            self.current = k;
+            let cmd = self.decide_agent(&view.agents[k]);
+            self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;
+            self.decided[k] = true;
+            out.push(cmd);
+        }
+        out[start..].sort_by_key(|c| c.id);
+        Ok(())
+    }
+}
+
+plugins_sdk::export_strategy!(Heuristic);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{AgentState, RVec, Side, Vec2f};
+
+    fn info(seed: u64) -> MatchInfo {
+        MatchInfo {
+            scale: 2,
+            side: Side::Red,
+            seed,
+            params: Params::default(),
+            map: MapInfo {
+                width: 30.0,
+                height: 20.0,
+                rects: RVec::new(),
+                circles: RVec::new(),
+            },
+            config: "".into(),
+        }
+    }
+
+    fn view() -> TeamView {
+        let e = EnemyInfo {
+            id: 4,
+            pos: Vec2f::new(11.0, 10.0),
+            vel: Vec2f::new(-1.0, 0.0),
+            heading: std::f32::consts::PI,
+        };
+        let agent = |id: u32, x: f32, y: f32| AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(x, y),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::new(x, y),
+            allies: RVec::new(),
+            enemies: vec![e].into(),
+        };
+        TeamView {
+            step: 0,
+            agents: vec![agent(0, 9.5, 10.0), agent(1, 3.0, 3.0)].into(),
+            intel: vec![e].into(),
+            enemies_alive: 1,
+        }
+    }
+
+    #[test]
+    fn same_seed_same_commands_one_per_agent() {
+        let run = |seed| {
+            let mut h = Heuristic::new(&info(seed)).expect("creates");
+            let mut out = RVec::new();
+            h.decide(&view(), &mut out).expect("decides");
+            out.into_vec()
+        };
+        let a = run(5);
+        assert_eq!(a, run(5));
+        assert_eq!(a.iter().map(|c| c.id).collect::<Vec<_>>(), vec![0, 1]);
+        // Agent 0 has the enemy in reach: it evolves a move and declares a chase of it (or an
+        // escape); agent 1 is far away and searches.
+        assert!(matches!(a[0].task, Task::Chase | Task::Escape));
+        assert_eq!(a[1].task, Task::Search);
+        assert!(
+            a.iter()
+                .all(|c| c.speed.is_finite() && c.heading.is_finite())
+        );
+    }
+
+    #[test]
+    fn a_configuration_is_refused() {
+        let mut i = info(1);
+        i.config = "population = 3".into();
+        assert!(Heuristic::new(&i).is_err());
+    }
+}
