@@ -1,7 +1,8 @@
 //! # reports: tables, statistics and plots from Swarm Arena tournaments
 //!
 //! The arena writes a tournament directory (see [`schema::files`]); this crate reads it and
-//! writes the report: `report.md`, tidy CSV tables and PNG/SVG plots. It does not depend on the
+//! writes the report: `report.md`, tidy CSV tables and PNG/SVG plots, and on request
+//! `report.html`. It does not depend on the
 //! arena: the files are the interface, and their schema is defined here once.
 //!
 //! - [`schema`]: the per-match CSV row, fault records and the manifest.
@@ -12,10 +13,14 @@
 //! - [`tables`]: the aggregated tables (Table I, pairwise, by scale, sweep, faults).
 //! - [`plots`]: the plots.
 //! - [`report`]: writing everything.
+//! - [`highlights`]: the matches worth watching (closest, longest, faulted).
+//! - [`html`]: the self-contained `report.html`, with replay viewers the caller supplies.
 #![deny(missing_docs)]
 
 pub mod bt;
 pub mod data;
+pub mod highlights;
+pub mod html;
 pub mod plots;
 pub mod report;
 pub mod schema;

@@ -19,6 +19,10 @@ pub mod files {
     pub const CONFIG: &str = "tournament.toml";
     /// The Markdown report.
     pub const REPORT: &str = "report.md";
+    /// The self-contained HTML report (`arena report DIR --html`).
+    pub const REPORT_HTML: &str = "report.html";
+    /// Replays of the matches the HTML report shows, `<match key as a file name>.jsonl`.
+    pub const REPLAYS_DIR: &str = "replays";
     /// Tidy CSV tables of the report.
     pub const TABLES_DIR: &str = "tables";
     /// PNG and SVG plots of the report.
