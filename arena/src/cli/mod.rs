@@ -42,7 +42,8 @@ enum Command {
     /// Play a tournament (every pairing × scale × instance × colour) in parallel into a
     /// directory, resumable after an interruption, and write its report.
     Tournament(tournament_cmd::TournamentArgs),
-    /// Write the report (report.md, tidy CSVs, plots) of a tournament directory.
+    /// Write the report (report.md, tidy CSVs, plots; with --html also report.html with replay
+    /// viewers) of a tournament directory.
     Report(report_cmd::ReportArgs),
 }
 
@@ -60,6 +61,6 @@ pub fn run() -> Result<ExitCode> {
         Command::NewPlugin(args) => new_plugin_cmd::run(args),
         Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
         Command::Tournament(args) => tournament_cmd::run(&host, args),
-        Command::Report(args) => report_cmd::run(args),
+        Command::Report(args) => report_cmd::run(&host, args),
     }
 }

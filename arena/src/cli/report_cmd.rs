@@ -1,11 +1,16 @@
 //! `arena report DIR`: writes the report of a tournament directory (also done at the end of
-//! `arena tournament`), optionally with other SPRT hypotheses.
+//! `arena tournament`), optionally with other SPRT hypotheses, and with `--html` the
+//! self-contained `report.html` with replay viewers of chosen matches.
 
 use std::{path::PathBuf, process::ExitCode};
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
+use arena::{plugin::PluginHost, tournament::rerun};
 use clap::Args;
-use reports::{ReportOptions, sprt::SprtSpec};
+use reports::{ReportOptions, ReportSummary, highlights::DEFAULT_MAX_REPLAYS, sprt::SprtSpec};
+
+/// Height of an embedded replay viewer, px (docs/viewer.md: the viewer needs about 780 px).
+pub const VIEWER_HEIGHT_PX: u32 = 800;
 
 #[derive(Args, Debug)]
 pub struct ReportArgs {
@@ -24,9 +29,46 @@ pub struct ReportArgs {
     /// SPRT false-negative rate β.
     #[arg(long, default_value_t = 0.05)]
     sprt_beta: f64,
+    /// Also write DIR/report.html: tables, plots and replay viewers of chosen matches (the
+    /// closest, the longest, every fault), re-played into DIR/replays/. Self-contained.
+    #[arg(long)]
+    html: bool,
+    /// At most this many replays in report.html (0: none).
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_REPLAYS, requires = "html")]
+    max_replays: usize,
 }
 
-pub fn run(args: ReportArgs) -> Result<ExitCode> {
+/// Writes `report.html` of a directory whose report (plots) was just written: re-plays the
+/// chosen matches and embeds their viewers. Returns the page's path and the viewers embedded.
+pub fn write_html(
+    host: &PluginHost,
+    dir: &std::path::Path,
+    opts: &ReportOptions,
+    max_replays: usize,
+) -> Result<(PathBuf, usize)> {
+    let section = rerun::embed_highlights(dir, host, max_replays, VIEWER_HEIGHT_PX)
+        .context("re-playing matches for report.html")?;
+    for e in &section.embeds {
+        for w in &e.warnings {
+            eprintln!("warning: {}: {w}", e.match_id);
+        }
+    }
+    let path = reports::html::write_html(dir, opts, &section)?;
+    Ok((path, section.embeds.len()))
+}
+
+fn print_summary(s: &ReportSummary) {
+    println!(
+        "report of {} of {} matches: {} ({} tables, {} plots)",
+        s.matches,
+        s.matches_total,
+        s.report.display(),
+        s.tables.len(),
+        s.plots.len()
+    );
+}
+
+pub fn run(host: &PluginHost, args: ReportArgs) -> Result<ExitCode> {
     if args.sprt_elo1 <= args.sprt_elo0 {
         bail!(
             "--sprt-elo1 ({}) must be greater than --sprt-elo0 ({})",
@@ -51,13 +93,13 @@ pub fn run(args: ReportArgs) -> Result<ExitCode> {
         },
     };
     let s = reports::write_report_with(&args.dir, &opts)?;
-    println!(
-        "report of {} of {} matches: {} ({} tables, {} plots)",
-        s.matches,
-        s.matches_total,
-        s.report.display(),
-        s.tables.len(),
-        s.plots.len()
-    );
+    print_summary(&s);
+    if args.html {
+        let (path, n) = write_html(host, &args.dir, &opts, args.max_replays)?;
+        println!("html report with {n} replay viewer(s): {}", path.display());
+        // Exit at once: a strategy thread abandoned by the watchdog during a re-played hang
+        // must not keep the process alive.
+        std::process::exit(0)
+    }
     Ok(ExitCode::SUCCESS)
 }

@@ -1,5 +1,5 @@
 //! `arena tournament`: plays a tournament configuration (or resumes an interrupted one) into a
-//! directory, with a progress bar, and writes the report at the end.
+//! directory, with a progress bar, and writes the report (report.md and report.html) at the end.
 
 use std::{
     collections::BTreeSet,
@@ -47,6 +47,12 @@ pub struct TournamentArgs {
     /// Do not write the report at the end (`arena report DIR` writes it later).
     #[arg(long)]
     no_report: bool,
+    /// Write report.md but not report.html (which re-plays a few matches for its viewers).
+    #[arg(long, conflicts_with = "no_report")]
+    no_html: bool,
+    /// At most this many replay viewers in report.html (0: none).
+    #[arg(long, value_name = "N", default_value_t = reports::highlights::DEFAULT_MAX_REPLAYS)]
+    max_replays: usize,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -362,6 +368,20 @@ pub fn run(host: &PluginHost, args: TournamentArgs) -> Result<ExitCode> {
     if !args.no_report {
         let summary = reports::write_report(&dir)?;
         writeln!(out, "report: {}", summary.report.display())?;
+        if !args.no_html {
+            out.flush()?;
+            let (path, n) = super::report_cmd::write_html(
+                host,
+                &dir,
+                &reports::ReportOptions::default(),
+                args.max_replays,
+            )?;
+            writeln!(
+                out,
+                "html report with {n} replay viewer(s): {}",
+                path.display()
+            )?;
+        }
     }
     out.flush()?;
     drop(out);

@@ -6,11 +6,13 @@
 //! - [`runner`]: playing matches on a rayon pool, results independent of the thread count.
 //! - [`store`]: the append-only `matches.csv` and `faults.jsonl`, and their repair on resume.
 //! - [`manifest`]: `manifest.json` (versions, commit, machine, sessions).
+//! - [`rerun`]: playing recorded matches again with a replay, for the HTML report's viewers.
 //!
 //! The file formats are defined in the `reports` crate ([`reports::schema`]).
 
 pub mod config;
 pub mod manifest;
+pub mod rerun;
 pub mod runner;
 pub mod schedule;
 pub mod store;

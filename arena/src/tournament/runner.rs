@@ -15,6 +15,16 @@ use crate::{
     tournament::{ScheduledMatch, Tournament},
 };
 
+/// What a scheduled match plays (no replay): its seed, scale and sweep point's parameters.
+pub fn match_spec(t: &Tournament, m: &ScheduledMatch) -> MatchSpec {
+    MatchSpec {
+        seed: m.seed,
+        scale: m.scale,
+        params: t.sweep[m.sweep].params,
+        replay: None,
+    }
+}
+
 /// Plays one scheduled match under the watchdog.
 pub fn play_match(
     t: &Tournament,
@@ -22,13 +32,7 @@ pub fn play_match(
     m: &ScheduledMatch,
 ) -> Result<MatchResult, GameError> {
     let (blue, red) = m.sides();
-    let spec = MatchSpec {
-        seed: m.seed,
-        scale: m.scale,
-        params: t.sweep[m.sweep].params,
-        replay: None,
-    };
-    play_guarded(&spec, &entrants[blue], &entrants[red])
+    play_guarded(&match_spec(t, m), &entrants[blue], &entrants[red])
 }
 
 /// The CSV row of a played match.

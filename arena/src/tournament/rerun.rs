@@ -1,0 +1,395 @@
+//! Playing recorded tournament matches again, this time with a replay, for the HTML report's
+//! embedded viewers. A tournament stores no replays, but a match is a pure function of its seed,
+//! scale, parameters and strategies (the configuration in `tournament.toml`), so playing it again
+//! gives the same match — unless a plugin changed since, or a fault depended on the wall clock
+//! (a hang). The re-played row is compared with the recorded one and any difference is reported.
+
+use std::{
+    collections::BTreeMap,
+    path::{Path, PathBuf},
+    sync::Arc,
+};
+
+use reports::{
+    highlights::{self, Highlight, Why},
+    html::{ReplayEmbed, ReplaySection},
+    schema::{FaultRecord, MatchRow, TIMING_COLUMNS, files},
+};
+
+use crate::{
+    game::{Entrant, config_hash, play_guarded},
+    plugin::{PluginHost, StrategySource},
+    replay::{Replay, read_replay},
+    tournament::{ConfigError, ScheduledMatch, Tournament, config, runner, schedule::schedule},
+    viewer,
+};
+
+/// Replays could not be made at all (a single match that cannot be re-played is a note in the
+/// page instead).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RerunError {
+    /// The tournament directory's results could not be read.
+    #[error(transparent)]
+    Data(#[from] reports::data::DataError),
+    /// Its `tournament.toml` could not be read.
+    #[error("{0}\n  hint: the HTML report re-plays matches from the directory's tournament.toml")]
+    Config(#[from] ConfigError),
+    /// A file or directory could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+}
+
+/// A match key as a file name: letters, digits, `-` and `.` kept, anything else `_`, plus eight
+/// hex digits of the key's hash so that two keys never share a file.
+pub fn safe_key(match_id: &str) -> String {
+    let mut s: String = match_id
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    s.push('-');
+    s.push_str(&config_hash(match_id)[..8]);
+    s
+}
+
+/// The columns in which a re-played row differs from the recorded one (wall-clock columns
+/// left out), as `column: recorded X, re-played Y`.
+pub fn differences(recorded: &MatchRow, replayed: &MatchRow) -> Vec<String> {
+    let as_map = |r: &MatchRow| match serde_json::to_value(r) {
+        Ok(serde_json::Value::Object(m)) => m,
+        _ => serde_json::Map::new(),
+    };
+    let (a, b) = (as_map(recorded), as_map(replayed));
+    let mut out = Vec::new();
+    for (k, va) in &a {
+        if TIMING_COLUMNS.contains(&k.as_str()) {
+            continue;
+        }
+        let vb = b.get(k).unwrap_or(&serde_json::Value::Null);
+        let same = match (va.as_f64(), vb.as_f64()) {
+            (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.abs().max(y.abs()).max(1.0),
+            _ => va == vb,
+        };
+        if !same {
+            out.push(format!("{k}: recorded {va}, re-played {vb}"));
+        }
+    }
+    out
+}
+
+/// Reads a replay whose last line may be torn (a match abandoned by the watchdog leaves its
+/// writer unflushed): the file is cut after its last complete line first.
+fn read_tolerant(path: &Path) -> Result<Replay, String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    if let Some(end) = bytes.iter().rposition(|b| *b == b'\n')
+        && end + 1 < bytes.len()
+    {
+        std::fs::write(path, &bytes[..=end]).map_err(|e| e.to_string())?;
+    }
+    read_replay(path).map_err(|e| e.to_string())
+}
+
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().chain(c).collect(),
+        None => String::new(),
+    }
+}
+
+fn plural(n: u32, one: &str) -> String {
+    if n == 1 {
+        format!("{n} {one}")
+    } else {
+        format!("{n} {one}s")
+    }
+}
+
+/// The result of a row in words: "blue (rush) won by elimination after 120 steps, 2 vs 0
+/// survivors".
+fn result_text(r: &MatchRow) -> String {
+    let who = match r.winner.as_str() {
+        "blue" => format!("blue ({}) won", r.blue),
+        "red" => format!("red ({}) won", r.red),
+        _ => "draw".to_owned(),
+    };
+    format!(
+        "{who} by {} after {}, {} vs {} survivors",
+        r.reason.replace('_', " "),
+        plural(r.steps, "step"),
+        r.blue_survivors,
+        r.red_survivors
+    )
+}
+
+fn why_text(h: &Highlight, faults: &[&FaultRecord]) -> String {
+    let mut parts = Vec::new();
+    for w in &h.why {
+        match w {
+            Why::Closest { margin } => parts.push(format!(
+                "Closest decisive match (won by {})",
+                plural(*margin, "survivor")
+            )),
+            Why::Longest { steps } => {
+                parts.push(format!("Longest match ({})", plural(*steps, "step")))
+            }
+            Why::Fault => {
+                let list: Vec<String> = faults
+                    .iter()
+                    .map(|f| {
+                        format!(
+                            "{} ({}) faulted at step {}: {}: {}",
+                            f.side,
+                            f.entrant,
+                            f.step,
+                            f.kind,
+                            f.message.replace('\n', " ")
+                        )
+                    })
+                    .collect();
+                parts.push(if list.is_empty() {
+                    "Forfeit".to_owned()
+                } else {
+                    format!("Fault: {}", list.join("; "))
+                });
+            }
+        }
+    }
+    format!(
+        "{}. Recorded result: {}.",
+        parts.join("; "),
+        result_text(&h.row)
+    )
+}
+
+/// Plays the report's chosen matches of the tournament in `dir` again with replays written to
+/// `dir/replays/`, and returns their viewers (`height_px` tall) for
+/// [`reports::html::write_html`]. At most `max_replays` are chosen
+/// ([`reports::highlights::choose`]). Matches that cannot be re-played (a plugin that no longer
+/// loads, a key not in the schedule) and re-played outcomes that differ from the CSV become
+/// notes and warnings in the page, not errors.
+pub fn embed_highlights(
+    dir: &Path,
+    host: &PluginHost,
+    max_replays: usize,
+    height_px: u32,
+) -> Result<ReplaySection, RerunError> {
+    let data = reports::data::load(dir)?;
+    let chosen = highlights::choose(&data, max_replays);
+    let mut section = ReplaySection::default();
+    if max_replays == 0 {
+        section
+            .notes
+            .push("Replays were turned off (--max-replays 0).".to_owned());
+        return Ok(section);
+    }
+    if chosen.chosen.is_empty() {
+        section
+            .notes
+            .push("No finished matches, so no replays.".to_owned());
+        return Ok(section);
+    }
+    section.notes.push(format!(
+        "Each match below was played again from its seed, scale, parameters and entrants (matches are deterministic), with a replay; the re-played result is checked against matches.csv. Shown: the closest decisive match, the longest match and every faulted match, at most {} in all.",
+        chosen.cap
+    ));
+    if chosen.faulted_shown < chosen.faulted_total {
+        section.notes.push(format!(
+            "{} of {} faulted matches are shown (cap of {} replays; one per entrant and fault kind first, then spread over pairings and scales); all faults are in the table above and in {}.",
+            chosen.faulted_shown,
+            chosen.faulted_total,
+            chosen.cap,
+            files::FAULTS
+        ));
+    }
+
+    let t: Tournament = config::load(&dir.join(files::CONFIG))?;
+    let by_id: BTreeMap<String, ScheduledMatch> = schedule(&t)
+        .into_iter()
+        .map(|m| (m.id.clone(), m))
+        .collect();
+    // Load every entrant once; keep why a plugin failed to load.
+    let loaded: Vec<Result<Entrant, String>> = t
+        .config
+        .entrants
+        .iter()
+        .map(|e| {
+            host.load(&e.plugin)
+                .map(|p| {
+                    let source: Arc<dyn StrategySource> = p;
+                    Entrant {
+                        source,
+                        config: e.config_text(),
+                    }
+                })
+                .map_err(|err| err.to_string())
+        })
+        .collect();
+    // Entrants whose plugin version or configuration differ from the manifest's.
+    let mut changed: BTreeMap<usize, String> = BTreeMap::new();
+    for (i, (c, e)) in t.config.entrants.iter().zip(&loaded).enumerate() {
+        let Ok(e) = e else { continue };
+        let Some(then) = data.manifest.entrants.iter().find(|x| x.name == c.name) else {
+            continue;
+        };
+        let info = e.source.info();
+        let (version, hash) = (info.version.to_string(), config_hash(&e.config));
+        if then.version != version || then.config_hash != hash {
+            changed.insert(
+                i,
+                format!(
+                    "Entrant `{}` is now {} {} (config {hash}), but the tournament ran {} {} (config {}): this replay may not be the recorded match.",
+                    c.name, info.name, version, then.plugin_name, then.version, then.config_hash
+                ),
+            );
+        }
+    }
+
+    let replays_dir = dir.join(files::REPLAYS_DIR);
+    std::fs::create_dir_all(&replays_dir).map_err(|source| RerunError::Io {
+        path: replays_dir.clone(),
+        source,
+    })?;
+    for h in &chosen.chosen {
+        let id = &h.row.match_id;
+        let Some(m) = by_id.get(id) else {
+            section.notes.push(format!(
+                "Match {id} is not in the schedule of {} (was the configuration edited?): not re-played.",
+                files::CONFIG
+            ));
+            continue;
+        };
+        let (blue, red) = m.sides();
+        let (eb, er) = match (&loaded[blue], &loaded[red]) {
+            (Ok(b), Ok(r)) => (b, r),
+            (Err(e), _) | (_, Err(e)) => {
+                section
+                    .notes
+                    .push(format!("Match {id} could not be re-played: {e}"));
+                continue;
+            }
+        };
+        let file = format!("{}.jsonl", safe_key(id));
+        let path = replays_dir.join(&file);
+        let mut spec = runner::match_spec(&t, m);
+        spec.replay = Some(path.clone());
+        let result = match play_guarded(&spec, eb, er) {
+            Ok(r) => r,
+            Err(e) => {
+                section
+                    .notes
+                    .push(format!("Match {id} could not be re-played: {e}"));
+                continue;
+            }
+        };
+        let replayed = runner::row_of(&t, m, &result);
+        let mut warnings: Vec<String> = [blue, red]
+            .iter()
+            .filter_map(|i| changed.get(i).cloned())
+            .collect();
+        let diffs = differences(&h.row, &replayed);
+        if !diffs.is_empty() {
+            warnings.push(format!(
+                "The re-played match differs from the recorded one ({}); the viewer shows the re-played match. A plugin may have changed since the tournament, or a fault depended on the wall clock.",
+                diffs.join("; ")
+            ));
+        }
+        let mut replay = match read_tolerant(&path) {
+            Ok(r) => r,
+            Err(e) => {
+                section.notes.push(format!(
+                    "The replay of match {id} could not be read back ({e}): not shown."
+                ));
+                continue;
+            }
+        };
+        // A match the watchdog ended (a hang) leaves its replay without the end record: the
+        // result is known here, so the viewer still shows it.
+        if replay.end.is_none() {
+            replay.end = Some(result.clone());
+        }
+        let faults: Vec<&FaultRecord> = data.faults.iter().filter(|f| &f.match_id == id).collect();
+        let title = format!(
+            "{} (blue) vs {} (red), V{}, instance {}{}",
+            h.row.blue,
+            h.row.red,
+            h.row.scale,
+            h.row.instance,
+            if h.row.sweep == reports::schema::BASE_SWEEP {
+                String::new()
+            } else {
+                format!(", {}", h.row.sweep)
+            }
+        );
+        let labels: Vec<&str> = h.why.iter().map(Why::label).collect();
+        let fragment = match viewer::viewer_fragment(&replay, &title, height_px) {
+            Ok(f) => f,
+            Err(e) => {
+                section.notes.push(format!(
+                    "The replay of match {id} could not be encoded: {e}"
+                ));
+                continue;
+            }
+        };
+        section.embeds.push(ReplayEmbed {
+            match_id: id.clone(),
+            anchor: format!("replay-{}-{}", labels.join("-"), safe_key(id)),
+            title: format!("{} — {title}", capitalised(&labels.join(" + "))),
+            why: why_text(h, &faults),
+            warnings,
+            replay_file: format!("{}/{file}", files::REPLAYS_DIR),
+            fragment,
+        });
+    }
+    Ok(section)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn safe_keys_are_file_names_and_distinct() {
+        let a = safe_key("rush|idle|V3|message_loss=0.1;intel=global|5000|a_blue");
+        assert!(
+            a.starts_with("rush_idle_V3_message_loss_0.1_intel_global_5000_a_blue-"),
+            "{a}"
+        );
+        assert!(
+            a.chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-._".contains(c))
+        );
+        // Keys that map to the same characters still get different names.
+        assert_ne!(safe_key("a|b"), safe_key("a;b"));
+    }
+
+    #[test]
+    fn differences_ignore_wall_clock_columns() {
+        let a = MatchRow {
+            steps: 120,
+            blue_re: 1.5,
+            blue_ti_mean_s: 1e-5,
+            ..MatchRow::default()
+        };
+        let mut b = a.clone();
+        b.blue_ti_mean_s = 3e-5;
+        b.red_ti_max_s = 1.0;
+        assert!(differences(&a, &b).is_empty());
+        b.steps = 118;
+        b.winner = "red".into();
+        let d = differences(&a, &b);
+        assert_eq!(d.len(), 2, "{d:?}");
+        assert!(d.iter().any(|s| s == "steps: recorded 120, re-played 118"));
+    }
+}
