@@ -4,6 +4,11 @@
 //! element must report as many agents drawn per team as the replay holds at that step. A
 //! screenshot is saved under the cargo target directory.
 //!
+//! The tournament's HTML report too: a tiny round robin (rush, idle and the faulting test plugin)
+//! writes `report.html`; in Chromium every embedded viewer must render (the parent page's
+//! `#report-state` counts the frames whose `#viewer-state` reports a drawn step, and the agents
+//! drawn), and a screenshot is saved.
+//!
 //! Without Chromium the test prints why it is skipped and passes, unless `CI` or
 //! `ARENA_REQUIRE_BROWSER` is set (to anything but `0`/`false`), where it fails. `ARENA_CHROMIUM`
 //! names the browser executable when it is not `chromium`/`chromium-browser`/`google-chrome` on
@@ -119,24 +124,7 @@ fn chromium(exe: &Path, profile: &Path, extra: &[String], url: &str) -> Run {
 
 /// The `data-*` attributes of the viewer's `<output id="viewer-state">` in a dumped DOM.
 fn viewer_state(dom: &str) -> Vec<(String, String)> {
-    let start = dom
-        .find("id=\"viewer-state\"")
-        .unwrap_or_else(|| panic!("no #viewer-state in the DOM:\n{dom}"));
-    let tag_start = dom[..start].rfind('<').expect("tag start");
-    let tag_end = start + dom[start..].find('>').expect("tag end");
-    let tag = &dom[tag_start..tag_end];
-    let mut attrs = Vec::new();
-    let mut rest = tag;
-    while let Some(i) = rest.find(" data-") {
-        rest = &rest[i + 6..];
-        let eq = rest.find("=\"").expect("attribute value");
-        let name = rest[..eq].to_owned();
-        rest = &rest[eq + 2..];
-        let close = rest.find('"').expect("closing quote");
-        attrs.push((name, rest[..close].to_owned()));
-        rest = &rest[close..];
-    }
-    attrs
+    state_of(dom, "viewer-state")
 }
 
 fn attr(state: &[(String, String)], name: &str) -> u32 {
@@ -159,15 +147,53 @@ fn png_size(bytes: &[u8]) -> (u32, u32) {
     (be(16), be(20))
 }
 
-#[test]
-fn viewer_renders_the_replay_agents_in_chromium() {
-    let Some(exe) = find_chromium() else {
+/// The browser, or `None` (with the reason printed) where the test may be skipped.
+fn chromium_or_skip() -> Option<PathBuf> {
+    let exe = find_chromium();
+    if exe.is_none() {
         let why =
             "headless Chromium not found (install the `chromium` package or set ARENA_CHROMIUM)";
         if flag("CI") || flag("ARENA_REQUIRE_BROWSER") {
             panic!("{why}; CI / ARENA_REQUIRE_BROWSER requires the browser test to run");
         }
         eprintln!("skipping the browser test: {why}");
+    }
+    exe
+}
+
+/// The `data-*` attributes of the element with this id in a dumped DOM.
+fn state_of(dom: &str, id: &str) -> Vec<(String, String)> {
+    let marker = format!("id=\"{id}\"");
+    let start = dom
+        .find(&marker)
+        .unwrap_or_else(|| panic!("no #{id} in the DOM:\n{dom}"));
+    let tag_start = dom[..start].rfind('<').expect("tag start");
+    let tag_end = start + dom[start..].find('>').expect("tag end");
+    let tag = &dom[tag_start..tag_end];
+    let mut attrs = Vec::new();
+    let mut rest = tag;
+    while let Some(i) = rest.find(" data-") {
+        rest = &rest[i + 6..];
+        let eq = rest.find("=\"").expect("attribute value");
+        let name = rest[..eq].to_owned();
+        rest = &rest[eq + 2..];
+        let close = rest.find('"').expect("closing quote");
+        attrs.push((name, rest[..close].to_owned()));
+        rest = &rest[close..];
+    }
+    attrs
+}
+
+/// Where screenshots go: `target/tmp/browser/`.
+fn screenshot_dir() -> PathBuf {
+    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
+    std::fs::create_dir_all(&shots).expect("screenshot dir");
+    shots
+}
+
+#[test]
+fn viewer_renders_the_replay_agents_in_chromium() {
+    let Some(exe) = chromium_or_skip() else {
         return;
     };
     let dir = tempfile::tempdir().expect("tempdir");
@@ -228,9 +254,7 @@ fn viewer_renders_the_replay_agents_in_chromium() {
         assert_eq!(attr(&state, "drawn"), blue + red, "{state:?}");
     }
 
-    let shots = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("browser");
-    std::fs::create_dir_all(&shots).expect("screenshot dir");
-    let png = shots.join(format!("viewer-step-{scrub_to}.png"));
+    let png = screenshot_dir().join(format!("viewer-step-{scrub_to}.png"));
     let _ = std::fs::remove_file(&png);
     let out = chromium(
         &exe,
@@ -247,6 +271,74 @@ fn viewer_renders_the_replay_agents_in_chromium() {
     // A blank page compresses to a few kB; the drawn field does not.
     assert!(
         bytes.len() > 30_000,
+        "screenshot looks blank ({} bytes)",
+        bytes.len()
+    );
+    eprintln!("screenshot saved to {}", png.display());
+}
+
+#[test]
+fn tournament_html_report_renders_its_viewers_in_chromium() {
+    let Some(exe) = chromium_or_skip() else {
+        return;
+    };
+    let dir = tempfile::tempdir().expect("tempdir");
+    let faulty = plugin_dir().join(format!(
+        "{}mock_faulty{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ));
+    let cfg = dir.path().join("t.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "name = \"browser\"\nformat = \"round-robin\"\nscales = [3]\n[seeds.evaluation]\nstart = 5000\ncount = 1\n\
+             [[entrants]]\nname = \"rush\"\nplugin = \"rush\"\n[[entrants]]\nname = \"idle\"\nplugin = \"idle\"\n\
+             [[entrants]]\nname = \"broken\"\nplugin = {faulty:?}\nconfig = {{ fault = \"panic\", at_step = 8 }}\n"
+        ),
+    )
+    .expect("config");
+    let out = dir.path().join("out");
+    let s = |p: &Path| p.to_str().expect("utf-8 path").to_owned();
+    // `arena tournament` writes report.html by default.
+    arena(&["tournament", &s(&cfg), "--out", &s(&out), "--quiet"]);
+    let html_path = out.join("report.html");
+    let html = std::fs::read_to_string(&html_path).expect("report.html written by default");
+    let viewers = html.matches("<iframe class=\"arena-replay\"").count() as u32;
+    // Closest and/or longest of rush vs idle, and the 4 forfeits of `broken`.
+    assert!((5..=6).contains(&viewers), "{viewers} viewers");
+
+    let profile = tempfile::tempdir().expect("profile dir");
+    let url = format!("file://{}", html_path.display());
+    let run = chromium(&exe, profile.path(), &["--dump-dom".to_owned()], &url);
+    assert!(run.ok, "chromium --dump-dom failed: {}", run.stderr);
+    assert!(run.stdout.contains("<h2 id=\"table1\">Table I</h2>"));
+    let state = state_of(&run.stdout, "report-state");
+    assert_eq!(attr(&state, "viewers"), viewers, "{state:?}");
+    assert_eq!(
+        attr(&state, "rendered"),
+        viewers,
+        "every viewer drew: {state:?}"
+    );
+    // Each viewer opens at step 0, where all 3 + 3 agents of its V3 match are alive.
+    assert_eq!(attr(&state, "drawn"), 6 * viewers, "{state:?}");
+
+    let png = screenshot_dir().join("report.png");
+    let _ = std::fs::remove_file(&png);
+    let run = chromium(
+        &exe,
+        profile.path(),
+        &[
+            format!("--screenshot={}", png.display()),
+            "--window-size=1300,2600".to_owned(),
+        ],
+        &url,
+    );
+    assert!(run.ok, "chromium --screenshot failed: {}", run.stderr);
+    let bytes = std::fs::read(&png).expect("screenshot written");
+    assert_eq!(png_size(&bytes), (1300, 2600));
+    assert!(
+        bytes.len() > 60_000,
         "screenshot looks blank ({} bytes)",
         bytes.len()
     );
