@@ -231,4 +231,55 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
         )),
         "cap note missing"
     );
+
+    // A changed plugin version and a recorded row that the re-play does not reproduce are
+    // both warned about, in the page and on stderr.
+    let edited = tmp.path().join("edited");
+    std::fs::create_dir_all(&edited).expect("mkdir");
+    for f in [files::FAULTS, files::CONFIG] {
+        std::fs::copy(dir.join(f), edited.join(f)).expect("copy");
+    }
+    let manifest = std::fs::read_to_string(dir.join(files::MANIFEST)).expect("manifest");
+    let mut m: reports::schema::Manifest = serde_json::from_str(&manifest).expect("parses");
+    let idle = m
+        .entrants
+        .iter_mut()
+        .find(|e| e.name == "idle")
+        .expect("idle");
+    idle.version = "0.0.1-old".into();
+    std::fs::write(
+        edited.join(files::MANIFEST),
+        serde_json::to_string(&m).expect("json"),
+    )
+    .expect("write manifest");
+    let target = faulted[0].match_id.clone();
+    let mut w = csv::Writer::from_path(edited.join(files::MATCHES)).expect("csv");
+    for r in &rows {
+        let mut r = r.clone();
+        if r.match_id == target {
+            r.blue_collisions += 7;
+        }
+        w.serialize(&r).expect("row");
+    }
+    w.flush().expect("flush");
+    drop(w);
+    let out = run(&["report", edited.to_str().expect("utf8"), "--html"]);
+    ok(&out);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let html = std::fs::read_to_string(edited.join(files::REPORT_HTML)).expect("edited html");
+    assert_eq!(viewers(&html), expected, "warnings do not drop viewers");
+    let recorded = faulted[0].blue_collisions + 7;
+    let diff = format!(
+        "blue_collisions: recorded {recorded}, re-played {}",
+        faulted[0].blue_collisions
+    );
+    assert!(html.contains(&diff), "no {diff:?} warning in the page");
+    assert!(
+        stderr.contains(&diff) && stderr.contains(&target),
+        "{stderr}"
+    );
+    assert!(
+        html.contains("Entrant `idle` is now idle 0.1.0") && html.contains("ran idle 0.0.1-old"),
+        "no version warning in the page"
+    );
 }
