@@ -232,6 +232,15 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
         "cap note missing"
     );
 
+    // Without tournament.toml nothing can be re-played: the page is still written, and says so.
+    std::fs::remove_file(capped.join(files::CONFIG)).expect("rm config");
+    let out = run(&["report", capped.to_str().expect("utf8"), "--html"]);
+    ok(&out);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no replays in report.html"));
+    let bare = std::fs::read_to_string(capped.join(files::REPORT_HTML)).expect("bare html");
+    assert_eq!(viewers(&bare), 0);
+    assert!(bare.contains("no replays in report.html") && bare.contains(files::CONFIG));
+
     // A changed plugin version and a recorded row that the re-play does not reproduce are
     // both warned about, in the page and on stderr.
     let edited = tmp.path().join("edited");

@@ -4,10 +4,13 @@
 
 use std::{path::PathBuf, process::ExitCode};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use arena::{plugin::PluginHost, tournament::rerun};
 use clap::Args;
-use reports::{ReportOptions, ReportSummary, highlights::DEFAULT_MAX_REPLAYS, sprt::SprtSpec};
+use reports::{
+    ReportOptions, ReportSummary, highlights::DEFAULT_MAX_REPLAYS, html::ReplaySection,
+    sprt::SprtSpec,
+};
 
 /// Height of an embedded replay viewer, px (docs/viewer.md: the viewer needs about 780 px).
 pub const VIEWER_HEIGHT_PX: u32 = 800;
@@ -46,8 +49,18 @@ pub fn write_html(
     opts: &ReportOptions,
     max_replays: usize,
 ) -> Result<(PathBuf, usize)> {
-    let section = rerun::embed_highlights(dir, host, max_replays, VIEWER_HEIGHT_PX)
-        .context("re-playing matches for report.html")?;
+    // Without replays the page is still worth writing: say why in it and on stderr.
+    let section = match rerun::embed_highlights(dir, host, max_replays, VIEWER_HEIGHT_PX) {
+        Ok(s) => s,
+        Err(e) => {
+            let why = format!("no replays in report.html: {e}");
+            eprintln!("warning: {why}");
+            ReplaySection {
+                embeds: Vec::new(),
+                notes: vec![why],
+            }
+        }
+    };
     for e in &section.embeds {
         for w in &e.warnings {
             eprintln!("warning: {}: {w}", e.match_id);
