@@ -189,14 +189,17 @@ impl ReplayWriter {
         })
     }
 
-    /// Appends one record.
+    /// Appends one record and hands it to the OS, so that a match abandoned by the watchdog (a
+    /// hang: its thread never finishes the replay) or a killed process leaves every state up to
+    /// the last one on disk. One write per step costs nothing next to encoding the frame.
     pub fn write(&mut self, record: &Record) -> Result<(), ReplayError> {
         let io = |source| ReplayError::Io {
             path: self.path.clone(),
             source,
         };
         serde_json::to_writer(&mut self.out, record).map_err(|e| io(e.into()))?;
-        self.out.write_all(b"\n").map_err(io)
+        self.out.write_all(b"\n").map_err(io)?;
+        self.out.flush().map_err(io)
     }
 
     /// Flushes to disk.

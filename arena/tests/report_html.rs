@@ -292,3 +292,61 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
         "no version warning in the page"
     );
 }
+
+/// A hang (a decide call that never returns) is re-played too: the watchdog abandons the match
+/// thread with its replay unflushed, and the viewer is still embedded, with the recorded result.
+#[test]
+fn a_hung_match_is_replayed_and_embedded() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let faulty = deps_dir().join(format!(
+        "{}mock_faulty{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ));
+    let text = format!(
+        r#"name = "hang"
+format = "round-robin"
+scales = [3]
+[seeds.evaluation]
+start = 7
+count = 1
+[params]
+hang_limit = 0.3
+[[entrants]]
+name = "rush"
+plugin = "rush"
+[[entrants]]
+name = "stuck"
+plugin = {faulty:?}
+config = {{ fault = "hang", at_step = 3 }}
+"#
+    );
+    let cfg = tmp.path().join("hang.toml");
+    std::fs::write(&cfg, text).expect("write config");
+    let dir = tmp.path().join("hang");
+    // `arena tournament` writes report.html at the end by default.
+    let stdout = ok(&run(&[
+        "tournament",
+        cfg.to_str().expect("utf8"),
+        "--out",
+        dir.to_str().expect("utf8"),
+        "--quiet",
+    ]));
+    assert!(
+        stdout.contains("html report with 2 replay viewer(s)"),
+        "{stdout}"
+    );
+    let html = std::fs::read_to_string(dir.join(files::REPORT_HTML)).expect("report.html");
+    assert_eq!(viewers(&html), 2);
+    assert!(!html.contains("could not"), "a replay was not shown");
+    assert!(!html.contains("differs from the recorded one"));
+    for r in rows(&dir) {
+        assert_eq!(r.reason, "forfeit");
+        assert!(html.contains(&format!("faulted at step {}: hang", r.steps)));
+        let path = dir
+            .join(files::REPLAYS_DIR)
+            .join(format!("{}.jsonl", safe_key(&r.match_id)));
+        let replay = read_replay(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert!(!replay.frames.is_empty());
+    }
+}
