@@ -88,8 +88,8 @@ pub fn differences(recorded: &MatchRow, replayed: &MatchRow) -> Vec<String> {
     out
 }
 
-/// Reads a replay whose last line may be torn (a match abandoned by the watchdog leaves its
-/// writer unflushed): the file is cut after its last complete line first.
+/// Reads a replay whose last line may be torn (the thread of a match abandoned by the watchdog
+/// may still be writing): the file is cut after its last complete line first.
 fn read_tolerant(path: &Path) -> Result<Replay, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
     if let Some(end) = bytes.iter().rposition(|b| *b == b'\n')
