@@ -25,6 +25,15 @@ pub const GROUP_DISTANCE: f32 = 2.5;
 const CONTACT: f32 = 0.62;
 /// Headings tried per step.
 const HEADINGS: usize = 16;
+/// Weight of the hits I take once a chase has lasted [`PATIENCE`] steps (a trade then beats a
+/// stalemate that would end in a draw).
+pub const IMPATIENT_EXPOSURE: f32 = 0.8;
+/// Tie-break penalty for a step into an ally's body, in expected hits.
+const CROWD_PENALTY: f32 = 0.05;
+/// Tie-break bonus for standing, in expected hits.
+const STAND_BONUS: f32 = 0.0002;
+/// Tie-break weight per metre to the step's goal, in expected hits.
+const GOAL_WEIGHT: f32 = 0.01;
 
 /// Heading and speed for one step of a chase.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,6 +63,9 @@ pub struct Situation<'a> {
     pub allies: &'a [Vec2],
     /// The positions of all my other agents (planned where decided, else current).
     pub team: &'a [Vec2],
+    /// Ids of the enemies that the allies decided before me will shoot at this step (one entry
+    /// per shot).
+    pub shots: &'a [u32],
     /// Whether this chase has lasted [`PATIENCE`] steps or more: a target that no safe step can
     /// reach (one that keeps turning onto me, or a stuck one facing me) is then traded with.
     pub impatient: bool,
@@ -99,11 +111,11 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
     let shielded = s.allies.iter().any(|a| t.covers(*a, p, s.planner));
     let approach = if shielded { t.next } else { staging };
 
-    let mut best_safe_hit: Option<(f32, Engagement)> = None;
-    let mut best_hit: Option<(f32, Engagement)> = None;
-    let mut best_safe_move: Option<(f32, Engagement)> = None;
-    let mut best_fallback: Option<(f32, Engagement)> = None;
-    // The allies behind me: falling back onto them draws the enemy into their fire.
+    let eps = p.hit_probability;
+    // I am the one it chases (the nearest of us to it): falling back onto the allies behind me
+    // draws it into their fire.
+    let d_me = s.me.distance_squared(t.next);
+    let bait = !s.team.iter().any(|a| a.distance_squared(t.next) < d_me);
     let group: Vec<Vec2> = s
         .team
         .iter()
@@ -112,49 +124,52 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .collect();
     let rally =
         (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
+    let goal = match rally {
+        Some(r) if bait => r,
+        _ => approach,
+    };
+    // Shots already aimed at an enemy this step by the allies decided before me.
+    let shots_at = |id: u32| s.shots.iter().filter(|&&x| x == id).count() as i32;
+    let exposure_weight = if s.impatient { IMPATIENT_EXPOSURE } else { 1.0 };
+    let mut best: Option<(f32, Engagement)> = None;
     let mut consider = |heading: f32, len: f32| {
         let next = s.me + unit(heading) * len;
         if len > 0.0 && !s.planner.move_ok(s.me, next) {
             return;
         }
-        let safe = !s
-            .near
-            .iter()
-            .any(|m| m.threatens(next, s.allies, p, s.planner));
         let hits = t.hittable_from(next, heading, p, s.planner);
-        let e = Engagement {
-            heading,
-            speed: len / dt,
-        };
-        let d = next.distance(t.next);
-        // Within each rule, a step into an ally's body (a collision event) comes last.
+        // Expected hits: the one I make, the ones enemies make on me this step, and the shot of
+        // an enemy that will turn onto me next step with no way out, if it survives this one.
+        let gain = if hits { eps } else { 0.0 };
+        let mut exposure = 0.0;
+        let mut trap = 0.0;
+        for m in s.near {
+            if m.threatens(next, s.allies, p, s.planner) {
+                exposure += eps;
+            }
+            if m.traps(next, s.team, p, s.planner) {
+                let k = shots_at(m.id) + i32::from(hits && m.id == t.id);
+                trap += eps * (1.0 - eps).powi(k);
+            }
+        }
+        // Tie-breaks, far below one expected hit: no step into an ally's body (a collision
+        // event), standing when it changes nothing, then toward the goal.
         let crowded = s
             .team
             .iter()
             .any(|a| a.distance_squared(next) < CONTACT * CONTACT);
-        let crowd = if crowded { 100.0 } else { 0.0 };
-        if hits && safe {
-            // Standing first (bonus), then the farthest from the target.
-            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
-            if best_safe_hit.is_none_or(|(b, _)| score > b) {
-                best_safe_hit = Some((score, e));
-            }
-        } else if hits {
-            let score = d + if len == 0.0 { 10.0 } else { 0.0 } - crowd;
-            if best_hit.is_none_or(|(b, _)| score > b) {
-                best_hit = Some((score, e));
-            }
-        } else if safe {
-            let score = -next.distance(approach) - crowd;
-            if best_safe_move.is_none_or(|(b, _)| score > b) {
-                best_safe_move = Some((score, e));
-            }
-            if let Some(r) = rally {
-                let score = -next.distance(r) - crowd;
-                if best_fallback.is_none_or(|(b, _)| score > b) {
-                    best_fallback = Some((score, e));
-                }
-            }
+        let score = gain - exposure_weight * exposure - trap
+            - if crowded { CROWD_PENALTY } else { 0.0 }
+            + if len == 0.0 { STAND_BONUS } else { 0.0 }
+            - GOAL_WEIGHT * next.distance(goal);
+        if best.is_none_or(|(b, _)| score > b) {
+            best = Some((
+                score,
+                Engagement {
+                    heading,
+                    speed: len / dt,
+                },
+            ));
         }
     };
     consider(face, 0.0);
@@ -164,23 +179,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         consider(h, max_step);
         consider(h, 0.5 * max_step);
     }
-    // A trade is taken only when it cannot be avoided by standing: against an enemy that is
-    // not (yet) able to shoot me, a safe step toward its flank beats walking into its sector.
-    let standing_safe = !s
-        .near
-        .iter()
-        .any(|m| m.threatens(s.me, s.allies, p, s.planner));
-    let ordered = if s.impatient {
-        best_safe_hit.or(best_hit).or(best_safe_move)
-    } else if standing_safe {
-        best_safe_hit.or(best_safe_move).or(best_hit)
-    } else {
-        best_safe_hit
-            .or(best_fallback)
-            .or(best_hit)
-            .or(best_safe_move)
-    };
-    ordered.map(|(_, e)| e).unwrap_or(Engagement {
+    best.map(|(_, e)| e).unwrap_or(Engagement {
         heading: face,
         speed: 0.0,
     })
@@ -207,6 +206,7 @@ mod tests {
             pos: Vec2::new(x, y),
             next: Vec2::new(x, y),
             heading,
+            active: false,
         }
     }
 
@@ -226,6 +226,7 @@ mod tests {
             near,
             allies: &[],
             team: &[],
+            shots: &[],
             impatient: false,
         }
     }

@@ -87,6 +87,8 @@ pub struct Expert {
     order: Vec<(f32, usize)>,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
+    /// Ids of the enemies the agents decided so far this step will shoot at (one per shot).
+    shots: Vec<u32>,
 }
 
 impl Expert {
@@ -161,46 +163,16 @@ impl Expert {
             let theirs = advantage(ep, target.heading, me);
             let keep = mem.task == Task::Chase && mem.target.is_some();
             if keep || mine >= theirs - ADVANTAGE_TOLERANCE {
-                let near: Vec<EnemyModel> = self
+                let tm = self
                     .models
-                    .iter()
-                    .filter(|m| m.pos.distance(me) < 3.0 || m.id == target.id)
-                    .copied()
-                    .collect();
-                let tm = near
                     .iter()
                     .find(|m| m.id == target.id)
                     .copied()
                     .unwrap_or_else(|| {
                         EnemyModel::predict(&target, true, &self.team, &self.planner, &self.params)
                     });
-                // Only allies already decided this step can shield me (their next positions are
-                // known); the others may still move away.
-                let others: Vec<Vec2> = self
-                    .planned
-                    .iter()
-                    .zip(&self.decided)
-                    .filter(|(_, d)| **d)
-                    .map(|(p, _)| *p)
-                    .collect();
-                let mates: Vec<Vec2> = self
-                    .planned
-                    .iter()
-                    .enumerate()
-                    .filter(|(k, _)| *k != self.current)
-                    .map(|(_, p)| *p)
-                    .collect();
-                let Engagement { heading: h, speed } = engage(&Situation {
-                    params: &self.params,
-                    planner: &self.planner,
-                    me,
-                    heading,
-                    target: &tm,
-                    near: &near,
-                    allies: &others,
-                    team: &mates,
-                    impatient: mem.task == Task::Chase && step >= mem.since + PATIENCE,
-                });
+                let impatient = mem.task == Task::Chase && step >= mem.since + PATIENCE;
+                let Engagement { heading: h, speed } = self.engagement(me, heading, &tm, impatient);
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
                     goal: ep,
@@ -317,6 +289,46 @@ impl Expert {
         )
     }
 
+    /// One step of the engagement rules ([`engage`]) of the agent being decided, at `me` facing
+    /// `heading`, against the enemy model `tm`.
+    fn engagement(&self, me: Vec2, heading: f32, tm: &EnemyModel, impatient: bool) -> Engagement {
+        let mut near: Vec<EnemyModel> = self
+            .models
+            .iter()
+            .filter(|m| m.pos.distance(me) < 3.0 && m.id != tm.id)
+            .copied()
+            .collect();
+        near.push(*tm);
+        // Only allies already decided this step can shield me (their next positions are known);
+        // the others may still move away.
+        let others: Vec<Vec2> = self
+            .planned
+            .iter()
+            .zip(&self.decided)
+            .filter(|(_, d)| **d)
+            .map(|(p, _)| *p)
+            .collect();
+        let mates: Vec<Vec2> = self
+            .planned
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| *k != self.current)
+            .map(|(_, p)| *p)
+            .collect();
+        engage(&Situation {
+            params: &self.params,
+            planner: &self.planner,
+            me,
+            heading,
+            target: tm,
+            near: &near,
+            allies: &others,
+            team: &mates,
+            shots: &self.shots,
+            impatient,
+        })
+    }
+
     /// Like [`Expert::go`] toward `toward`, declaring `subgoal`.
     #[allow(clippy::too_many_arguments)]
     fn go_scaled(
@@ -346,6 +358,25 @@ impl Expert {
         allies: &[Vec2],
         task: Task,
     ) -> Command {
+        // Near an enemy every move (search and support too) follows the engagement rules
+        // against the nearest one, so that no agent walks into a sector on its way.
+        if task != Task::Escape {
+            let nearest = self.models.iter().min_by(|x, y| {
+                x.next
+                    .distance_squared(me)
+                    .total_cmp(&y.next.distance_squared(me))
+            });
+            if let Some(m) = nearest.filter(|m| m.next.distance(me) < engage::ENGAGE_DISTANCE) {
+                let e = self.engagement(me, heading, m, false);
+                return Command {
+                    id,
+                    speed: e.speed,
+                    heading: e.heading,
+                    task,
+                    subgoal: to_sdk(goal),
+                };
+            }
+        }
         let (h, len) = self.planner.steer(me, goal, max_step, heading);
         let h = self.planner.avoid(me, h, len, allies, ALLY_AVOID_RADIUS);
         Command {
@@ -403,6 +434,7 @@ impl Strategy for Expert {
             current: 0,
             order: Vec::new(),
             models: Vec::new(),
+            shots: Vec::new(),
         })
     }
 
@@ -449,6 +481,7 @@ impl Strategy for Expert {
             .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         self.decided.clear();
         self.decided.resize(self.team.len(), false);
+        self.shots.clear();
         let start = out.len();
         for i in 0..self.order.len() {
             let k = self.order[i].1;
@@ -459,6 +492,19 @@ impl Strategy for Expert {
             self.current = k;
             let cmd = self.decide_agent(view.step, a);
             self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;
+            // Whom it will shoot: the nearest enemy in its sector after the move (SPEC §4).
+            let shot = self
+                .models
+                .iter()
+                .filter(|m| m.hittable_from(self.planned[k], cmd.heading, &self.params, &self.planner))
+                .min_by(|x, y| {
+                    x.next
+                        .distance_squared(self.planned[k])
+                        .total_cmp(&y.next.distance_squared(self.planned[k]))
+                });
+            if let Some(m) = shot {
+                self.shots.push(m.id);
+            }
             self.decided[k] = true;
             out.push(cmd);
         }

@@ -158,6 +158,7 @@ mod tests {
             pos: Vec2::new(x, y),
             next: Vec2::new(x, y),
             heading,
+            active: false,
         }
     }
 

@@ -28,6 +28,8 @@ pub struct EnemyModel {
     pub next: Vec2,
     /// Its predicted heading.
     pub heading: f32,
+    /// Whether it has ever moved or turned (a chaser, modelled as aiming at our nearest).
+    pub active: bool,
 }
 
 impl EnemyModel {
@@ -47,6 +49,7 @@ impl EnemyModel {
                 pos,
                 next: pos,
                 heading: e.heading,
+                active,
             };
         }
         let aim = team
@@ -59,6 +62,7 @@ impl EnemyModel {
                 pos,
                 next: pos,
                 heading: e.heading,
+                active,
             };
         };
         let heading = heading_of(aim - pos, e.heading);
@@ -73,6 +77,7 @@ impl EnemyModel {
                 pos
             },
             heading,
+            active,
         }
     }
 
@@ -100,6 +105,25 @@ impl EnemyModel {
             .any(|o| o.distance_squared(self.next) < d2 && self.covers(*o, params, planner))
     }
 
+    /// Whether an agent ending this step at `p` is trapped by this (active) enemy on the next
+    /// step: it will then be the nearest of us to the enemy (no agent of `others` nearer), so the
+    /// enemy turns onto it and steps toward it, and from where it stands it can neither back out
+    /// of range (it is within ρ1) nor step sideways out of the sector (it is farther than
+    /// [`dodge_distance`]). Such an agent takes the enemy's next shot unless the enemy dies first.
+    pub fn traps(&self, p: Vec2, others: &[Vec2], params: &Params, planner: &Planner) -> bool {
+        if !self.active {
+            return false;
+        }
+        let d2 = p.distance_squared(self.next);
+        let far = params.attack_radius + RANGE_MARGIN;
+        let near = dodge_distance(params) - RANGE_MARGIN;
+        if d2 > far * far || d2 < near * near {
+            return false;
+        }
+        line_of_sight(self.next, p, planner.rects())
+            && !others.iter().any(|o| o.distance_squared(self.next) < d2)
+    }
+
     /// Whether an agent at `p` facing `heading` can hit this enemy at its predicted position
     /// (with the range margin taken inward).
     pub fn hittable_from(&self, p: Vec2, heading: f32, params: &Params, planner: &Planner) -> bool {
@@ -111,6 +135,14 @@ impl EnemyModel {
             0.5 * params.attack_angle - 0.02,
         ) && line_of_sight(p, self.next, planner.rects())
     }
+}
+
+/// Distance from a chasing enemy below which its target can still leave its sector in one step:
+/// after the enemy's step of v_max·δt toward it, a sideways step of the same length clears the
+/// sector's edge (half-angle θ1/2 plus [`SECTOR_MARGIN`]), m.
+pub fn dodge_distance(params: &Params) -> f32 {
+    let step = params.max_speed * params.dt;
+    step + step / (0.5 * params.attack_angle + SECTOR_MARGIN).sin()
 }
 
 #[cfg(test)]
@@ -163,6 +195,7 @@ mod tests {
             pos: Vec2::new(10.0, 10.0),
             next: Vec2::new(10.0, 10.0),
             heading: 0.0,
+            active: true,
         };
         let front = Vec2::new(10.6, 10.0);
         let behind_it = Vec2::new(10.9, 10.1);
@@ -180,5 +213,28 @@ mod tests {
             &p
         ));
         assert!(!m.hittable_from(Vec2::new(10.0, 10.7), 0.0, &params, &p));
+    }
+
+    #[test]
+    fn the_nearest_in_the_middle_band_is_trapped() {
+        let (p, params) = (planner(), Params::default());
+        let m = EnemyModel {
+            id: 0,
+            pos: Vec2::new(9.8, 10.0),
+            next: Vec2::new(10.0, 10.0),
+            heading: 0.0,
+            active: true,
+        };
+        let dodge = dodge_distance(&params);
+        assert!(dodge > 0.4 && dodge < 0.5, "{dodge}");
+        // 0.8 m away (any side): trapped, unless an ally is nearer to it.
+        assert!(m.traps(Vec2::new(10.0, 10.8), &[], &params, &p));
+        assert!(!m.traps(Vec2::new(10.0, 10.8), &[Vec2::new(10.5, 10.0)], &params, &p));
+        // Beyond its range (it can back off) or right on it (it can step aside): not trapped.
+        assert!(!m.traps(Vec2::new(11.1, 10.0), &[], &params, &p));
+        assert!(!m.traps(Vec2::new(10.3, 10.0), &[], &params, &p));
+        // A standing enemy does not chase.
+        let idle = EnemyModel { active: false, ..m };
+        assert!(!idle.traps(Vec2::new(10.0, 10.8), &[], &params, &p));
     }
 }
