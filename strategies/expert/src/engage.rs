@@ -4,7 +4,7 @@
 use glam::Vec2;
 use plugins_sdk::Params;
 use toolkit::{
-    geometry::{heading_of, unit},
+    geometry::{heading_of, line_of_sight, unit},
     planner::Planner,
     threat::EnemyModel,
 };
@@ -16,6 +16,8 @@ pub const ENGAGE_DISTANCE: f32 = 2.2;
 pub const STAGING_DISTANCE: f32 = 1.15;
 /// Angle of the staging point off the target's heading, rad (well outside its sector).
 pub const STAGING_ANGLE: f32 = 1.9;
+/// Second choice of staging angle off the target's heading when the first is blocked, rad.
+pub const STAGING_ANGLE_WIDE: f32 = 2.6;
 /// Steps of a chase after which a trade of shots is accepted rather than waiting for a safe
 /// step.
 pub const PATIENCE: u32 = 15;
@@ -104,8 +106,23 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         let f = unit(t.heading);
         if f.perp_dot(rel) >= 0.0 { 1.0 } else { -1.0 }
     };
-    let staging = t.next + unit(t.heading + side * STAGING_ANGLE) * STAGING_DISTANCE;
-    let staging = s.planner.nearest_free(staging);
+    // The staging point: on my side first, then the other, then farther round (behind it);
+    // the first one that is free and in sight of the target (an enemy pinned on an obstacle
+    // corner leaves only some sides open).
+    let staging = [
+        side * STAGING_ANGLE,
+        -side * STAGING_ANGLE,
+        side * STAGING_ANGLE_WIDE,
+        -side * STAGING_ANGLE_WIDE,
+        std::f32::consts::PI,
+    ]
+    .iter()
+    .map(|a| t.next + unit(t.heading + a) * STAGING_DISTANCE)
+    .find(|q| s.planner.is_free(*q) && line_of_sight(*q, t.next, s.planner.rects()))
+    .unwrap_or_else(|| {
+        s.planner
+            .nearest_free(t.next + unit(t.heading + side * STAGING_ANGLE) * STAGING_DISTANCE)
+    });
     // An ally already decided and in the target's sector draws its fire: close in behind it
     // (safe steps only, so never nearer to the target than that ally) instead of going round.
     let shielded = s.allies.iter().any(|a| t.covers(*a, p, s.planner));
@@ -129,6 +146,10 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         _ => approach,
     };
     // Shots already aimed at an enemy this step by the allies decided before me.
+    // Progress toward the goal is measured along the planner's path (its next waypoint, then
+    // straight), so that an obstacle between me and the goal makes no local optimum.
+    let waypoint = s.planner.next_waypoint(s.me, goal);
+    let to_goal = |q: Vec2| q.distance(waypoint) + waypoint.distance(goal);
     let shots_at = |id: u32| s.shots.iter().filter(|&&x| x == id).count() as i32;
     let exposure_weight = if s.impatient { IMPATIENT_EXPOSURE } else { 1.0 };
     let mut best: Option<(f32, Engagement)> = None;
@@ -147,7 +168,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             if m.threatens(next, s.allies, p, s.planner) {
                 exposure += eps;
             }
-            if m.traps(next, s.team, p, s.planner) {
+            if !s.impatient && m.traps(next, s.team, p, s.planner) {
                 let k = shots_at(m.id) + i32::from(hits && m.id == t.id);
                 trap += eps * (1.0 - eps).powi(k);
             }
@@ -161,7 +182,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         let score = gain - exposure_weight * exposure - trap
             - if crowded { CROWD_PENALTY } else { 0.0 }
             + if len == 0.0 { STAND_BONUS } else { 0.0 }
-            - GOAL_WEIGHT * next.distance(goal);
+            - GOAL_WEIGHT * to_goal(next);
         if best.is_none_or(|(b, _)| score > b) {
             best = Some((
                 score,
