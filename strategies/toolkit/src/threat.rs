@@ -107,16 +107,24 @@ impl EnemyModel {
 
     /// Whether an agent ending this step at `p` is trapped by this (active) enemy on the next
     /// step: it will then be the nearest of us to the enemy (no agent of `others` nearer), so the
-    /// enemy turns onto it and steps toward it, and from where it stands it can neither back out
-    /// of range (it is within ρ1) nor step sideways out of the sector (it is farther than
-    /// [`dodge_distance`]). Such an agent takes the enemy's next shot unless the enemy dies first.
+    /// enemy turns onto it and steps toward it (or stays, if this step's move was blocked), and
+    /// from where it stands it can neither back out of range in one step nor step sideways out
+    /// of the sector ([`dodge_distance`]). Such an agent takes the enemy's next shot unless the
+    /// enemy dies first.
     pub fn traps(&self, p: Vec2, others: &[Vec2], params: &Params, planner: &Planner) -> bool {
         if !self.active {
             return false;
         }
+        let step = params.max_speed * params.dt;
+        let blocked = self.next.distance_squared(self.pos) < 1e-8;
+        let its_step = if blocked { 0.0 } else { step };
         let d2 = p.distance_squared(self.next);
-        let far = params.attack_radius + RANGE_MARGIN;
-        let near = dodge_distance(params) - RANGE_MARGIN;
+        let far = params.attack_radius + RANGE_MARGIN + its_step - step;
+        let near = if blocked {
+            step / (0.5 * params.attack_angle + SECTOR_MARGIN).sin()
+        } else {
+            dodge_distance(params)
+        } - RANGE_MARGIN;
         if d2 > far * far || d2 < near * near {
             return false;
         }
@@ -233,6 +241,13 @@ mod tests {
         // Beyond its range (it can back off) or right on it (it can step aside): not trapped.
         assert!(!m.traps(Vec2::new(11.1, 10.0), &[], &params, &p));
         assert!(!m.traps(Vec2::new(10.3, 10.0), &[], &params, &p));
+        // One whose move is blocked stays: 0.9 m away I can back out of its range.
+        let stuck = EnemyModel {
+            next: m.pos,
+            ..m
+        };
+        assert!(!stuck.traps(Vec2::new(9.8, 10.9), &[], &params, &p));
+        assert!(stuck.traps(Vec2::new(9.8, 10.6), &[], &params, &p));
         // A standing enemy does not chase.
         let idle = EnemyModel { active: false, ..m };
         assert!(!idle.traps(Vec2::new(10.0, 10.8), &[], &params, &p));
