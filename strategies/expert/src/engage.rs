@@ -6,7 +6,7 @@ use plugins_sdk::Params;
 use toolkit::{
     geometry::{heading_of, line_of_sight, unit},
     planner::Planner,
-    threat::EnemyModel,
+    threat::{EnemyModel, RANGE_MARGIN},
 };
 
 /// Within this distance of its target an agent picks its step by the engagement rules; farther
@@ -30,6 +30,9 @@ const HEADINGS: usize = 16;
 /// Weight of the hits I take once a chase has lasted [`PATIENCE`] steps (a trade then beats a
 /// stalemate that would end in a draw).
 pub const IMPATIENT_EXPOSURE: f32 = 0.8;
+/// Expected shots a trapped agent takes per shot of the enemy's next step (it keeps firing until
+/// it dies).
+pub const TRAP_WEIGHT: f32 = 1.0;
 /// Tie-break penalty for a step into an ally's body, in expected hits.
 const CROWD_PENALTY: f32 = 0.05;
 /// Tie-break bonus for standing, in expected hits.
@@ -65,6 +68,8 @@ pub struct Situation<'a> {
     pub allies: &'a [Vec2],
     /// The positions of all my other agents (planned where decided, else current).
     pub team: &'a [Vec2],
+    /// Positions of the allies still to decide this step (they may join a volley).
+    pub undecided: &'a [Vec2],
     /// Ids of the enemies that the allies decided before me will shoot at this step (one entry
     /// per shot).
     pub shots: &'a [u32],
@@ -150,7 +155,23 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
     // straight), so that an obstacle between me and the goal makes no local optimum.
     let waypoint = s.planner.next_waypoint(s.me, goal);
     let to_goal = |q: Vec2| q.distance(waypoint) + waypoint.distance(goal);
-    let shots_at = |id: u32| s.shots.iter().filter(|&&x| x == id).count() as i32;
+    // ... and those the allies still to decide can join (they are within one step of its range).
+    let reach = p.attack_radius - RANGE_MARGIN + max_step;
+    let shots_at = |m: &EnemyModel| {
+        let decided = s.shots.iter().filter(|&&x| x == m.id).count();
+        let joining = s
+            .undecided
+            .iter()
+            .filter(|a| a.distance_squared(m.next) <= reach * reach)
+            .count();
+        (decided + joining) as i32
+    };
+    let stuck = t.next.distance_squared(t.pos) < 1e-8;
+    let joiners = s
+        .undecided
+        .iter()
+        .filter(|a| a.distance_squared(t.next) <= reach * reach)
+        .count() as i32;
     let exposure_weight = if s.impatient { IMPATIENT_EXPOSURE } else { 1.0 };
     let mut best: Option<(f32, Engagement)> = None;
     let mut consider = |heading: f32, len: f32| {
@@ -164,13 +185,20 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         let gain = if hits { eps } else { 0.0 };
         let mut exposure = 0.0;
         let mut trap = 0.0;
+        let mut volley = 0.0;
+        // Leading a volley: against a target that stays put (blocked, or a stand-off that has
+        // lasted), the one of us it shoots covers the allies behind it, who can then all step in
+        // and fire with it (it fires once); the team gains their extra kill chance.
+        if hits && (stuck || s.impatient) && t.threatens(next, s.allies, p, s.planner) {
+            volley = eps * (1.0 - (1.0 - eps).powi(joiners));
+        }
         for m in s.near {
             if m.threatens(next, s.allies, p, s.planner) {
                 exposure += eps;
             }
             if !s.impatient && m.traps(next, s.team, p, s.planner) {
-                let k = shots_at(m.id) + i32::from(hits && m.id == t.id);
-                trap += eps * (1.0 - eps).powi(k);
+                let k = shots_at(m) + i32::from(hits && m.id == t.id);
+                trap += TRAP_WEIGHT * eps * (1.0 - eps).powi(k);
             }
         }
         // Tie-breaks, far below one expected hit: no step into an ally's body (a collision
@@ -179,7 +207,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             .team
             .iter()
             .any(|a| a.distance_squared(next) < CONTACT * CONTACT);
-        let score = gain - exposure_weight * exposure - trap
+        let score = gain - exposure_weight * exposure - trap + volley
             - if crowded { CROWD_PENALTY } else { 0.0 }
             + if len == 0.0 { STAND_BONUS } else { 0.0 }
             - GOAL_WEIGHT * to_goal(next);
@@ -247,6 +275,7 @@ mod tests {
             near,
             allies: &[],
             team: &[],
+            undecided: &[],
             shots: &[],
             impatient: false,
         }

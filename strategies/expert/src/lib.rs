@@ -315,6 +315,14 @@ impl Expert {
             .filter(|(k, _)| *k != self.current)
             .map(|(_, p)| *p)
             .collect();
+        let undecided: Vec<Vec2> = self
+            .team
+            .iter()
+            .zip(&self.decided)
+            .enumerate()
+            .filter(|(k, (_, d))| !**d && *k != self.current)
+            .map(|(_, (p, _))| *p)
+            .collect();
         engage(&Situation {
             params: &self.params,
             planner: &self.planner,
@@ -324,6 +332,7 @@ impl Expert {
             near: &near,
             allies: &others,
             team: &mates,
+            undecided: &undecided,
             shots: &self.shots,
             impatient,
         })
