@@ -166,7 +166,7 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             .count();
         (decided + joining) as i32
     };
-    let stuck = t.next.distance_squared(t.pos) < 1e-8;
+    let stuck = t.next.distance_squared(t.pos) < 1e-4;
     let joiners = s
         .undecided
         .iter()

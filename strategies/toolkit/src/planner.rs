@@ -43,6 +43,8 @@ pub struct Planner {
     /// Bounds of a centre the arena accepts (body radius from the walls).
     hard_lo: Vec2,
     hard_hi: Vec2,
+    /// Body radius.
+    body: f32,
     /// The same map with a hair of margin, used where the margin closes every way (obstacles
     /// may stand only 0.8 m apart, less than twice the planning clearance).
     fallback: Option<Box<Planner>>,
@@ -73,6 +75,7 @@ impl Planner {
             hi,
             hard_lo,
             hard_hi,
+            body,
             fallback: None,
         };
         let mut nodes = Vec::new();
@@ -146,6 +149,29 @@ impl Planner {
                 && p.y <= self.hard_hi.y
         };
         inside(b) && !self.hard.iter().any(|h| h.hits_segment(a, b))
+    }
+
+    /// Where a straight move from `a` toward `b` ends in the arena: cut at the first contact of
+    /// the body (a disk, so rounded at obstacle corners) with an obstacle or a wall, found to
+    /// about 1 cm. `a` itself is taken as free.
+    pub fn cut_move(&self, a: Vec2, b: Vec2) -> Vec2 {
+        let free = |p: Vec2| {
+            p.x >= self.hard_lo.x
+                && p.y >= self.hard_lo.y
+                && p.x <= self.hard_hi.x
+                && p.y <= self.hard_hi.y
+                && self.raw.iter().all(|r| r.distance(p) >= self.body)
+        };
+        let n = ((a.distance(b) / 0.01).ceil() as usize).max(1);
+        let mut last = a;
+        for k in 1..=n {
+            let p = a.lerp(b, k as f32 / n as f32);
+            if !free(p) {
+                return last;
+            }
+            last = p;
+        }
+        b
     }
 
     /// Whether the straight segment `a`–`b` keeps the planning clearance. A rectangle whose

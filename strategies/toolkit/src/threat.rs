@@ -71,11 +71,9 @@ impl EnemyModel {
         EnemyModel {
             id: e.id,
             pos,
-            next: if planner.move_ok(pos, next) {
-                next
-            } else {
-                pos
-            },
+            // The arena cuts a move at the first contact (no sliding): an enemy pressed on an
+            // obstacle stays, one short of it still closes the gap.
+            next: planner.cut_move(pos, next),
             heading,
             active,
         }
@@ -116,7 +114,7 @@ impl EnemyModel {
             return false;
         }
         let step = params.max_speed * params.dt;
-        let blocked = self.next.distance_squared(self.pos) < 1e-8;
+        let blocked = self.next.distance_squared(self.pos) < 1e-4;
         let its_step = if blocked { 0.0 } else { step };
         let d2 = p.distance_squared(self.next);
         let far = params.attack_radius + RANGE_MARGIN + its_step - step;
