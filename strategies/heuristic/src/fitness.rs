@@ -5,7 +5,7 @@ use plugins_sdk::Params;
 use toolkit::{
     geometry::{heading_of, unit, wrap_angle},
     planner::Planner,
-    threat::EnemyModel,
+    threat::{EnemyModel, RANGE_MARGIN},
 };
 
 /// Weights of the fitness terms (benefit has weight 1).
@@ -21,6 +21,8 @@ pub struct Weights {
     pub closing: f32,
     /// Weight of being off the nearest enemy's heading (0 in front of it, 1 behind it).
     pub flank: f32,
+    /// Weight of the expected hit taken next step when trapped as a chaser's nearest.
+    pub trap: f32,
 }
 
 impl Default for Weights {
@@ -31,6 +33,7 @@ impl Default for Weights {
             blocked: 5.0,
             closing: 0.3,
             flank: 0.15,
+            trap: 1.0,
         }
     }
 }
@@ -50,6 +53,12 @@ pub struct Scene<'a> {
     target: Vec2,
     target_heading: f32,
     waypoint: Vec2,
+    /// Ids of the enemies the allies decided before me will shoot at (one entry per shot).
+    shots: &'a [u32],
+    /// Current positions of the allies still to decide (they may join a volley).
+    undecided: &'a [Vec2],
+    /// Whether a stand-off has lasted: lead volleys even against a moving target.
+    impatient: bool,
 }
 
 impl<'a> Scene<'a> {
@@ -83,7 +92,41 @@ impl<'a> Scene<'a> {
             target,
             target_heading,
             waypoint: planner.next_waypoint(me, target),
+            shots: &[],
+            undecided: &[],
+            impatient: false,
         }
+    }
+
+    /// The same scene knowing the team's fire this step: the enemies the allies decided before
+    /// me will shoot at (`shots`, one id per shot) and the allies still to decide
+    /// (`undecided`, current positions), and whether the stand-off has lasted (`impatient`).
+    pub fn with_team_fire(
+        mut self,
+        shots: &'a [u32],
+        undecided: &'a [Vec2],
+        impatient: bool,
+    ) -> Scene<'a> {
+        self.shots = shots;
+        self.undecided = undecided;
+        self.impatient = impatient;
+        self
+    }
+
+    /// Shots the team can put on `m` this step besides mine: the decided allies aiming at it
+    /// and the undecided ones within a step of its range.
+    fn team_shots(&self, m: &EnemyModel) -> i32 {
+        let p = self.params;
+        let reach = p.attack_radius - RANGE_MARGIN + p.max_speed * p.dt;
+        let decided = self.shots.iter().filter(|&&x| x == m.id).count();
+        (decided + self.joiners(m, reach)) as i32
+    }
+
+    fn joiners(&self, m: &EnemyModel, reach: f32) -> usize {
+        self.undecided
+            .iter()
+            .filter(|a| a.distance_squared(m.next) <= reach * reach)
+            .count()
     }
 }
 
@@ -103,14 +146,38 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
         return -w.blocked;
     }
     let eps = p.hit_probability;
-    let mut benefit: f32 = 0.0;
+    // The enemy I shoot: the nearest one in my sector and sight (SPEC §4).
+    let hit = scene
+        .foes
+        .iter()
+        .filter(|f| f.hittable_from(next, heading, p, scene.planner))
+        .min_by(|a, b| {
+            a.next
+                .distance_squared(next)
+                .total_cmp(&b.next.distance_squared(next))
+        });
+    let benefit = if hit.is_some() { eps } else { 0.0 };
     let mut threat = 0.0;
+    let mut trap = 0.0;
     for f in scene.foes {
-        if benefit == 0.0 && f.hittable_from(next, heading, p, scene.planner) {
-            benefit = eps;
-        }
         if f.threatens(next, scene.shields, p, scene.planner) {
             threat += eps;
+        }
+        // The shot of a chaser that will turn onto me next step with no way out, if it
+        // survives this step's fire.
+        if !scene.impatient && f.traps(next, scene.mates, p, scene.planner) {
+            let k = scene.team_shots(f) + i32::from(hit.is_some_and(|h| h.id == f.id));
+            trap += eps * (1.0 - eps).powi(k);
+        }
+    }
+    // Leading a volley: against a target that stays put (or once a stand-off has lasted), the
+    // one of us it shoots covers the allies behind it, who can all fire with it.
+    let mut volley = 0.0;
+    if let Some(h) = hit {
+        let stuck = h.next.distance_squared(h.pos) < 1e-4;
+        if (stuck || scene.impatient) && h.threatens(next, scene.shields, p, scene.planner) {
+            let reach = p.attack_radius - RANGE_MARGIN + p.max_speed * p.dt;
+            volley = eps * (1.0 - (1.0 - eps).powi(scene.joiners(h, reach) as i32));
         }
     }
     let contact = scene
@@ -120,7 +187,7 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
         .count() as f32;
     let off = wrap_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
     let flank = (1.0 - off.cos()) * 0.5;
-    benefit - w.threat * threat - w.ally_contact * contact - w.closing * closing(scene, next)
+    benefit + volley - w.threat * threat - w.trap * trap - w.ally_contact * contact - w.closing * closing(scene, next)
         + w.flank * flank
 }
 

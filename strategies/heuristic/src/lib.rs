@@ -92,6 +92,8 @@ pub struct Heuristic {
     planned: Vec<Vec2>,
     /// Which agents are decided this step.
     decided: Vec<bool>,
+    /// Ids of the enemies the agents decided so far this step will shoot at (one per shot).
+    shots: Vec<u32>,
     /// View index of the agent being decided.
     current: usize,
     /// One-step models of the known enemies.
@@ -204,7 +206,14 @@ impl Heuristic {
             .filter(|(k, _)| *k != self.current)
             .map(|(_, p)| *p)
             .collect();
-        let scene = Scene::new(&self.params, &self.planner, me, &near, &shields, &mates);
+        let undecided: Vec<Vec2> = self
+            .team
+            .iter()
+            .zip(&self.decided)
+            .enumerate()
+            .filter(|(k, (_, d))| !**d && *k != self.current)
+            .map(|(_, (p, _))| *p)
+            .collect();
         // A long engagement without a decision is a stalemate: accept trades after PATIENCE
         // steps in contact by weighing the threat less.
         let slot = id as usize;
@@ -213,9 +222,12 @@ impl Heuristic {
         }
         self.engaged[slot] += 1;
         let mut weights = self.weights;
-        if self.engaged[slot] > PATIENCE {
+        let impatient = self.engaged[slot] > PATIENCE;
+        if impatient {
             weights.threat *= IMPATIENT_THREAT;
         }
+        let scene = Scene::new(&self.params, &self.planner, me, &near, &shields, &mates)
+            .with_team_fire(&self.shots, &undecided, impatient);
         let closest = near
             .iter()
             .min_by(|x, y| {
@@ -328,6 +340,7 @@ impl Strategy for Heuristic {
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
+            shots: Vec::new(),
             current: 0,
             models: Vec::new(),
             engaged: vec![0; info.scale as usize],
@@ -377,12 +390,27 @@ impl Strategy for Heuristic {
         order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         self.decided.clear();
         self.decided.resize(self.team.len(), false);
+        self.shots.clear();
         let start = out.len();
         for (_, k) in order {
             self.current = k;
             let cmd = self.decide_agent(&view.agents[k]);
             self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;
             self.decided[k] = true;
+            // Whom it will shoot: the nearest enemy in its sector after the move (SPEC §4).
+            let at = self.planned[k];
+            let shot = self
+                .models
+                .iter()
+                .filter(|m| m.hittable_from(at, cmd.heading, &self.params, &self.planner))
+                .min_by(|x, y| {
+                    x.next
+                        .distance_squared(at)
+                        .total_cmp(&y.next.distance_squared(at))
+                });
+            if let Some(m) = shot {
+                self.shots.push(m.id);
+            }
             out.push(cmd);
         }
         out[start..].sort_by_key(|c| c.id);
