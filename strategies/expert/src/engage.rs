@@ -27,6 +27,9 @@ pub const GROUP_DISTANCE: f32 = 2.5;
 const CONTACT: f32 = 0.62;
 /// Headings tried per step.
 const HEADINGS: usize = 16;
+/// Weight of the hits I take: above 1, so that an even trade of shots (one on one) ranks below
+/// waiting for a volley or a free shot.
+pub const EXPOSURE_WEIGHT: f32 = 1.25;
 /// Weight of the hits I take once a chase has lasted [`PATIENCE`] steps (a trade then beats a
 /// stalemate that would end in a draw).
 pub const IMPATIENT_EXPOSURE: f32 = 0.8;
@@ -172,7 +175,11 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .iter()
         .filter(|a| a.distance_squared(t.next) <= reach * reach)
         .count() as i32;
-    let exposure_weight = if s.impatient { IMPATIENT_EXPOSURE } else { 1.0 };
+    let exposure_weight = if s.impatient {
+        IMPATIENT_EXPOSURE
+    } else {
+        EXPOSURE_WEIGHT
+    };
     let mut best: Option<(f32, Engagement)> = None;
     let mut consider = |heading: f32, len: f32| {
         let next = s.me + unit(heading) * len;

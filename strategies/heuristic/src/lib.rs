@@ -26,7 +26,7 @@ use toolkit::{
 };
 
 /// Steps in contact after which the threat weight is multiplied by [`IMPATIENT_THREAT`].
-pub const PATIENCE: u32 = 15;
+pub const PATIENCE: u32 = 40;
 /// Threat weight factor of an agent in contact for more than [`PATIENCE`] steps.
 pub const IMPATIENT_THREAT: f32 = 0.6;
 /// Within this distance of its goal an agent heads for the goal itself, not its ring slot, m.
