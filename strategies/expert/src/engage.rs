@@ -29,7 +29,7 @@ const CONTACT: f32 = 0.62;
 const HEADINGS: usize = 16;
 /// Weight of the hits I take: above 1, so that an even trade of shots (one on one) ranks below
 /// waiting for a volley or a free shot.
-pub const EXPOSURE_WEIGHT: f32 = 1.6;
+pub const EXPOSURE_WEIGHT: f32 = 2.2;
 /// Weight of the hits I take once a chase has lasted [`PATIENCE`] steps (a trade then beats a
 /// stalemate that would end in a draw).
 pub const IMPATIENT_EXPOSURE: f32 = 0.8;

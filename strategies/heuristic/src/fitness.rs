@@ -28,7 +28,7 @@ pub struct Weights {
 impl Default for Weights {
     fn default() -> Self {
         Weights {
-            threat: 1.6,
+            threat: 2.2,
             ally_contact: 0.3,
             blocked: 5.0,
             closing: 0.3,
