@@ -20,7 +20,7 @@ pub const STAGING_ANGLE: f32 = 1.9;
 pub const STAGING_ANGLE_WIDE: f32 = 2.6;
 /// Steps of a chase after which a trade of shots is accepted rather than waiting for a safe
 /// step.
-pub const PATIENCE: u32 = 15;
+pub const PATIENCE: u32 = 40;
 /// Allies within this distance of me count as the group I can fall back onto, m.
 pub const GROUP_DISTANCE: f32 = 2.5;
 /// Centre distance below which two bodies collide (2ρ2 with the default radius), plus a hair, m.
