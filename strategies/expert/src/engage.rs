@@ -149,7 +149,9 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .collect();
     let rally =
         (!group.is_empty()).then(|| group.iter().copied().sum::<Vec2>() / group.len() as f32);
+    // After a stand-off has lasted, everyone closes in on it (a volley beats a draw).
     let goal = match rally {
+        _ if s.impatient => t.next,
         Some(r) if bait => r,
         _ => approach,
     };
