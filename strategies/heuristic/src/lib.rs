@@ -25,6 +25,9 @@ use toolkit::{
     threat::EnemyModel,
 };
 
+/// An enemy this close counts as in reach even out of sight, m (it may round a corner this
+/// step).
+pub const CORNER_REACH: f32 = 2.0;
 /// Steps in contact after which the threat weight is multiplied by [`IMPATIENT_THREAT`].
 pub const PATIENCE: u32 = 40;
 /// Threat weight factor of an agent in contact for more than [`PATIENCE`] steps.
@@ -154,8 +157,10 @@ impl Heuristic {
             .models
             .iter()
             .filter(|m| {
-                m.pos.distance(me) <= self.evolution.reach
-                    && line_of_sight(me, m.pos, self.planner.rects())
+                let d = m.pos.distance(me);
+                // One close behind a corner may step into sight this step.
+                d <= self.evolution.reach
+                    && (d <= CORNER_REACH || line_of_sight(me, m.pos, self.planner.rects()))
             })
             .copied()
             .collect();
