@@ -291,18 +291,20 @@ mod tests {
     }
 
     #[test]
-    fn behind_a_standing_enemy_stand_and_fire() {
+    fn behind_a_standing_enemy_keep_firing_out_of_its_sector() {
         let (params, planner) = (Params::default(), planner());
         let t = standing(10.0, 10.0, 0.0);
-        let e = engage(&situation(
-            &params,
-            &planner,
-            Vec2::new(9.2, 10.0),
-            &t,
-            &[t],
-        ));
-        assert_eq!(e.speed, 0.0);
-        assert!(t.hittable_from(Vec2::new(9.2, 10.0), e.heading, &params, &planner));
+        let me = Vec2::new(9.2, 10.0);
+        let e = engage(&situation(&params, &planner, me, &t, &[t]));
+        let next = me + unit(e.heading) * e.speed * params.dt;
+        assert!(
+            t.hittable_from(next, e.heading, &params, &planner),
+            "no shot from {next}"
+        );
+        assert!(
+            !t.covers(next, &params, &planner),
+            "in its sector at {next}"
+        );
     }
 
     #[test]
@@ -336,6 +338,56 @@ mod tests {
             }
         }
         assert!(shot, "never reached a safe shot (at {p})");
+    }
+
+    fn chaser(x: f32, y: f32, toward: Vec2) -> EnemyModel {
+        let pos = Vec2::new(x, y);
+        let heading = heading_of(toward - pos, 0.0);
+        EnemyModel {
+            id: 0,
+            pos,
+            next: pos + unit(heading) * 0.2,
+            heading,
+            active: true,
+        }
+    }
+
+    #[test]
+    fn the_chasers_nearest_backs_off_instead_of_trading() {
+        let (params, planner) = (Params::default(), planner());
+        // It comes at me from 1.2 m: standing, I would be in its sector 1 m from it after its
+        // step.
+        let me = Vec2::new(10.0, 10.0);
+        let t = chaser(11.2, 10.0, me);
+        assert!(t.covers(me, &params, &planner));
+        let e = engage(&situation(&params, &planner, me, &t, &[t]));
+        let next = me + unit(e.heading) * e.speed * params.dt;
+        assert!(
+            !t.covers(next, &params, &planner),
+            "stepped into its fire at {next}"
+        );
+        assert!(next.distance(t.next) > params.attack_radius);
+    }
+
+    #[test]
+    fn a_flanker_steps_in_off_its_heading_while_it_chases_another() {
+        let (params, planner) = (Params::default(), planner());
+        // It chases the bait at (10, 10) from (11.3, 10); I stand 1.1 m off its path, beside it.
+        let bait = Vec2::new(10.0, 10.0);
+        let t = chaser(11.3, 10.0, bait);
+        let me = Vec2::new(11.0, 11.1);
+        let team = [bait + Vec2::new(-0.2, 0.0)];
+        let near = [t];
+        let mut s = situation(&params, &planner, me, &t, &near);
+        s.team = &team;
+        s.allies = &team;
+        let e = engage(&s);
+        let next = me + unit(e.heading) * e.speed * params.dt;
+        assert!(
+            t.hittable_from(next, e.heading, &params, &planner),
+            "no shot from {next}"
+        );
+        assert!(!t.threatens(next, &team, &params, &planner));
     }
 
     #[test]

@@ -505,7 +505,9 @@ impl Strategy for Expert {
             let shot = self
                 .models
                 .iter()
-                .filter(|m| m.hittable_from(self.planned[k], cmd.heading, &self.params, &self.planner))
+                .filter(|m| {
+                    m.hittable_from(self.planned[k], cmd.heading, &self.params, &self.planner)
+                })
                 .min_by(|x, y| {
                     x.next
                         .distance_squared(self.planned[k])

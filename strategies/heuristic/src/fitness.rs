@@ -187,7 +187,11 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
         .count() as f32;
     let off = wrap_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
     let flank = (1.0 - off.cos()) * 0.5;
-    benefit + volley - w.threat * threat - w.trap * trap - w.ally_contact * contact - w.closing * closing(scene, next)
+    benefit + volley
+        - w.threat * threat
+        - w.trap * trap
+        - w.ally_contact * contact
+        - w.closing * closing(scene, next)
         + w.flank * flank
 }
 
@@ -260,6 +264,35 @@ mod tests {
         let into = fitness(&s, &w, 2.0, 0.0);
         let s2 = Scene::new(&params, &planner, Vec2::new(5.0, 5.0), &foes, &[], &[]);
         assert!((fitness(&s2, &w, 2.0, 0.0) - into - w.ally_contact).abs() < 1e-5);
+    }
+
+    #[test]
+    fn being_trapped_costs_less_when_the_team_fires_on_it() {
+        let (params, planner) = (Params::default(), planner());
+        // A chaser stepping toward me; standing 0.8 m from it off its heading I hit it now,
+        // and next step it turns onto me with no way out.
+        let foes = [EnemyModel {
+            id: 4,
+            pos: Vec2::new(10.0, 9.8),
+            next: Vec2::new(10.0, 10.0),
+            heading: std::f32::consts::FRAC_PI_2,
+            active: true,
+        }];
+        let w = Weights::default();
+        let me = Vec2::new(9.2, 10.0);
+        let alone = Scene::new(&params, &planner, me, &foes, &[], &[]);
+        let shots = [4, 4];
+        let backed =
+            Scene::new(&params, &planner, me, &foes, &[], &[]).with_team_fire(&shots, &[], false);
+        let (fa, fb) = (
+            fitness(&alone, &w, 0.0, 0.0),
+            fitness(&backed, &w, 0.0, 0.0),
+        );
+        // Alone: ε·(1 − ε) = 0.25 for the trap; with two more shots on it: 0.0625.
+        assert!(
+            (fb - fa - w.trap * (0.25 - 0.0625)).abs() < 1e-4,
+            "{fa} {fb}"
+        );
     }
 
     #[test]

@@ -370,6 +370,26 @@ mod tests {
         }
     }
 
+    #[test]
+    fn a_cut_move_stops_at_contact_and_rounds_corners() {
+        let m = map(&[(10.0, 10.0, 12.0, 12.0)]);
+        let p = Planner::new(&m, &Params::default());
+        // Straight at the left face from 0.4 m: the body stops about 0.3 m from it.
+        let end = p.cut_move(Vec2::new(9.6, 11.0), Vec2::new(9.9, 11.0));
+        assert!((end.x - 9.7).abs() < 0.011 && end.y == 11.0, "{end}");
+        // Nothing in the way: the whole move.
+        let free = Vec2::new(5.0, 5.2);
+        assert_eq!(p.cut_move(Vec2::new(5.0, 5.0), free), free);
+        // Diagonally past the corner (10, 10): the square-grown box would block this, the
+        // disk does not touch the corner.
+        let (a, b) = (Vec2::new(9.65, 9.85), Vec2::new(9.85, 9.65));
+        assert!(!p.move_ok(a, b));
+        assert_eq!(p.cut_move(a, b), b);
+        // Into the wall: stopped one body radius from it.
+        let w = p.cut_move(Vec2::new(0.5, 5.0), Vec2::new(0.1, 5.0));
+        assert!(w.x >= 0.3 && w.x < 0.32, "{w}");
+    }
+
     /// Plays the agent's own kinematics (SPEC §2, docs/rules.md): a step of at most
     /// max_speed·δt along the commanded heading, cut (no move, no sliding) at contact.
     /// Returns the steps needed to come within 0.05 m of the goal, or None.

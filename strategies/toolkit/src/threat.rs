@@ -240,10 +240,7 @@ mod tests {
         assert!(!m.traps(Vec2::new(11.1, 10.0), &[], &params, &p));
         assert!(!m.traps(Vec2::new(10.3, 10.0), &[], &params, &p));
         // One whose move is blocked stays: 0.9 m away I can back out of its range.
-        let stuck = EnemyModel {
-            next: m.pos,
-            ..m
-        };
+        let stuck = EnemyModel { next: m.pos, ..m };
         assert!(!stuck.traps(Vec2::new(9.8, 10.9), &[], &params, &p));
         assert!(stuck.traps(Vec2::new(9.8, 10.6), &[], &params, &p));
         // A standing enemy does not chase.
