@@ -136,6 +136,11 @@ impl<'a> Scene<'a> {
 /// - benefit: ε if an enemy's predicted position lies in my sector and sight;
 /// - threat: ε for each enemy that would shoot me there (I am in its predicted sector and no
 ///   ally decided before me is nearer to it inside that sector);
+/// - trap: for each active enemy that will turn onto me next step with no way out
+///   ([`EnemyModel::traps`]), ε·(1 − ε)^k, k the team's shots on it this step (mine included):
+///   the hit I take next step if it survives this one;
+/// - volley: if I hit an enemy that stays put (or once impatient) and I am the one it shoots,
+///   ε·(1 − (1 − ε)^j), j the allies still to decide that can join under my cover;
 /// - collision risk: a cut move, allies within 2ρ2;
 /// - guidance: the distance still to close to the nearest enemy (along the planner's path when
 ///   a wall is in the way), and how far off that enemy's heading I stand.
