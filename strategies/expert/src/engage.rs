@@ -37,11 +37,7 @@ pub const IMPATIENT_EXPOSURE: f32 = 0.8;
 /// it dies).
 pub const TRAP_WEIGHT: f32 = 1.0;
 /// Tie-break penalty for a step into an ally's body, in expected hits.
-const CROWD_PENALTY: f32 = 0.15;
-/// Distance from an ally under which a step is a squeeze, m.
-const ALLY_ROOM: f32 = 0.9;
-/// Tie-break penalty per metre of squeeze (summed over allies), in expected hits.
-const ROOM_WEIGHT: f32 = 0.05;
+const CROWD_PENALTY: f32 = 0.05;
 /// Tie-break bonus for standing, in expected hits.
 const STAND_BONUS: f32 = 0.0002;
 /// Tie-break weight per metre to the step's goal, in expected hits.
@@ -220,22 +216,10 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
             .team
             .iter()
             .any(|a| a.distance_squared(next) < CONTACT * CONTACT);
-        // ... and, softer, keep some room from the allies (ALLY_ROOM) so they do not pile up.
-        let squeeze: f32 = s
-            .team
-            .iter()
-            .map(|a| (ALLY_ROOM - a.distance(next)).max(0.0))
-            .sum();
         let score = gain - exposure_weight * exposure - trap + volley
             - if crowded { CROWD_PENALTY } else { 0.0 }
-            - ROOM_WEIGHT * squeeze
             + if len == 0.0 { STAND_BONUS } else { 0.0 }
-            + if hits {
-                // Firing: the farthest point from it (spreads the shooters along its range).
-                GOAL_WEIGHT * next.distance(t.next)
-            } else {
-                -GOAL_WEIGHT * to_goal(next)
-            };
+            - GOAL_WEIGHT * to_goal(next);
         if best.is_none_or(|(b, _)| score > b) {
             best = Some((
                 score,
