@@ -81,21 +81,29 @@ pub struct Situation<'a> {
     pub impatient: bool,
 }
 
-/// One step of a chase (SPEC §8's Expert, motion part). Candidates: standing facing the target,
-/// and full and half steps in 16 headings; a step the arena would cut is never taken. In order:
-/// 1. a step from which I can hit the target and no enemy will shoot me (standing preferred,
-///    then the farthest such point from the target);
-/// 2. if standing would be safe: a safe step toward the flank staging point
-///    ([`STAGING_DISTANCE`] from the target, [`STAGING_ANGLE`] off its heading, on my side);
-/// 3. if its fire is coming and allies are behind me (within [`GROUP_DISTANCE`], farther from
-///    it): a safe step back toward them, drawing it into their fire;
-/// 4. a step that hits (a trade of shots when I cannot avoid its fire; the nearest of us to an
-///    enemy holds it so that the allies deciding after it can close in under its cover);
-/// 5. a safe step toward the staging point;
-/// 6. otherwise stand facing the target.
+/// One step of a chase (SPEC §8's Expert, motion part), or of any move near an enemy.
+/// Candidates: standing facing the target, and full and half steps in 16 headings; a step the
+/// arena would cut is never taken. Each is scored in expected hits on the toolkit's one-step
+/// enemy model:
+///
+/// - \+ ε if I can hit the target from it;
+/// - − [`EXPOSURE_WEIGHT`] · ε per enemy that will shoot me there (its sector, no decided ally
+///   nearer to it inside that sector); the weight is above 1 so that an even trade ranks below
+///   waiting for a volley or a free shot;
+/// - − [`TRAP_WEIGHT`] · ε · (1 − ε)^k per active enemy that will turn onto me next step with no
+///   way out ([`EnemyModel::traps`]), k the shots the team puts on it this step (decided allies
+///   aiming at it, undecided ones within a step of its range, and mine);
+/// - \+ ε · (1 − (1 − ε)^j) when I hit a target that stays put (or once impatient) and it
+///   shoots me: my cover lets the j undecided allies within a step of its range fire with me;
+/// - tie-breaks far below one expected hit: a step into an ally's body costs; standing when it
+///   changes nothing; then progress (along the planner's path) toward the goal: the allies
+///   behind me when I am the one it chases (drawing it into their fire), else the flank
+///   staging point ([`STAGING_DISTANCE`] from it, [`STAGING_ANGLE`] off its heading on a free
+///   side in its sight) or, when a decided ally draws its fire, the target itself.
 ///
 /// Beyond [`ENGAGE_DISTANCE`] the agent follows the planner's path to the target. After
-/// [`PATIENCE`] steps of a chase, rules 2 and 3 are dropped (a trade beats a stalemate).
+/// [`PATIENCE`] steps of a chase the exposure weighs [`IMPATIENT_EXPOSURE`], the trap term is
+/// dropped and everyone closes in on the target (a trade beats a draw at the step limit).
 pub fn engage(s: &Situation<'_>) -> Engagement {
     let p = s.params;
     let dt = p.dt;
