@@ -12,7 +12,8 @@
 //!    the task changes, every h steps, or within 0.4 m of it.
 //!
 //! Motion goes through the toolkit's planner (never a move the arena would cut) with avoidance
-//! of allies; a chase closes in on the target's flank when it is not facing us head-on and coming.
+//! of allies; near an enemy every move (chase, search or support) is scored in expected hits
+//! made and taken, now and next step ([`engage`]), so that the team meets a chaser in volleys.
 
 use glam::Vec2;
 use plugins_sdk::{
