@@ -43,6 +43,8 @@ pub struct Planner {
     /// Bounds of a centre the arena accepts (body radius from the walls).
     hard_lo: Vec2,
     hard_hi: Vec2,
+    /// Body radius.
+    body: f32,
     /// The same map with a hair of margin, used where the margin closes every way (obstacles
     /// may stand only 0.8 m apart, less than twice the planning clearance).
     fallback: Option<Box<Planner>>,
@@ -73,6 +75,7 @@ impl Planner {
             hi,
             hard_lo,
             hard_hi,
+            body,
             fallback: None,
         };
         let mut nodes = Vec::new();
@@ -146,6 +149,29 @@ impl Planner {
                 && p.y <= self.hard_hi.y
         };
         inside(b) && !self.hard.iter().any(|h| h.hits_segment(a, b))
+    }
+
+    /// Where a straight move from `a` toward `b` ends in the arena: cut at the first contact of
+    /// the body (a disk, so rounded at obstacle corners) with an obstacle or a wall, found to
+    /// about 1 cm. `a` itself is taken as free.
+    pub fn cut_move(&self, a: Vec2, b: Vec2) -> Vec2 {
+        let free = |p: Vec2| {
+            p.x >= self.hard_lo.x
+                && p.y >= self.hard_lo.y
+                && p.x <= self.hard_hi.x
+                && p.y <= self.hard_hi.y
+                && self.raw.iter().all(|r| r.distance(p) >= self.body)
+        };
+        let n = ((a.distance(b) / 0.01).ceil() as usize).max(1);
+        let mut last = a;
+        for k in 1..=n {
+            let p = a.lerp(b, k as f32 / n as f32);
+            if !free(p) {
+                return last;
+            }
+            last = p;
+        }
+        b
     }
 
     /// Whether the straight segment `a`–`b` keeps the planning clearance. A rectangle whose
@@ -342,6 +368,26 @@ mod tests {
                 .into(),
             circles: RVec::new(),
         }
+    }
+
+    #[test]
+    fn a_cut_move_stops_at_contact_and_rounds_corners() {
+        let m = map(&[(10.0, 10.0, 12.0, 12.0)]);
+        let p = Planner::new(&m, &Params::default());
+        // Straight at the left face from 0.4 m: the body stops about 0.3 m from it.
+        let end = p.cut_move(Vec2::new(9.6, 11.0), Vec2::new(9.9, 11.0));
+        assert!((end.x - 9.7).abs() < 0.011 && end.y == 11.0, "{end}");
+        // Nothing in the way: the whole move.
+        let free = Vec2::new(5.0, 5.2);
+        assert_eq!(p.cut_move(Vec2::new(5.0, 5.0), free), free);
+        // Diagonally past the corner (10, 10): the square-grown box would block this, the
+        // disk does not touch the corner.
+        let (a, b) = (Vec2::new(9.65, 9.85), Vec2::new(9.85, 9.65));
+        assert!(!p.move_ok(a, b));
+        assert_eq!(p.cut_move(a, b), b);
+        // Into the wall: stopped one body radius from it.
+        let w = p.cut_move(Vec2::new(0.5, 5.0), Vec2::new(0.1, 5.0));
+        assert!(w.x >= 0.3 && w.x < 0.32, "{w}");
     }
 
     /// Plays the agent's own kinematics (SPEC §2, docs/rules.md): a step of at most
