@@ -1,0 +1,16 @@
+//! # learning: the machinery the learned strategies share
+//!
+//! - [`obs`]: the fixed-size per-agent observation (paper eq. 5, 10), identical for V3–V20.
+//! - [`mlp`]: the [128, 64, 32] ReLU networks of SPEC §8 on burn's `flex` CPU backend.
+//! - [`replay`]: a ring replay buffer with seeded sampling.
+//! - [`maddpg`]: MADDPG with one actor shared by a team and a centralised critic.
+//! - [`dqn`]: double DQN with a target network and action masking.
+//! - [`action`]: mapping the actor's tanh outputs to speed and heading.
+//! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
+//!
+//! The crate depends on the plugin SDK and burn only (not on the arena), so strategy plugins can
+//! use it for inference. See `docs/learning.md` for the design.
+#![deny(missing_docs)]
+
+pub mod mlp;
+pub mod obs;
