@@ -4,10 +4,12 @@
 //! - [`plugin`]: loading strategy plugins (cdylib, abi_stable) and in-process strategies.
 //! - [`game`]: playing one match between two strategies, with fault handling and a watchdog.
 //! - [`replay`]: the JSONL replay format, writer and reader.
+//! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
 //!
 //! The binary `arena` (see `src/main.rs`) is the command-line front end.
 #![deny(missing_docs)]
 
+pub mod env;
 pub mod game;
 pub mod math;
 pub mod plugin;

@@ -12,5 +12,12 @@
 //! use it for inference. See `docs/learning.md` for the design.
 #![deny(missing_docs)]
 
+pub mod action;
+pub mod dqn;
+pub mod drl;
+pub mod maddpg;
 pub mod mlp;
 pub mod obs;
+pub mod replay;
+pub mod store;
+pub use burn;

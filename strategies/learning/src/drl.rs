@@ -1,0 +1,217 @@
+//! The single-layer DRL strategy (SPEC §8, "DRL"): the shared MADDPG actor maps each agent's
+//! observation straight to speed and heading. Used by the trainer (with exploration noise) and
+//! by the `drl` plugin (deterministic), so both encode and decode identically.
+//!
+//! - Observation: [`crate::obs`] with the goal slot set to the nearest enemy in the team's intel
+//!   (SPEC §3; in the default `global` mode every living enemy), so an agent knows where to go
+//!   even when no enemy is inside its own 5 m window.
+//! - Declared task: `Chase` when an enemy is inside the agent's window, else `Search`; declared
+//!   subgoal: the point it is heading to, `p + h·δt·v` with the commanded velocity (SPEC §5).
+//! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
+//!   agent's frame, plus the living fractions of both teams.
+
+use plugins_sdk::{AgentView, Command, EnemyInfo, MapInfo, Params, Task, TeamView, Vec2f};
+
+use crate::action::to_command;
+use crate::maddpg::ACTION_DIM;
+use crate::obs::{OBS_DIM, ObsEncoder, to_local};
+
+/// Intel enemies in the critic-only features.
+pub const K_INTEL: usize = 4;
+/// Floats per intel slot: mask, offset (2), relative velocity (2).
+pub const INTEL_FEATURES: usize = 5;
+/// Width of the critic-only features.
+pub const EXTRA_DIM: usize = K_INTEL * INTEL_FEATURES + 2;
+/// Intel offsets are divided by this, m.
+pub const INTEL_SCALE: f32 = 10.0;
+
+/// Encodes team views and decodes actor outputs for one match.
+#[derive(Clone, Debug)]
+pub struct DrlCodec {
+    /// The observation encoder of the match.
+    pub encoder: ObsEncoder,
+    params: Params,
+    scale: u32,
+}
+
+/// The nearest intel enemy to `p`, ties by id.
+fn nearest_enemy(intel: &[EnemyInfo], p: Vec2f) -> Option<&EnemyInfo> {
+    intel.iter().min_by(|a, b| {
+        let (da, db) = (a.pos.distance(p), b.pos.distance(p));
+        da.total_cmp(&db).then(a.id.cmp(&b.id))
+    })
+}
+
+impl DrlCodec {
+    /// A codec for a match on `map` with `params` at scale N.
+    pub fn new(map: &MapInfo, params: &Params, scale: u32) -> Self {
+        Self {
+            encoder: ObsEncoder::new(map, params, scale),
+            params: *params,
+            scale,
+        }
+    }
+
+    /// The goal fed to agent `a`: the nearest enemy of the team intel, if any.
+    pub fn goal(&self, view: &TeamView, a: &AgentView) -> Option<Vec2f> {
+        nearest_enemy(&view.intel, a.me.pos).map(|e| e.pos)
+    }
+
+    /// Observations of every living agent, row by row in `view.agents` order.
+    pub fn observe(&self, view: &TeamView, out: &mut Vec<f32>) {
+        out.clear();
+        out.resize(view.agents.len() * OBS_DIM, 0.0);
+        for (i, a) in view.agents.iter().enumerate() {
+            let goal = self.goal(view, a);
+            self.encoder.encode(
+                a,
+                goal,
+                view.enemies_alive,
+                &mut out[i * OBS_DIM..(i + 1) * OBS_DIM],
+            );
+        }
+    }
+
+    /// Critic-only features of every living agent, row by row in `view.agents` order.
+    pub fn extra(&self, view: &TeamView, out: &mut Vec<f32>) {
+        out.clear();
+        out.resize(view.agents.len() * EXTRA_DIM, 0.0);
+        let n = self.scale.max(1) as f32;
+        for (i, a) in view.agents.iter().enumerate() {
+            let row = &mut out[i * EXTRA_DIM..(i + 1) * EXTRA_DIM];
+            let p = a.me.pos;
+            let mut intel: Vec<&EnemyInfo> = view.intel.iter().collect();
+            intel.sort_by(|x, y| {
+                x.pos
+                    .distance(p)
+                    .total_cmp(&y.pos.distance(p))
+                    .then(x.id.cmp(&y.id))
+            });
+            for (s, e) in intel.iter().take(K_INTEL).enumerate() {
+                let d = to_local(e.pos - p, a.me.heading);
+                let v = to_local(e.vel - a.me.vel, a.me.heading);
+                let f = &mut row[s * INTEL_FEATURES..(s + 1) * INTEL_FEATURES];
+                f[0] = 1.0;
+                f[1] = d.x / INTEL_SCALE;
+                f[2] = d.y / INTEL_SCALE;
+                f[3] = v.x / self.params.max_speed;
+                f[4] = v.y / self.params.max_speed;
+            }
+            row[K_INTEL * INTEL_FEATURES] = view.agents.len() as f32 / n;
+            row[K_INTEL * INTEL_FEATURES + 1] = view.enemies_alive as f32 / n;
+        }
+    }
+
+    /// The ally-slot occupants of every living agent as agent ids (−1 for empty), row by row,
+    /// `k` per agent.
+    pub fn ally_slots(&self, view: &TeamView, k: usize) -> Vec<i32> {
+        let mut out = vec![-1; view.agents.len() * k];
+        for (i, a) in view.agents.iter().enumerate() {
+            for (s, id) in self.encoder.ally_slots(a).into_iter().take(k).enumerate() {
+                out[i * k + s] = id as i32;
+            }
+        }
+        out
+    }
+
+    /// Commands for `view.agents` from actor outputs (`2` per agent, same order).
+    pub fn commands(&self, view: &TeamView, actions: &[f32], out: &mut Vec<Command>) {
+        out.clear();
+        let h = self.params.subtask_steps.max(1) as f32;
+        for (i, a) in view.agents.iter().enumerate() {
+            let u = [actions[i * ACTION_DIM], actions[i * ACTION_DIM + 1]];
+            let (speed, heading) = to_command(u, a.me.heading, self.params.max_speed);
+            let v = Vec2f::new(heading.cos(), heading.sin()) * speed;
+            let task = if a.enemies.is_empty() {
+                Task::Search
+            } else {
+                Task::Chase
+            };
+            out.push(Command {
+                id: a.me.id,
+                speed,
+                heading,
+                task,
+                subgoal: a.me.pos + v * (h * self.params.dt),
+            });
+        }
+    }
+
+    /// Distance from agent `a` to the nearest intel enemy (`None` without intel).
+    pub fn enemy_distance(&self, view: &TeamView, a: &AgentView) -> Option<f32> {
+        nearest_enemy(&view.intel, a.me.pos).map(|e| e.pos.distance(a.me.pos))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{AgentState, RVec};
+
+    fn team() -> TeamView {
+        let agent = |id: u32, x: f32| AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(x, 5.0),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::new(x, 5.0),
+            allies: RVec::new(),
+            enemies: RVec::new(),
+        };
+        TeamView {
+            step: 0,
+            agents: vec![agent(0, 2.0), agent(2, 4.0)].into_iter().collect(),
+            intel: vec![
+                EnemyInfo {
+                    id: 0,
+                    pos: Vec2f::new(20.0, 5.0),
+                    vel: Vec2f::ZERO,
+                    heading: 3.0,
+                },
+                EnemyInfo {
+                    id: 1,
+                    pos: Vec2f::new(10.0, 5.0),
+                    vel: Vec2f::ZERO,
+                    heading: 3.0,
+                },
+            ]
+            .into_iter()
+            .collect(),
+            enemies_alive: 2,
+        }
+    }
+
+    #[test]
+    fn goal_is_the_nearest_intel_enemy_and_commands_declare_the_heading_point() {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        let c = DrlCodec::new(&map, &Params::default(), 2);
+        let v = team();
+        assert_eq!(c.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
+        let mut obs = Vec::new();
+        c.observe(&v, &mut obs);
+        assert_eq!(obs.len(), 2 * OBS_DIM);
+        // Goal 8 m straight ahead for agent 0.
+        assert!((obs[crate::obs::GOAL_OFFSET] - 0.8).abs() < 1e-6);
+        let mut extra = Vec::new();
+        c.extra(&v, &mut extra);
+        assert_eq!(extra.len(), 2 * EXTRA_DIM);
+        assert_eq!(extra[0], 1.0);
+        assert!((extra[1] - 0.8).abs() < 1e-6, "nearest intel first");
+        let mut cmds = Vec::new();
+        // Full speed, keep heading.
+        c.commands(&v, &[1.0, 0.0, -1.0, 0.0], &mut cmds);
+        assert_eq!(cmds[0].speed, 2.0);
+        assert!((cmds[0].subgoal.x - 3.0).abs() < 1e-6, "2 + h·δt·2 = 3");
+        assert_eq!(cmds[1].speed, 0.0);
+        assert_eq!(cmds[1].subgoal, Vec2f::new(4.0, 5.0));
+        assert_eq!(cmds[1].id, 2);
+    }
+}

@@ -1,0 +1,567 @@
+//! MADDPG (paper eq. 23–25) with parameter sharing, for any team size N.
+//!
+//! - **Actor** π(z_i): one network shared by every agent of the team, on its own fixed-size
+//!   observation z_i ([`crate::obs`]); tanh outputs ([`crate::action`]). Decentralised: a model
+//!   trained at V9 runs unchanged at V20.
+//! - **Centralised critic** Q(z_i, e_i, a_i, a_{N(i)}): also shared, it sees the agent's own
+//!   observation, `e_i` (training-only features that the actor never gets — the trainer fills
+//!   them from the team's global intel), the agent's action and the actions of the
+//!   [`crate::obs::K_ALLIES`] allies in its ally slots (zeros for empty slots). Conditioning on the
+//!   neighbours' actions is what makes the critic centralised in MADDPG's sense while keeping its
+//!   input size independent of N. In the target (eq. 24) the neighbours' next actions come from
+//!   the target actor on their own next observations, which is why transitions are stored per
+//!   team step ([`TeamTransition`]).
+//! - Target networks with polyak averaging τ; Gaussian exploration noise decaying linearly.
+//! - Adam (lr 1e-3, SPEC §8) with ε = 1e-8 (burn's default is 1e-5; 1e-8 is the PyTorch default
+//!   the paper's setting implies), gradient clipping per tensor (burn clips each parameter tensor
+//!   by its own norm, not by the global norm).
+
+use burn::module::Module;
+use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::tensor::{Device, Tensor};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use serde::{Deserialize, Serialize};
+
+use crate::mlp::{HIDDEN, Head, Mlp, rows, to_vec};
+use crate::replay::Replay;
+use crate::store::{StoreError, load_weights, save_weights};
+use std::path::Path;
+
+/// Action width (speed, relative heading).
+pub const ACTION_DIM: usize = 2;
+
+/// Hyper-parameters (defaults are SPEC §8's and the authors' τ).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MaddpgConfig {
+    /// Observation width of the actor.
+    pub obs_dim: usize,
+    /// Width of the critic-only features `e_i`.
+    pub extra_dim: usize,
+    /// Ally slots whose actions the critic sees.
+    pub k_allies: usize,
+    /// Hidden widths of both networks.
+    pub hidden: Vec<usize>,
+    /// Actor learning rate.
+    pub lr_actor: f64,
+    /// Critic learning rate.
+    pub lr_critic: f64,
+    /// Discount γ.
+    pub gamma: f32,
+    /// Polyak factor τ of the target networks.
+    pub tau: f32,
+    /// Mini-batch of agent transitions.
+    pub batch: usize,
+    /// Replay capacity in agent transitions.
+    pub buffer: usize,
+    /// Exploration noise σ at the start (on the tanh outputs).
+    pub noise_start: f32,
+    /// Exploration noise σ after `noise_decay_steps`.
+    pub noise_end: f32,
+    /// Steps (calls of [`Maddpg::explore`]) over which σ decays linearly.
+    pub noise_decay_steps: u64,
+    /// Per-tensor gradient norm clip (`None`: no clipping).
+    pub grad_clip: Option<f32>,
+    /// Adam ε.
+    pub adam_epsilon: f32,
+    /// Team steps in the buffer before updates start.
+    pub warmup: usize,
+}
+
+impl MaddpgConfig {
+    /// SPEC §8 settings for the given input widths.
+    pub fn new(obs_dim: usize, extra_dim: usize, k_allies: usize) -> Self {
+        Self {
+            obs_dim,
+            extra_dim,
+            k_allies,
+            hidden: HIDDEN.to_vec(),
+            lr_actor: 1e-3,
+            lr_critic: 1e-3,
+            gamma: 0.99,
+            tau: 0.01,
+            batch: 64,
+            buffer: 100_000,
+            noise_start: 0.3,
+            noise_end: 0.05,
+            noise_decay_steps: 200_000,
+            grad_clip: Some(1.0),
+            adam_epsilon: 1e-8,
+            warmup: 200,
+        }
+    }
+
+    /// Critic input width: observation, extra features, own action, ally actions.
+    pub fn critic_input(&self) -> usize {
+        self.obs_dim + self.extra_dim + ACTION_DIM * (1 + self.k_allies)
+    }
+}
+
+/// Counters and random-stream position of a learner (checkpoint).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct LearnerState {
+    config: MaddpgConfig,
+    explore_steps: u64,
+    updates: u64,
+    rng_seed: [u8; 32],
+    rng_stream: u64,
+    rng_word_pos: String,
+}
+
+/// One team step: every agent of the team, indexed by id (rows of dead agents are unused).
+#[derive(Clone, Debug, Default)]
+pub struct TeamTransition {
+    /// Observations, `n × obs_dim`.
+    pub obs: Vec<f32>,
+    /// Critic-only features, `n × extra_dim`.
+    pub extra: Vec<f32>,
+    /// Actions taken (tanh space, after noise), `n × 2`.
+    pub actions: Vec<f32>,
+    /// Reward of each agent.
+    pub rewards: Vec<f32>,
+    /// Whether the agent acted this step (alive at its start).
+    pub acted: Vec<bool>,
+    /// Whether the agent's episode ended (eliminated, or the match decided): no bootstrap.
+    pub done: Vec<bool>,
+    /// Ally slot occupants at this step: agent ids, −1 for an empty slot, `n × k_allies`.
+    pub allies: Vec<i32>,
+    /// Next observations, `n × obs_dim` (rows of agents that are done are unused).
+    pub next_obs: Vec<f32>,
+    /// Next critic-only features, `n × extra_dim`.
+    pub next_extra: Vec<f32>,
+    /// Ally slot occupants at the next step, `n × k_allies`.
+    pub next_allies: Vec<i32>,
+}
+
+/// Losses of one update.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UpdateStats {
+    /// Critic mean squared TD error.
+    pub critic_loss: f32,
+    /// Actor loss −mean Q.
+    pub actor_loss: f32,
+}
+
+/// The shared actor alone, for inference (plugins) — no autodiff, no optimiser.
+#[derive(Clone, Debug)]
+pub struct Actor {
+    /// The network (`obs_dim → hidden → 2`, tanh head).
+    pub net: Mlp,
+    device: Device,
+}
+
+impl Actor {
+    /// Wraps a network living on a plain (non-autodiff) device.
+    pub fn new(net: Mlp, device: Device) -> Self {
+        Self { net, device }
+    }
+
+    /// A fresh seeded actor for `obs_dim` inputs on the flex CPU device.
+    pub fn seeded(obs_dim: usize, hidden: &[usize], seed: u64) -> Self {
+        let device = Device::flex();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let net = Mlp::new(obs_dim, hidden, ACTION_DIM, &device, &mut rng);
+        Self { net, device }
+    }
+
+    /// The device it runs on.
+    pub fn device(&self) -> &Device {
+        &self.device
+    }
+
+    /// Deterministic actions for `n` observations laid out row by row; `n × 2` values in [−1, 1].
+    pub fn act(&self, obs: &[f32], n: usize) -> Vec<f32> {
+        if n == 0 {
+            return Vec::new();
+        }
+        let d = obs.len() / n;
+        to_vec(
+            self.net
+                .forward(rows(obs.to_vec(), n, d, &self.device), Head::Tanh),
+        )
+    }
+}
+
+/// MADDPG learner: online and target actor and critic with their optimisers and replay.
+pub struct Maddpg {
+    /// Hyper-parameters.
+    pub cfg: MaddpgConfig,
+    actor: Mlp,
+    critic: Mlp,
+    actor_target: Mlp,
+    critic_target: Mlp,
+    actor_infer: Mlp,
+    actor_opt: ModuleOptimizer,
+    critic_opt: ModuleOptimizer,
+    replay: Replay<TeamTransition>,
+    rng: ChaCha8Rng,
+    dev: Device,
+    plain: Device,
+    /// Calls of [`Maddpg::explore`] so far (drives the noise schedule).
+    pub explore_steps: u64,
+    /// Updates done so far.
+    pub updates: u64,
+}
+
+impl std::fmt::Debug for Maddpg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Maddpg")
+            .field("cfg", &self.cfg)
+            .field("explore_steps", &self.explore_steps)
+            .field("updates", &self.updates)
+            .finish_non_exhaustive()
+    }
+}
+
+fn optimizer(cfg: &MaddpgConfig) -> ModuleOptimizer {
+    AdamConfig::new()
+        .with_epsilon(cfg.adam_epsilon)
+        .with_grad_clipping(
+            cfg.grad_clip
+                .map(burn::optim::grad_clipping::GradientClippingConfig::Norm),
+        )
+        .init()
+}
+
+impl Maddpg {
+    /// A learner with networks drawn from `seed` (the same seed gives the same learner).
+    pub fn new(cfg: MaddpgConfig, seed: u64) -> Self {
+        let plain = Device::flex();
+        let dev = plain.clone().autodiff();
+        let mut init = ChaCha8Rng::seed_from_u64(seed);
+        let actor = Mlp::new(cfg.obs_dim, &cfg.hidden, ACTION_DIM, &dev, &mut init);
+        let critic = Mlp::new(cfg.critic_input(), &cfg.hidden, 1, &dev, &mut init);
+        let actor_target = actor.valid();
+        let critic_target = critic.valid();
+        let actor_infer = actor.valid();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(1);
+        Self {
+            actor_opt: optimizer(&cfg),
+            critic_opt: optimizer(&cfg),
+            replay: Replay::new(cfg.buffer),
+            cfg,
+            actor,
+            critic,
+            actor_target,
+            critic_target,
+            actor_infer,
+            rng,
+            dev,
+            plain,
+            explore_steps: 0,
+            updates: 0,
+        }
+    }
+
+    /// Transitions (team steps) held in the replay buffer.
+    pub fn replay_len(&self) -> usize {
+        self.replay.len()
+    }
+
+    /// The current actor as an inference-only copy.
+    pub fn actor(&self) -> Actor {
+        Actor::new(self.actor_infer.clone(), self.plain.clone())
+    }
+
+    /// The online critic (for checkpoints).
+    pub fn critic(&self) -> &Mlp {
+        &self.critic
+    }
+
+    /// Replaces the online and target networks (loading a checkpoint); networks may come from
+    /// any device, they are moved to the learner's.
+    pub fn set_networks(&mut self, actor: Mlp, critic: Mlp) {
+        self.actor = actor.to_device(&self.dev).train();
+        self.critic = critic.to_device(&self.dev).train();
+        self.actor_target = self.actor.valid();
+        self.critic_target = self.critic.valid();
+        self.actor_infer = self.actor.valid();
+    }
+
+    /// Writes the online networks (safetensors), both optimiser states (burnpack) and the
+    /// learner's counters and random-stream position (JSON) into `dir`. The replay buffer is not
+    /// saved: a resumed run refills it, so it is not bit-identical to an uninterrupted one.
+    pub fn save_checkpoint(&self, dir: &Path) -> Result<(), StoreError> {
+        std::fs::create_dir_all(dir).map_err(|source| StoreError::Io {
+            path: dir.to_owned(),
+            source,
+        })?;
+        save_weights(&self.actor.valid(), &dir.join("actor.safetensors"))?;
+        save_weights(&self.critic.valid(), &dir.join("critic.safetensors"))?;
+        save_weights(&self.actor_target, &dir.join("actor_target.safetensors"))?;
+        save_weights(&self.critic_target, &dir.join("critic_target.safetensors"))?;
+        let opt_err = |what: &str, e: String| StoreError::Weights {
+            what: dir.join(what).display().to_string(),
+            message: e,
+        };
+        self.actor_opt
+            .save(dir.join("actor_optim.bpk"))
+            .map_err(|e| opt_err("actor_optim.bpk", format!("{e:?}")))?;
+        self.critic_opt
+            .save(dir.join("critic_optim.bpk"))
+            .map_err(|e| opt_err("critic_optim.bpk", format!("{e:?}")))?;
+        let state = LearnerState {
+            config: self.cfg.clone(),
+            explore_steps: self.explore_steps,
+            updates: self.updates,
+            rng_seed: self.rng.get_seed(),
+            rng_stream: self.rng.get_stream(),
+            rng_word_pos: self.rng.get_word_pos().to_string(),
+        };
+        let path = dir.join("learner.json");
+        let text = serde_json::to_string_pretty(&state).map_err(|source| StoreError::Manifest {
+            path: path.clone(),
+            source,
+        })?;
+        std::fs::write(&path, text).map_err(|source| StoreError::Io { path, source })
+    }
+
+    /// Restores what [`Maddpg::save_checkpoint`] wrote (the configuration in the checkpoint
+    /// wins over `self`'s).
+    pub fn load_checkpoint(&mut self, dir: &Path) -> Result<(), StoreError> {
+        let path = dir.join("learner.json");
+        let text = std::fs::read_to_string(&path).map_err(|source| StoreError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let st: LearnerState =
+            serde_json::from_str(&text).map_err(|source| StoreError::Manifest {
+                path: path.clone(),
+                source,
+            })?;
+        let c = st.config.clone();
+        let (ci, h) = (c.critic_input(), c.hidden.clone());
+        let actor = load_weights(
+            &dir.join("actor.safetensors"),
+            c.obs_dim,
+            &h,
+            ACTION_DIM,
+            &self.dev,
+        )?;
+        let critic = load_weights(&dir.join("critic.safetensors"), ci, &h, 1, &self.dev)?;
+        let at = load_weights(
+            &dir.join("actor_target.safetensors"),
+            c.obs_dim,
+            &h,
+            ACTION_DIM,
+            &self.plain,
+        )?;
+        let ct = load_weights(
+            &dir.join("critic_target.safetensors"),
+            ci,
+            &h,
+            1,
+            &self.plain,
+        )?;
+        self.cfg = c;
+        self.actor = actor;
+        self.critic = critic;
+        self.actor_target = at;
+        self.critic_target = ct;
+        self.actor_infer = self.actor.valid();
+        let opt_err = |what: &str, e: String| StoreError::Weights {
+            what: dir.join(what).display().to_string(),
+            message: e,
+        };
+        self.actor_opt = optimizer(&self.cfg)
+            .load(dir.join("actor_optim.bpk"))
+            .map_err(|e| opt_err("actor_optim.bpk", format!("{e:?}")))?;
+        self.critic_opt = optimizer(&self.cfg)
+            .load(dir.join("critic_optim.bpk"))
+            .map_err(|e| opt_err("critic_optim.bpk", format!("{e:?}")))?;
+        self.explore_steps = st.explore_steps;
+        self.updates = st.updates;
+        let mut rng = ChaCha8Rng::from_seed(st.rng_seed);
+        rng.set_stream(st.rng_stream);
+        rng.set_word_pos(st.rng_word_pos.parse().unwrap_or(0));
+        self.rng = rng;
+        Ok(())
+    }
+
+    /// Exploration σ now.
+    pub fn noise(&self) -> f32 {
+        let c = &self.cfg;
+        let f = (self.explore_steps as f32 / c.noise_decay_steps.max(1) as f32).min(1.0);
+        c.noise_start + (c.noise_end - c.noise_start) * f
+    }
+
+    /// Deterministic actions of the current actor for `n` observation rows.
+    pub fn act(&self, obs: &[f32], n: usize) -> Vec<f32> {
+        if n == 0 {
+            return Vec::new();
+        }
+        let d = self.cfg.obs_dim;
+        to_vec(
+            self.actor_infer
+                .forward(rows(obs.to_vec(), n, d, &self.plain), Head::Tanh),
+        )
+    }
+
+    /// Actions with Gaussian exploration noise (σ = [`Maddpg::noise`]), clamped to [−1, 1];
+    /// advances the noise schedule by one step.
+    pub fn explore(&mut self, obs: &[f32], n: usize) -> Vec<f32> {
+        let mut a = self.act(obs, n);
+        let sigma = self.noise();
+        if sigma > 0.0 {
+            let normal = Normal::new(0.0f32, sigma)
+                .unwrap_or_else(|_| Normal::new(0.0, 1.0).expect("unit normal"));
+            for x in &mut a {
+                *x = (*x + normal.sample(&mut self.rng)).clamp(-1.0, 1.0);
+            }
+        }
+        self.explore_steps += 1;
+        a
+    }
+
+    /// Stores one team step.
+    pub fn remember(&mut self, t: TeamTransition) {
+        if t.acted.iter().any(|&a| a) {
+            self.replay.push(t);
+        }
+    }
+
+    /// Whether the buffer holds enough agent transitions for a batch.
+    pub fn ready(&self) -> bool {
+        self.replay.len() >= self.cfg.warmup.max(1)
+    }
+
+    /// One critic and one actor update on a mini-batch (eq. 23–25), then the polyak step.
+    /// Returns `None` while the buffer is too small.
+    pub fn update(&mut self) -> Option<UpdateStats> {
+        if !self.ready() {
+            return None;
+        }
+        let c = self.cfg.clone();
+        let (d, e, k, b) = (c.obs_dim, c.extra_dim, c.k_allies, c.batch);
+        // Sample (team step, acting agent) pairs.
+        let mut picks = Vec::with_capacity(b);
+        while picks.len() < b {
+            let i = self.rng.random_range(0..self.replay.len());
+            let t = self.replay.get(i);
+            let acting: Vec<usize> = (0..t.acted.len()).filter(|&j| t.acted[j]).collect();
+            if acting.is_empty() {
+                continue;
+            }
+            picks.push((i, acting[self.rng.random_range(0..acting.len())]));
+        }
+        let mut obs = Vec::with_capacity(b * d);
+        let mut extra = Vec::with_capacity(b * e);
+        let mut act = Vec::with_capacity(b * ACTION_DIM);
+        let mut ally_act = Vec::with_capacity(b * ACTION_DIM * k);
+        let mut reward = Vec::with_capacity(b);
+        let mut notdone = Vec::with_capacity(b);
+        let mut next_rows = vec![0.0f32; b * (1 + k) * d];
+        let mut next_mask = vec![0.0f32; b * k];
+        let mut next_extra = Vec::with_capacity(b * e);
+        for (r, &(i, j)) in picks.iter().enumerate() {
+            let t = self.replay.get(i);
+            obs.extend_from_slice(&t.obs[j * d..(j + 1) * d]);
+            extra.extend_from_slice(&t.extra[j * e..(j + 1) * e]);
+            act.extend_from_slice(&t.actions[j * ACTION_DIM..(j + 1) * ACTION_DIM]);
+            for s in 0..k {
+                let a = t.allies[j * k + s];
+                if a >= 0 {
+                    let a = a as usize;
+                    ally_act.extend_from_slice(&t.actions[a * ACTION_DIM..(a + 1) * ACTION_DIM]);
+                } else {
+                    ally_act.extend_from_slice(&[0.0; ACTION_DIM]);
+                }
+            }
+            reward.push(t.rewards[j]);
+            let live = !t.done[j];
+            notdone.push(if live { 1.0 } else { 0.0 });
+            next_extra.extend_from_slice(&t.next_extra[j * e..(j + 1) * e]);
+            if live {
+                next_rows[r * d..(r + 1) * d].copy_from_slice(&t.next_obs[j * d..(j + 1) * d]);
+                for s in 0..k {
+                    let a = t.next_allies[j * k + s];
+                    if a >= 0 {
+                        let a = a as usize;
+                        let row = b + r * k + s;
+                        next_rows[row * d..(row + 1) * d]
+                            .copy_from_slice(&t.next_obs[a * d..(a + 1) * d]);
+                        next_mask[r * k + s] = 1.0;
+                    }
+                }
+            }
+        }
+
+        // Target y = r + γ (1 − done) Q'(z', e', π'(z'), π'(z'_allies)).
+        let next_a = to_vec(
+            self.actor_target
+                .forward(rows(next_rows, b * (1 + k), d, &self.plain), Head::Tanh),
+        );
+        let mut next_in = Vec::with_capacity(b * c.critic_input());
+        for r in 0..b {
+            let row = &self.replay.get(picks[r].0).next_obs;
+            let j = picks[r].1;
+            next_in.extend_from_slice(&row[j * d..(j + 1) * d]);
+            next_in.extend_from_slice(&next_extra[r * e..(r + 1) * e]);
+            next_in.extend_from_slice(&next_a[r * ACTION_DIM..(r + 1) * ACTION_DIM]);
+            for s in 0..k {
+                let m = next_mask[r * k + s];
+                let at = (b + r * k + s) * ACTION_DIM;
+                next_in.extend(next_a[at..at + ACTION_DIM].iter().map(|x| x * m));
+            }
+        }
+        let q_next = to_vec(self.critic_target.forward(
+            rows(next_in, b, c.critic_input(), &self.plain),
+            Head::Linear,
+        ));
+        let y: Vec<f32> = (0..b)
+            .map(|r| reward[r] + c.gamma * notdone[r] * q_next[r])
+            .collect();
+
+        // Critic step (eq. 23).
+        let obs_t = rows(obs, b, d, &self.dev);
+        let extra_t = rows(extra, b, e, &self.dev);
+        let act_t = rows(act, b, ACTION_DIM, &self.dev);
+        let ally_t = rows(ally_act, b, ACTION_DIM * k, &self.dev);
+        let y_t = rows(y, b, 1, &self.dev);
+        let mut parts = vec![obs_t.clone()];
+        if e > 0 {
+            parts.push(extra_t.clone());
+        }
+        parts.push(act_t);
+        if k > 0 {
+            parts.push(ally_t.clone());
+        }
+        let q = self.critic.forward(Tensor::cat(parts, 1), Head::Linear);
+        let critic_loss = (q - y_t).square().mean();
+        let critic_loss_v = to_vec(critic_loss.clone().inner())[0];
+        let grads = GradientsParams::from_grads(critic_loss.backward(), &self.critic);
+        let critic = std::mem::replace(&mut self.critic, self.critic_target.clone());
+        self.critic = self.critic_opt.step(c.lr_critic, critic, grads);
+
+        // Actor step (eq. 25): maximise Q(z, e, π(z), a_allies).
+        let a = self.actor.forward(obs_t.clone(), Head::Tanh);
+        let mut parts = vec![obs_t];
+        if e > 0 {
+            parts.push(extra_t);
+        }
+        parts.push(a);
+        if k > 0 {
+            parts.push(ally_t);
+        }
+        let q = self.critic.forward(Tensor::cat(parts, 1), Head::Linear);
+        let actor_loss = q.mean().neg();
+        let actor_loss_v = to_vec(actor_loss.clone().inner())[0];
+        let grads = GradientsParams::from_grads(actor_loss.backward(), &self.actor);
+        let actor = std::mem::replace(&mut self.actor, self.actor_target.clone());
+        self.actor = self.actor_opt.step(c.lr_actor, actor, grads);
+
+        // Polyak step of the targets, refresh of the inference copy.
+        let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());
+        self.actor_target = at.soft_update(&self.actor, c.tau);
+        let ct = std::mem::replace(&mut self.critic_target, self.actor_infer.clone());
+        self.critic_target = ct.soft_update(&self.critic, c.tau);
+        self.actor_infer = self.actor.valid();
+        self.updates += 1;
+        Some(UpdateStats {
+            critic_loss: critic_loss_v,
+            actor_loss: actor_loss_v,
+        })
+    }
+}
