@@ -139,7 +139,12 @@ impl TrainEnv {
     }
 
     /// An environment against an in-process or loaded strategy with an empty configuration.
-    pub fn against(scale: u32, params: Params, side: Side, source: Arc<dyn StrategySource>) -> Self {
+    pub fn against(
+        scale: u32,
+        params: Params,
+        side: Side,
+        source: Arc<dyn StrategySource>,
+    ) -> Self {
         Self::new(scale, params, side, Entrant::new(source))
     }
 
@@ -381,10 +386,7 @@ mod tests {
             }
             view = env.view().clone();
         }
-        let pos = env
-            .world()
-            .expect("world")
-            .agents[0]
+        let pos = env.world().expect("world").agents[0]
             .iter()
             .map(|a| crate::math::to_sdk(a.pos))
             .collect();
@@ -413,7 +415,11 @@ mod tests {
         }
         // r_env summed over the episode equals (kills credited) − (own eliminations).
         let kills: u32 = outs.iter().flat_map(|o| &o.agents).map(|a| a.kills).sum();
-        let deaths = outs.iter().flat_map(|o| &o.agents).filter(|a| a.eliminated).count();
+        let deaths = outs
+            .iter()
+            .flat_map(|o| &o.agents)
+            .filter(|a| a.eliminated)
+            .count();
         let r_env: f64 = outs.iter().map(|o| o.r_env).sum();
         assert_eq!(r_env, kills as f64 - deaths as f64);
     }

@@ -1,0 +1,493 @@
+//! Training the single-layer DRL strategy (shared MADDPG actor) against one opponent.
+//!
+//! Episodes cycle through the training instances (seeds `train_seed0 ..`), the learner plays
+//! blue on even episodes and red on odd ones. Every `eval_every` episodes the deterministic actor
+//! plays every validation instance (seeds from [`EVAL_SEED0`], disjoint from training seeds)
+//! in both colours; the learning curve gets the win rate (draws ½) and the mean ± sd of the
+//! learner's return across those instances (the paper's Fig. 4 style).
+//!
+//! Per-agent training reward at each step (ours, see docs/learning.md):
+//! `r_i = r_env + ε1·r_a,i + κ·(d_i(t) − d_i(t+1))`, with r_env the team's eliminations minus
+//! losses of the step (SPEC §5), r_a,i = −1 on a collision event, and a potential-based shaping
+//! term on the distance d_i to the nearest enemy of the team intel, κ = [`SHAPING`] per metre.
+
+use std::{
+    io::Write,
+    path::{Path, PathBuf},
+    sync::Arc,
+    time::Instant,
+};
+
+use anyhow::{Context, Result, bail};
+use arena::{env::TrainEnv, game::Entrant};
+use learning::{
+    drl::{DrlCodec, EXTRA_DIM},
+    maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
+    obs::{K_ALLIES, OBS_DIM, OBS_LAYOUT_VERSION},
+    store::{Manifest, git_commit, manifest_path, save_weights},
+};
+use plugins_sdk::{Command, Params, Side, TeamView};
+use serde::{Deserialize, Serialize};
+
+/// First validation seed; validation seeds are `EVAL_SEED0 ..`, training seeds start at 0.
+pub const EVAL_SEED0: u64 = 1_000_000;
+/// Shaping weight κ per metre of approach to the nearest known enemy.
+pub const SHAPING: f32 = 0.1;
+
+/// What to train.
+#[derive(Clone, Debug)]
+pub struct TrainConfig {
+    /// Agents per team.
+    pub scale: u32,
+    /// Scenario parameters.
+    pub params: Params,
+    /// Training episodes.
+    pub episodes: u64,
+    /// Distinct training instances (SPEC §8: 100).
+    pub instances: u64,
+    /// First training seed.
+    pub train_seed0: u64,
+    /// Validation instances per evaluation (each played in both colours).
+    pub eval_instances: u64,
+    /// Evaluate every this many episodes (0: only at the end).
+    pub eval_every: u64,
+    /// Learner seed (network initialisation, noise, sampling).
+    pub seed: u64,
+    /// Team steps between gradient updates.
+    pub update_every: u64,
+    /// Write a checkpoint every this many episodes (0: only at the end).
+    pub checkpoint_every: u64,
+    /// Output weights path, e.g. `models/drl/v9.safetensors` (manifest beside it, `.json`).
+    pub out: PathBuf,
+    /// Resume from the checkpoint next to `out`.
+    pub resume: bool,
+    /// Opponent description for the manifest.
+    pub opponent_name: String,
+    /// The command line, for the manifest.
+    pub command: String,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// MADDPG hyper-parameters.
+    pub maddpg: MaddpgConfig,
+}
+
+impl TrainConfig {
+    /// SPEC defaults for scale N.
+    pub fn new(scale: u32, out: PathBuf) -> Self {
+        let mut maddpg = MaddpgConfig::new(OBS_DIM, EXTRA_DIM, K_ALLIES);
+        maddpg.warmup = 300;
+        Self {
+            scale,
+            params: Params::default(),
+            episodes: 200,
+            instances: 100,
+            train_seed0: 0,
+            eval_instances: 20,
+            eval_every: 20,
+            seed: 1,
+            update_every: 2,
+            checkpoint_every: 20,
+            out,
+            resume: false,
+            opponent_name: String::new(),
+            command: String::new(),
+            progress: false,
+            maddpg,
+        }
+    }
+
+    /// Directory of the checkpoint of this run.
+    pub fn checkpoint_dir(&self) -> PathBuf {
+        self.out.with_extension("checkpoint")
+    }
+
+    /// Path of the learning-curve CSV.
+    pub fn curve_path(&self) -> PathBuf {
+        self.out.with_extension("curve.csv")
+    }
+}
+
+/// One row of the learning curve.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CurvePoint {
+    /// Episodes trained.
+    pub episode: u64,
+    /// Environment (team) steps so far.
+    pub env_steps: u64,
+    /// Gradient updates so far.
+    pub updates: u64,
+    /// Wall time so far, s.
+    pub wall_s: f64,
+    /// Validation win rate (draws ½).
+    pub win_rate: f64,
+    /// Mean learner return across validation matches.
+    pub return_mean: f64,
+    /// Its standard deviation across validation matches.
+    pub return_sd: f64,
+    /// Exploration σ.
+    pub noise: f32,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TrainReport {
+    /// Learning curve (one point per evaluation).
+    pub curve: Vec<CurvePoint>,
+    /// Team steps played.
+    pub env_steps: u64,
+    /// Updates made.
+    pub updates: u64,
+    /// Wall time of the training part (evaluations excluded), s.
+    pub train_wall_s: f64,
+    /// Final actor parameters (for determinism checks).
+    pub actor_params: Vec<Vec<f32>>,
+}
+
+/// Progress kept in the checkpoint beside the learner's own state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunState {
+    episode: u64,
+    env_steps: u64,
+    train_wall_s: f64,
+    curve: Vec<CurvePoint>,
+}
+
+/// Rows laid out by agent id (N rows); agents that are not alive keep zero rows.
+struct ById {
+    obs: Vec<f32>,
+    extra: Vec<f32>,
+    allies: Vec<i32>,
+    dist: Vec<f32>,
+}
+
+fn by_id(codec: &DrlCodec, view: &TeamView, n: usize, scratch: &mut (Vec<f32>, Vec<f32>)) -> ById {
+    codec.observe(view, &mut scratch.0);
+    codec.extra(view, &mut scratch.1);
+    let slots = codec.ally_slots(view, K_ALLIES);
+    let mut out = ById {
+        obs: vec![0.0; n * OBS_DIM],
+        extra: vec![0.0; n * EXTRA_DIM],
+        allies: vec![-1; n * K_ALLIES],
+        dist: vec![0.0; n],
+    };
+    for (i, a) in view.agents.iter().enumerate() {
+        let id = a.me.id as usize;
+        out.obs[id * OBS_DIM..(id + 1) * OBS_DIM]
+            .copy_from_slice(&scratch.0[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        out.extra[id * EXTRA_DIM..(id + 1) * EXTRA_DIM]
+            .copy_from_slice(&scratch.1[i * EXTRA_DIM..(i + 1) * EXTRA_DIM]);
+        out.allies[id * K_ALLIES..(id + 1) * K_ALLIES]
+            .copy_from_slice(&slots[i * K_ALLIES..(i + 1) * K_ALLIES]);
+        out.dist[id] = codec.enemy_distance(view, a).unwrap_or(0.0);
+    }
+    out
+}
+
+/// Plays one episode; with `learner = Some`, explores, stores transitions and updates.
+/// Returns (learner's summed mean-per-agent reward, result +1/0/−1, steps).
+fn episode(
+    env: &mut TrainEnv,
+    seed: u64,
+    m: &mut Maddpg,
+    learn: bool,
+    update_every: u64,
+    steps_so_far: &mut u64,
+) -> Result<(f64, f64, u64)> {
+    let n = env.scale() as usize;
+    let params = *env.params();
+    let mut view = env.reset(seed).context("reset")?.clone();
+    let codec = DrlCodec::new(env.map(), &params, env.scale());
+    let mut scratch = (Vec::new(), Vec::new());
+    let mut cmds: Vec<Command> = Vec::new();
+    let mut cur = by_id(&codec, &view, n, &mut scratch);
+    let mut total = 0.0f64;
+    let mut steps = 0u64;
+    loop {
+        codec.observe(&view, &mut scratch.0);
+        let rows = view.agents.len();
+        let acts = if learn {
+            m.explore(&scratch.0, rows)
+        } else {
+            m.act(&scratch.0, rows)
+        };
+        codec.commands(&view, &acts, &mut cmds);
+        let out = env.step(&cmds).context("step")?;
+        steps += 1;
+        *steps_so_far += 1;
+        let next_view = if out.done {
+            None
+        } else {
+            Some(env.view().clone())
+        };
+        let next = next_view
+            .as_ref()
+            .map(|v| by_id(&codec, v, n, &mut scratch));
+        let mut rewards = vec![0.0f32; n];
+        let mut acted = vec![false; n];
+        let mut done = vec![true; n];
+        let mut actions = vec![0.0f32; n * ACTION_DIM];
+        for (i, a) in view.agents.iter().enumerate() {
+            let id = a.me.id as usize;
+            actions[id * ACTION_DIM..(id + 1) * ACTION_DIM]
+                .copy_from_slice(&acts[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        }
+        for s in &out.agents {
+            let id = s.id as usize;
+            acted[id] = true;
+            let alive_next = !s.eliminated && !out.done;
+            done[id] = !alive_next;
+            let shaping = match &next {
+                Some(nx) if alive_next => SHAPING * (cur.dist[id] - nx.dist[id]),
+                _ => 0.0,
+            };
+            let r_a = if s.collided { -1.0 } else { 0.0 };
+            rewards[id] = out.r_env as f32 + params.avoidance_weight * r_a + shaping;
+        }
+        let active = out.agents.len().max(1) as f64;
+        total += rewards.iter().map(|&r| r as f64).sum::<f64>() / active;
+        if learn {
+            let (next_obs, next_extra, next_allies) = match &next {
+                Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
+                None => (
+                    vec![0.0; n * OBS_DIM],
+                    vec![0.0; n * EXTRA_DIM],
+                    vec![-1; n * K_ALLIES],
+                ),
+            };
+            m.remember(TeamTransition {
+                obs: cur.obs.clone(),
+                extra: cur.extra.clone(),
+                actions,
+                rewards,
+                acted,
+                done,
+                allies: cur.allies.clone(),
+                next_obs,
+                next_extra,
+                next_allies,
+            });
+            if (*steps_so_far).is_multiple_of(update_every.max(1)) {
+                m.update();
+            }
+        }
+        let Some(v) = next_view else {
+            return Ok((total, out.result_for(env.side()), steps));
+        };
+        view = v;
+        if let Some(nx) = next {
+            cur = nx;
+        }
+    }
+}
+
+/// Plays every validation instance in both colours with the deterministic actor.
+/// Returns (win rate with draws ½, mean return, sd of return).
+pub fn evaluate(
+    m: &mut Maddpg,
+    scale: u32,
+    params: Params,
+    opponent: &Entrant,
+    instances: u64,
+) -> Result<(f64, f64, f64)> {
+    let mut score = 0.0;
+    let mut returns = Vec::new();
+    let mut dummy = 0u64;
+    for i in 0..instances {
+        for side in [Side::Blue, Side::Red] {
+            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
+            let (ret, result, _) = episode(&mut env, EVAL_SEED0 + i, m, false, 1, &mut dummy)?;
+            score += 0.5 * (result + 1.0);
+            returns.push(ret);
+        }
+    }
+    let k = returns.len().max(1) as f64;
+    let mean = returns.iter().sum::<f64>() / k;
+    let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
+    Ok((score / k, mean, var.sqrt()))
+}
+
+fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
+    let mut f =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    writeln!(
+        f,
+        "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise"
+    )?;
+    for p in curve {
+        writeln!(
+            f,
+            "{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4}",
+            p.episode,
+            p.env_steps,
+            p.updates,
+            p.wall_s,
+            p.win_rate,
+            p.return_mean,
+            p.return_sd,
+            p.noise
+        )?;
+    }
+    Ok(())
+}
+
+/// Trains, writing checkpoints, the learning curve, the final weights and their manifest.
+pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
+    if cfg.scale == 0 {
+        bail!("--scale must be at least 1");
+    }
+    if let Some(dir) = cfg.out.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let mut mcfg = cfg.maddpg.clone();
+    // The buffer counts team steps: hold 1e5 agent transitions (SPEC §8).
+    mcfg.buffer = mcfg.buffer.div_ceil(cfg.scale as usize);
+    let mut m = Maddpg::new(mcfg, cfg.seed);
+    let mut state = RunState {
+        episode: 0,
+        env_steps: 0,
+        train_wall_s: 0.0,
+        curve: Vec::new(),
+    };
+    let ck = cfg.checkpoint_dir();
+    if cfg.resume {
+        m.load_checkpoint(&ck)
+            .with_context(|| format!("resuming from {}", ck.display()))?;
+        let p = ck.join("run.json");
+        let text =
+            std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+    }
+    let bar = if cfg.progress {
+        let b = indicatif::ProgressBar::new(cfg.episodes);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} episodes {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_position(state.episode);
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let save_checkpoint = |m: &Maddpg, state: &RunState| -> Result<()> {
+        m.save_checkpoint(&ck)
+            .with_context(|| format!("writing checkpoint {}", ck.display()))?;
+        let p = ck.join("run.json");
+        std::fs::write(&p, serde_json::to_string_pretty(state)?)
+            .with_context(|| format!("writing {}", p.display()))?;
+        Ok(())
+    };
+    while state.episode < cfg.episodes {
+        let ep = state.episode;
+        let side = if ep % 2 == 0 { Side::Blue } else { Side::Red };
+        let seed = cfg.train_seed0 + (ep / 2) % cfg.instances.max(1);
+        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opponent.clone());
+        let t0 = Instant::now();
+        episode(
+            &mut env,
+            seed,
+            &mut m,
+            true,
+            cfg.update_every,
+            &mut state.env_steps,
+        )?;
+        state.train_wall_s += t0.elapsed().as_secs_f64();
+        state.episode += 1;
+        bar.inc(1);
+        let last = state.episode == cfg.episodes;
+        if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
+            let (wr, mean, sd) =
+                evaluate(&mut m, cfg.scale, cfg.params, &opponent, cfg.eval_instances)?;
+            state.curve.push(CurvePoint {
+                episode: state.episode,
+                env_steps: state.env_steps,
+                updates: m.updates,
+                wall_s: state.train_wall_s,
+                win_rate: wr,
+                return_mean: mean,
+                return_sd: sd,
+                noise: m.noise(),
+            });
+            bar.set_message(format!(
+                "val win {:.0}% return {mean:.1}±{sd:.1}",
+                100.0 * wr
+            ));
+            write_curve(&cfg.curve_path(), &state.curve)?;
+        }
+        if (cfg.checkpoint_every > 0 && state.episode.is_multiple_of(cfg.checkpoint_every)) || last
+        {
+            save_checkpoint(&m, &state)?;
+        }
+    }
+    bar.finish();
+    let actor = m.actor();
+    save_weights(&actor.net, &cfg.out).with_context(|| format!("writing {}", cfg.out.display()))?;
+    let manifest = Manifest {
+        algorithm: "maddpg".into(),
+        network: "actor".into(),
+        obs_layout_version: OBS_LAYOUT_VERSION,
+        input_dim: OBS_DIM,
+        hidden: cfg.maddpg.hidden.clone(),
+        output_dim: ACTION_DIM,
+        scale: cfg.scale,
+        opponent: cfg.opponent_name.clone(),
+        seed: cfg.seed,
+        train_seeds: [cfg.train_seed0, cfg.train_seed0 + cfg.instances.max(1) - 1],
+        eval_seeds: [EVAL_SEED0, EVAL_SEED0 + cfg.eval_instances.max(1) - 1],
+        episodes: state.episode,
+        env_steps: state.env_steps,
+        updates: m.updates,
+        git_commit: git_commit(),
+        wall_time_s: state.train_wall_s,
+        command: cfg.command.clone(),
+        eval_win_rate: state.curve.last().map(|p| p.win_rate),
+    };
+    let mpath = manifest_path(&cfg.out);
+    manifest
+        .write(&mpath)
+        .with_context(|| format!("writing {}", mpath.display()))?;
+    Ok(TrainReport {
+        curve: state.curve,
+        env_steps: state.env_steps,
+        updates: m.updates,
+        train_wall_s: state.train_wall_s,
+        actor_params: actor.net.flat_params(),
+    })
+}
+
+/// Every agent stands still (the `idle` plugin's behaviour, in-process: two plugin rlibs cannot
+/// be linked into one binary, each exports the same root-module symbol).
+pub struct Idle;
+
+impl plugins_sdk::Strategy for Idle {
+    const NAME: &'static str = "idle";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    fn new(_: &plugins_sdk::MatchInfo) -> Result<Self, String> {
+        Ok(Idle)
+    }
+    fn decide(
+        &mut self,
+        view: &TeamView,
+        out: &mut plugins_sdk::RVec<Command>,
+    ) -> Result<(), String> {
+        for a in view.agents.iter() {
+            out.push(Command::stand(a.me.id, a.me.pos, a.me.heading));
+        }
+        Ok(())
+    }
+}
+
+/// An opponent from a name: `idle` and `rush` in-process, anything else a plugin from `host`.
+pub fn opponent(host: &arena::plugin::PluginHost, name: &str, config: String) -> Result<Entrant> {
+    let source: Arc<dyn arena::plugin::StrategySource> = match name {
+        "idle" => Arc::new(arena::plugin::InProcess::new::<Idle>()),
+        "rush" => Arc::new(arena::plugin::InProcess::new::<strategy_rush::Rush>()),
+        other => host
+            .load(other)
+            .with_context(|| format!("loading the opponent plugin {other:?} (build it with `cargo build --release -p strategy-{other}`, or pass --plugin-dir)"))?,
+    };
+    Ok(Entrant { source, config })
+}

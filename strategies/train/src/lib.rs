@@ -1,0 +1,9 @@
+//! # arena-train: training the learned strategies
+//!
+//! The library behind the `arena-train` binary: [`drl`] trains the single-layer DRL strategy
+//! (shared MADDPG actor) in the arena's [`arena::env::TrainEnv`] against any opponent strategy,
+//! with periodic validation, a learning-curve CSV, checkpoints and resume. See
+//! `docs/learning.md` and the README's "Retraining" section.
+#![deny(missing_docs)]
+
+pub mod drl;

@@ -1,0 +1,81 @@
+//! The DRL trainer: a short seeded run is reproducible, writes what it promises, and resumes.
+
+use arena_train::drl::{TrainConfig, opponent, train};
+use learning::store::{Manifest, load_weights, manifest_path};
+
+fn short(dir: &std::path::Path, seed: u64) -> TrainConfig {
+    let mut cfg = TrainConfig::new(3, dir.join("v3.safetensors"));
+    cfg.episodes = 2;
+    cfg.instances = 2;
+    cfg.eval_instances = 1;
+    cfg.eval_every = 1;
+    cfg.checkpoint_every = 1;
+    cfg.seed = seed;
+    cfg.update_every = 4;
+    cfg.maddpg.warmup = 50;
+    cfg.params.max_steps = 120;
+    cfg.opponent_name = "rush".into();
+    cfg
+}
+
+fn rush() -> arena::game::Entrant {
+    opponent(&arena::plugin::PluginHost::default(), "rush", String::new()).expect("rush")
+}
+
+#[test]
+fn seeded_training_is_deterministic_and_writes_its_outputs() {
+    let (a, b, c) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let ra = train(&short(a.path(), 5), rush()).expect("train a");
+    let rb = train(&short(b.path(), 5), rush()).expect("train b");
+    assert!(ra.updates > 0, "the run must have updated the networks");
+    assert_eq!(ra.actor_params, rb.actor_params, "same seed, same weights");
+    assert_eq!(ra.env_steps, rb.env_steps);
+    assert_eq!(
+        ra.curve
+            .iter()
+            .map(|p| (p.win_rate, p.return_mean))
+            .collect::<Vec<_>>(),
+        rb.curve
+            .iter()
+            .map(|p| (p.win_rate, p.return_mean))
+            .collect::<Vec<_>>()
+    );
+    let rc = train(&short(c.path(), 6), rush()).expect("train c");
+    assert_ne!(
+        ra.actor_params, rc.actor_params,
+        "another seed, other weights"
+    );
+
+    // Outputs: weights + manifest that load back, the curve with one row per evaluation.
+    let cfg = short(a.path(), 5);
+    let m = Manifest::read(&manifest_path(&cfg.out)).expect("manifest");
+    m.check_layout().expect("layout");
+    assert_eq!((m.scale, m.episodes, m.opponent.as_str()), (3, 2, "rush"));
+    let net = load_weights(
+        &cfg.out,
+        m.input_dim,
+        &m.hidden,
+        m.output_dim,
+        &burn_device(),
+    )
+    .expect("weights");
+    assert_eq!(net.flat_params(), ra.actor_params);
+    let curve = std::fs::read_to_string(cfg.curve_path()).expect("curve");
+    assert_eq!(curve.lines().count(), 1 + 2);
+
+    // Resume: one more episode from the checkpoint continues the counters.
+    let mut more = short(a.path(), 5);
+    more.episodes = 3;
+    more.resume = true;
+    let rr = train(&more, rush()).expect("resume");
+    assert!(rr.env_steps > ra.env_steps && rr.updates > ra.updates);
+    assert_eq!(rr.curve.len(), 3);
+}
+
+fn burn_device() -> learning::burn::tensor::Device {
+    learning::burn::tensor::Device::flex()
+}
