@@ -380,6 +380,13 @@ impl Maddpg {
         Ok(())
     }
 
+    /// Replaces the online, target and inference actor (e.g. to evaluate saved weights).
+    pub fn set_actor(&mut self, actor: Mlp) {
+        self.actor = actor.to_device(&self.dev).train();
+        self.actor_target = self.actor.valid();
+        self.actor_infer = self.actor.valid();
+    }
+
     /// Exploration σ now.
     pub fn noise(&self) -> f32 {
         let c = &self.cfg;

@@ -306,6 +306,44 @@ pub fn evaluate(
     Ok((score / k, mean, var.sqrt()))
 }
 
+/// Counts of a detailed evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EvalCounts {
+    /// Matches played.
+    pub matches: u64,
+    /// Learner wins.
+    pub wins: u64,
+    /// Draws.
+    pub draws: u64,
+    /// Learner losses.
+    pub losses: u64,
+}
+
+/// Like [`evaluate`], with the win / draw / loss counts.
+pub fn evaluate_detailed(
+    m: &mut Maddpg,
+    scale: u32,
+    params: Params,
+    opponent: &Entrant,
+    instances: u64,
+) -> Result<EvalCounts> {
+    let mut c = EvalCounts::default();
+    let mut dummy = 0u64;
+    for i in 0..instances {
+        for side in [Side::Blue, Side::Red] {
+            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
+            let (_, result, _) = episode(&mut env, EVAL_SEED0 + i, m, false, 1, &mut dummy)?;
+            c.matches += 1;
+            match result {
+                r if r > 0.0 => c.wins += 1,
+                r if r < 0.0 => c.losses += 1,
+                _ => c.draws += 1,
+            }
+        }
+    }
+    Ok(c)
+}
+
 fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
     let mut f =
         std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
@@ -382,7 +420,11 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
     };
     while state.episode < cfg.episodes {
         let ep = state.episode;
-        let side = if ep % 2 == 0 { Side::Blue } else { Side::Red };
+        let side = if ep.is_multiple_of(2) {
+            Side::Blue
+        } else {
+            Side::Red
+        };
         let seed = cfg.train_seed0 + (ep / 2) % cfg.instances.max(1);
         let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opponent.clone());
         let t0 = Instant::now();

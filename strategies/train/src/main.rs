@@ -18,6 +18,69 @@ struct Cli {
 enum Cmd {
     /// Train the single-layer DRL strategy (shared MADDPG actor).
     Drl(DrlArgs),
+    /// Evaluate saved DRL weights: win rate over validation instances, both colours.
+    EvalDrl(EvalArgs),
+}
+
+#[derive(clap::Args, Debug)]
+struct EvalArgs {
+    /// Agents per team N.
+    #[arg(long, default_value_t = 9)]
+    scale: u32,
+    /// Opponent strategy: `idle`, `rush` or a plugin.
+    #[arg(long, default_value = "rush")]
+    vs: String,
+    /// Actor weights (manifest beside it). Default: models/drl/v<scale>.safetensors.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Validation instances (seeds 1 000 000 ..), each played in both colours.
+    #[arg(long, default_value_t = 100)]
+    instances: u64,
+    /// Extra plugin directory (searched first).
+    #[arg(long, value_name = "DIR")]
+    plugin_dir: Option<PathBuf>,
+}
+
+fn eval(a: EvalArgs) -> Result<()> {
+    use learning::store::{Manifest, load_weights, manifest_path};
+    let model = a
+        .model
+        .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", a.scale)));
+    let man = Manifest::read(&manifest_path(&model))?;
+    man.check_layout()?;
+    let net = load_weights(
+        &model,
+        man.input_dim,
+        &man.hidden,
+        man.output_dim,
+        &learning::burn::tensor::Device::flex(),
+    )?;
+    let mut host = arena::plugin::PluginHost::default();
+    if let Some(d) = a.plugin_dir {
+        host.prepend(d);
+    }
+    let opp = opponent(&host, &a.vs, String::new())?;
+    let cfg = TrainConfig::new(a.scale, model.clone());
+    let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
+    m.set_actor(net);
+    let t0 = std::time::Instant::now();
+    let r = arena_train::drl::evaluate_detailed(&mut m, a.scale, cfg.params, &opp, a.instances)?;
+    println!(
+        "{} (trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
+        model.display(),
+        man.scale,
+        man.opponent,
+        a.scale,
+        a.vs,
+        r.matches,
+        r.wins,
+        r.draws,
+        r.losses,
+        100.0 * r.wins as f64 / r.matches.max(1) as f64,
+        100.0 * (r.wins as f64 + 0.5 * r.draws as f64) / r.matches.max(1) as f64,
+        t0.elapsed().as_secs_f64()
+    );
+    Ok(())
 }
 
 #[derive(clap::Args, Debug)]
@@ -78,7 +141,10 @@ struct DrlArgs {
 
 fn run() -> Result<()> {
     let cli = Cli::parse();
-    let Cmd::Drl(a) = cli.command;
+    let a = match cli.command {
+        Cmd::Drl(a) => a,
+        Cmd::EvalDrl(e) => return eval(e),
+    };
     let out = a
         .out
         .clone()
