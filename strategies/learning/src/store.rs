@@ -82,11 +82,12 @@ pub struct Manifest {
     pub train_seeds: [u64; 2],
     /// Validation instance seeds, `[first, last]` inclusive (disjoint from the training seeds).
     pub eval_seeds: [u64; 2],
-    /// Training episodes played.
+    /// Training episodes after which these weights were taken (the best validation point when
+    /// the trainer keeps the best).
     pub episodes: u64,
-    /// Environment (team) steps taken.
+    /// Environment (team) steps of the whole run.
     pub env_steps: u64,
-    /// Gradient updates made.
+    /// Gradient updates of the whole run.
     pub updates: u64,
     /// `git rev-parse HEAD` of the tree that trained it (`"unknown"` outside git).
     pub git_commit: String,
@@ -94,7 +95,7 @@ pub struct Manifest {
     pub wall_time_s: f64,
     /// The command line that produced it.
     pub command: String,
-    /// Last validation win rate (draws ½), if evaluated.
+    /// Validation win rate (draws ½) of these weights, if evaluated.
     pub eval_win_rate: Option<f64>,
 }
 

@@ -67,6 +67,8 @@ pub struct TrainConfig {
     pub command: String,
     /// Show a progress bar.
     pub progress: bool,
+    /// Ship the actor of the best validation point instead of the last one.
+    pub keep_best: bool,
     /// MADDPG hyper-parameters.
     pub maddpg: MaddpgConfig,
 }
@@ -92,6 +94,7 @@ impl TrainConfig {
             opponent_name: String::new(),
             command: String::new(),
             progress: false,
+            keep_best: true,
             maddpg,
         }
     }
@@ -150,6 +153,8 @@ struct RunState {
     env_steps: u64,
     train_wall_s: f64,
     curve: Vec<CurvePoint>,
+    #[serde(default)]
+    best: Option<(f64, u64)>,
 }
 
 /// Rows laid out by agent id (N rows); agents that are not alive keep zero rows.
@@ -319,12 +324,13 @@ pub struct EvalCounts {
     pub losses: u64,
 }
 
-/// Like [`evaluate`], with the win / draw / loss counts.
+/// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,
     scale: u32,
     params: Params,
     opponent: &Entrant,
+    seed0: u64,
     instances: u64,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
@@ -332,7 +338,7 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(&mut env, EVAL_SEED0 + i, m, false, 1, &mut dummy)?;
+            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, &mut dummy)?;
             c.matches += 1;
             match result {
                 r if r > 0.0 => c.wins += 1,
@@ -378,6 +384,8 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
     {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
+    // The commit of the tree the run starts from (the manifest records it).
+    let commit = git_commit();
     let mut mcfg = cfg.maddpg.clone();
     // The buffer counts team steps: hold 1e5 agent transitions (SPEC §8).
     mcfg.buffer = mcfg.buffer.div_ceil(cfg.scale as usize);
@@ -387,6 +395,7 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
         env_steps: 0,
         train_wall_s: 0.0,
         curve: Vec::new(),
+        best: None,
     };
     let ck = cfg.checkpoint_dir();
     if cfg.resume {
@@ -465,7 +474,23 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
         }
     }
     bar.finish();
-    let actor = m.actor();
+    let mut actor = m.actor();
+    let mut shipped_win_rate = state.curve.last().map(|p| p.win_rate);
+    let mut shipped_episode = state.episode;
+    if let (true, Some((wr, ep))) = (cfg.keep_best, state.best) {
+        let best = ck.join("best_actor.safetensors");
+        let net = learning::store::load_weights(
+            &best,
+            OBS_DIM,
+            &cfg.maddpg.hidden,
+            ACTION_DIM,
+            actor.device(),
+        )
+        .with_context(|| format!("reading {}", best.display()))?;
+        actor = learning::maddpg::Actor::new(net, actor.device().clone());
+        shipped_win_rate = Some(wr);
+        shipped_episode = ep;
+    }
     save_weights(&actor.net, &cfg.out).with_context(|| format!("writing {}", cfg.out.display()))?;
     let manifest = Manifest {
         algorithm: "maddpg".into(),
@@ -479,13 +504,13 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
         seed: cfg.seed,
         train_seeds: [cfg.train_seed0, cfg.train_seed0 + cfg.instances.max(1) - 1],
         eval_seeds: [EVAL_SEED0, EVAL_SEED0 + cfg.eval_instances.max(1) - 1],
-        episodes: state.episode,
+        episodes: shipped_episode,
         env_steps: state.env_steps,
         updates: m.updates,
-        git_commit: git_commit(),
+        git_commit: commit,
         wall_time_s: state.train_wall_s,
         command: cfg.command.clone(),
-        eval_win_rate: state.curve.last().map(|p| p.win_rate),
+        eval_win_rate: shipped_win_rate,
     };
     let mpath = manifest_path(&cfg.out);
     manifest

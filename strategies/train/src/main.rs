@@ -33,9 +33,13 @@ struct EvalArgs {
     /// Actor weights (manifest beside it). Default: models/drl/v<scale>.safetensors.
     #[arg(long)]
     model: Option<PathBuf>,
-    /// Validation instances (seeds 1 000 000 ..), each played in both colours.
+    /// Test instances, each played in both colours.
     #[arg(long, default_value_t = 100)]
     instances: u64,
+    /// First test seed (default 2 000 000: disjoint from the training seeds and from the
+    /// validation seeds 1 000 000 .. that choose the shipped weights).
+    #[arg(long, default_value_t = 2_000_000)]
+    seed0: u64,
     /// Extra plugin directory (searched first).
     #[arg(long, value_name = "DIR")]
     plugin_dir: Option<PathBuf>,
@@ -64,7 +68,14 @@ fn eval(a: EvalArgs) -> Result<()> {
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);
     let t0 = std::time::Instant::now();
-    let r = arena_train::drl::evaluate_detailed(&mut m, a.scale, cfg.params, &opp, a.instances)?;
+    let r = arena_train::drl::evaluate_detailed(
+        &mut m,
+        a.scale,
+        cfg.params,
+        &opp,
+        a.seed0,
+        a.instances,
+    )?;
     println!(
         "{} (trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
         model.display(),
@@ -137,6 +148,9 @@ struct DrlArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Ship the last actor instead of the one of the best validation point.
+    #[arg(long)]
+    keep_last: bool,
 }
 
 fn run() -> Result<()> {
@@ -165,6 +179,7 @@ fn run() -> Result<()> {
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.resume = a.resume;
     cfg.progress = !a.quiet;
+    cfg.keep_best = !a.keep_last;
     cfg.command = std::env::args().collect::<Vec<_>>().join(" ");
     let config = match &a.vs_config {
         Some(p) => std::fs::read_to_string(p)

@@ -54,7 +54,11 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     let cfg = short(a.path(), 5);
     let m = Manifest::read(&manifest_path(&cfg.out)).expect("manifest");
     m.check_layout().expect("layout");
-    assert_eq!((m.scale, m.episodes, m.opponent.as_str()), (3, 2, "rush"));
+    assert_eq!((m.scale, m.opponent.as_str()), (3, "rush"));
+    assert!(
+        (1..=2).contains(&m.episodes),
+        "the best validation point is episode 1 or 2"
+    );
     let net = load_weights(
         &cfg.out,
         m.input_dim,
