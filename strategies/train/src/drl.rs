@@ -467,6 +467,13 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
                 100.0 * wr
             ));
             write_curve(&cfg.curve_path(), &state.curve)?;
+            if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
+                state.best = Some((wr, state.episode));
+                std::fs::create_dir_all(&ck)
+                    .with_context(|| format!("creating {}", ck.display()))?;
+                save_weights(&m.actor().net, &ck.join("best_actor.safetensors"))
+                    .context("writing the best actor")?;
+            }
         }
         if (cfg.checkpoint_every > 0 && state.episode.is_multiple_of(cfg.checkpoint_every)) || last
         {

@@ -68,6 +68,7 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     )
     .expect("weights");
     assert_eq!(net.flat_params(), ra.actor_params);
+    assert!(cfg.checkpoint_dir().join("best_actor.safetensors").exists());
     let curve = std::fs::read_to_string(cfg.curve_path()).expect("curve");
     assert_eq!(curve.lines().count(), 1 + 2);
 

@@ -1,0 +1,170 @@
+//! `drl`: the paper's single-layer DRL baseline (SPEC §8) — the shared MADDPG actor maps each
+//! agent's observation straight to speed and heading. Inference only; training is
+//! `arena-train drl` (see the README's "Retraining").
+//!
+//! **Weights.** The models shipped in `models/drl/` (V5, V7, V9) are embedded in the plugin at
+//! build time with `include_bytes!`, so the plugin needs no files at run time and cannot pick up a
+//! stale copy. A match at scale N uses the model trained at the nearest shipped scale (V9 for
+//! N ≥ 8). The configuration overrides it: `model = "path/to/actor.safetensors"` (its manifest
+//! `path/to/actor.json` must sit beside it; the observation layout is checked).
+//!
+//! **Declared task and subgoal.** `Chase` when an enemy is in the agent's window, else `Search`;
+//! the subgoal is the point it is heading to, `p + h·δt·v` (SPEC §5).
+
+use std::path::{Path, PathBuf};
+
+use learning::burn::tensor::Device;
+use learning::drl::DrlCodec;
+use learning::maddpg::Actor;
+use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
+use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
+use serde::Deserialize;
+
+/// A shipped model: the scale it was trained at, its manifest and weights.
+struct Shipped {
+    scale: u32,
+    manifest: &'static str,
+    weights: &'static [u8],
+    name: &'static str,
+}
+
+const SHIPPED: [Shipped; 3] = [
+    Shipped {
+        scale: 5,
+        manifest: include_str!("../../../models/drl/v5.json"),
+        weights: include_bytes!("../../../models/drl/v5.safetensors"),
+        name: "models/drl/v5",
+    },
+    Shipped {
+        scale: 7,
+        manifest: include_str!("../../../models/drl/v7.json"),
+        weights: include_bytes!("../../../models/drl/v7.safetensors"),
+        name: "models/drl/v7",
+    },
+    Shipped {
+        scale: 9,
+        manifest: include_str!("../../../models/drl/v9.json"),
+        weights: include_bytes!("../../../models/drl/v9.safetensors"),
+        name: "models/drl/v9",
+    },
+];
+
+/// The plugin's configuration (TOML).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Config {
+    /// Weights file overriding the shipped model.
+    model: Option<PathBuf>,
+}
+
+/// The DRL strategy of one side of one match.
+pub struct Drl {
+    codec: DrlCodec,
+    actor: Actor,
+    obs: Vec<f32>,
+    cmds: Vec<Command>,
+}
+
+/// The shipped model for scale N: the nearest trained scale (ties to the larger).
+fn shipped_for(scale: u32) -> &'static Shipped {
+    SHIPPED
+        .iter()
+        .min_by_key(|s| (s.scale.abs_diff(scale), u32::MAX - s.scale))
+        .unwrap_or(&SHIPPED[SHIPPED.len() - 1])
+}
+
+fn load_actor(config: &Config, scale: u32) -> Result<Actor, String> {
+    let device = Device::flex();
+    match &config.model {
+        Some(path) => {
+            let mpath = manifest_path(path);
+            let manifest = Manifest::read(&mpath).map_err(|e| {
+                format!(
+                    "model = {:?}: its manifest {} is needed beside it: {e}",
+                    path,
+                    mpath.display()
+                )
+            })?;
+            manifest.check_layout().map_err(|e| e.to_string())?;
+            let net = load_weights(
+                Path::new(path),
+                manifest.input_dim,
+                &manifest.hidden,
+                manifest.output_dim,
+                &device,
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(Actor::new(net, device))
+        }
+        None => {
+            let s = shipped_for(scale);
+            let manifest =
+                Manifest::parse(s.manifest, Path::new(s.name)).map_err(|e| e.to_string())?;
+            manifest.check_layout().map_err(|e| e.to_string())?;
+            let net = load_weights_bytes(
+                s.weights,
+                s.name,
+                manifest.input_dim,
+                &manifest.hidden,
+                manifest.output_dim,
+                &device,
+            )
+            .map_err(|e| e.to_string())?;
+            Ok(Actor::new(net, device))
+        }
+    }
+}
+
+impl Strategy for Drl {
+    const NAME: &'static str = "drl";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\"";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        let config: Config = if info.config.trim().is_empty() {
+            Config::default()
+        } else {
+            toml::from_str(info.config.as_str()).map_err(|e| {
+                format!("invalid drl configuration (allowed key: model = \"path\"): {e}")
+            })?
+        };
+        let actor = load_actor(&config, info.scale)?;
+        Ok(Drl {
+            codec: DrlCodec::new(&info.map, &info.params, info.scale),
+            actor,
+            obs: Vec::new(),
+            cmds: Vec::new(),
+        })
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        self.codec.observe(view, &mut self.obs);
+        let actions = self.actor.act(&self.obs, view.agents.len());
+        self.codec.commands(view, &actions, &mut self.cmds);
+        out.extend(self.cmds.iter().copied());
+        Ok(())
+    }
+}
+
+plugins_sdk::export_strategy!(Drl);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_shipped_scale() {
+        assert_eq!(shipped_for(3).scale, 5);
+        assert_eq!(shipped_for(6).scale, 7);
+        assert_eq!(shipped_for(8).scale, 9);
+        assert_eq!(shipped_for(20).scale, 9);
+    }
+
+    #[test]
+    fn shipped_models_load() {
+        for s in &SHIPPED {
+            let a = load_actor(&Config::default(), s.scale).expect("shipped model loads");
+            assert_eq!(a.net.input_dim(), learning::obs::OBS_DIM);
+        }
+    }
+}
