@@ -12,14 +12,20 @@ use rand_chacha::ChaCha8Rng;
 const N: usize = 9;
 
 fn transition(rng: &mut ChaCha8Rng) -> TeamTransition {
-    let mut v = |len: usize| (0..len).map(|_| rng.random_range(-1.0f32..1.0)).collect::<Vec<_>>();
+    let mut v = |len: usize| {
+        (0..len)
+            .map(|_| rng.random_range(-1.0f32..1.0))
+            .collect::<Vec<_>>()
+    };
     let obs = v(N * OBS_DIM);
     let extra = v(N * EXTRA_DIM);
     let actions = v(N * 2);
     let rewards = v(N);
     let next_obs = v(N * OBS_DIM);
     let next_extra = v(N * EXTRA_DIM);
-    let allies: Vec<i32> = (0..N * K_ALLIES).map(|i| ((i / K_ALLIES + 1 + i % K_ALLIES) % N) as i32).collect();
+    let allies: Vec<i32> = (0..N * K_ALLIES)
+        .map(|i| ((i / K_ALLIES + 1 + i % K_ALLIES) % N) as i32)
+        .collect();
     TeamTransition {
         obs,
         extra,
