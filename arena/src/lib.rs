@@ -7,11 +7,13 @@
 //! - [`viewer`]: a self-contained HTML replay viewer and PNG/SVG snapshots of steps.
 //! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
 //! - [`tournament`]: tournaments (configuration, schedule, parallel runner, resumable results).
+//! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
 //!
 //! The binary `arena` (see `src/main.rs`) is the command-line front end.
 #![deny(missing_docs)]
 
 pub mod conformance;
+pub mod env;
 pub mod game;
 pub mod math;
 pub mod plugin;
