@@ -76,6 +76,8 @@ pub struct Expert {
     centroid: Vec2,
     /// Living agents this step.
     alive: usize,
+    /// Living enemies this step.
+    enemies_alive: usize,
     /// Our agents' positions this step, in view order.
     team: Vec<Vec2>,
     /// Our agents' next positions as decided so far this step (current positions for the rest).
@@ -172,7 +174,11 @@ impl Expert {
                     .unwrap_or_else(|| {
                         EnemyModel::predict(&target, true, &self.team, &self.planner, &self.params)
                     });
-                let impatient = mem.task == Task::Chase && step >= mem.since + PATIENCE;
+                // A stand-off is traded out only when not ahead in numbers: ahead, the step limit
+                // wins it, and an even trade could only lose the lead.
+                let impatient = mem.task == Task::Chase
+                    && step >= mem.since + PATIENCE
+                    && self.alive <= self.enemies_alive;
                 let Engagement { heading: h, speed } = self.engagement(me, heading, &tm, impatient);
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
@@ -438,6 +444,7 @@ impl Strategy for Expert {
             enemy_x,
             centroid: Vec2::ZERO,
             alive: 0,
+            enemies_alive: 0,
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
@@ -454,6 +461,7 @@ impl Strategy for Expert {
         self.refresh_prediction(view.step);
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
+        self.enemies_alive = view.enemies_alive as usize;
         self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
         self.team.clear();
         self.team
