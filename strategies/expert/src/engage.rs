@@ -30,6 +30,8 @@ const HEADINGS: usize = 16;
 /// Weight of the hits I take: above 1, so that an even trade of shots (one on one) ranks below
 /// waiting for a volley or a free shot.
 pub const EXPOSURE_WEIGHT: f32 = 2.2;
+/// Weight of the hits I take while we are ahead in numbers (a trade only risks the lead).
+pub const AHEAD_EXPOSURE: f32 = 3.0;
 /// Weight of the hits I take once a chase has lasted [`PATIENCE`] steps (a trade then beats a
 /// stalemate that would end in a draw).
 pub const IMPATIENT_EXPOSURE: f32 = 0.8;
@@ -79,6 +81,9 @@ pub struct Situation<'a> {
     /// Whether this chase has lasted [`PATIENCE`] steps or more: a target that no safe step can
     /// reach (one that keeps turning onto me, or a stuck one facing me) is then traded with.
     pub impatient: bool,
+    /// Whether we have more agents alive than the enemy: hits taken then weigh
+    /// [`AHEAD_EXPOSURE`] (the lead wins at the step limit).
+    pub ahead: bool,
 }
 
 /// One step of a chase (SPEC §8's Expert, motion part), or of any move near an enemy.
@@ -187,6 +192,8 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
         .count() as i32;
     let exposure_weight = if s.impatient {
         IMPATIENT_EXPOSURE
+    } else if s.ahead {
+        AHEAD_EXPOSURE
     } else {
         EXPOSURE_WEIGHT
     };
@@ -295,6 +302,7 @@ mod tests {
             undecided: &[],
             shots: &[],
             impatient: false,
+            ahead: false,
         }
     }
 

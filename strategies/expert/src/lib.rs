@@ -90,6 +90,8 @@ pub struct Expert {
     order: Vec<(f32, usize)>,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
+    /// Position and chased enemy of each of our agents that chased on the previous step.
+    fights: Vec<(u32, Vec2, Vec2)>,
     /// Ids of the enemies the agents decided so far this step will shoot at (one per shot).
     shots: Vec<u32>,
 }
@@ -248,6 +250,22 @@ impl Expert {
             };
             return self.go(id, me, heading, goal, max_step, &allies, Task::Support);
         }
+        // ... or, with none in my window, the nearest of the team's fights (the team coordinates
+        // beyond the window, so that it does not split between a fight and a search).
+        let fight = self
+            .fights
+            .iter()
+            .filter(|f| f.0 != id)
+            .min_by(|x, y| me.distance_squared(x.1).total_cmp(&me.distance_squared(y.1)));
+        if let Some(&(_, _, goal)) = fight {
+            self.memory[id as usize] = Memory {
+                task: Task::Support,
+                goal,
+                since: step,
+                target: None,
+            };
+            return self.go(id, me, heading, goal, max_step, &allies, Task::Support);
+        }
 
         // 3. Search toward the nearest predicted cluster centre.
         let recompute = mem.task != Task::Search
@@ -342,6 +360,7 @@ impl Expert {
             undecided: &undecided,
             shots: &self.shots,
             impatient,
+            ahead: self.alive > self.enemies_alive,
         })
     }
 
@@ -445,6 +464,7 @@ impl Strategy for Expert {
             centroid: Vec2::ZERO,
             alive: 0,
             enemies_alive: 0,
+            fights: Vec::new(),
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
@@ -462,6 +482,14 @@ impl Strategy for Expert {
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
         self.enemies_alive = view.enemies_alive as usize;
+        self.fights.clear();
+        for a in view.agents.iter() {
+            if let Some(m) = self.memory.get(a.me.id as usize)
+                && m.task == Task::Chase
+            {
+                self.fights.push((a.me.id, to_glam(a.me.pos), m.goal));
+            }
+        }
         self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
         self.team.clear();
         self.team

@@ -89,6 +89,8 @@ pub struct Heuristic {
     enemy_x: f32,
     /// Centroid of the living agents this step.
     centroid: Vec2,
+    /// Whether we have more agents alive than the enemy this step.
+    ahead: bool,
     /// Our agents' positions this step, in view order.
     team: Vec<Vec2>,
     /// Next positions as decided so far this step (current positions for the rest).
@@ -220,14 +222,15 @@ impl Heuristic {
             .map(|(_, (p, _))| *p)
             .collect();
         // A long engagement without a decision is a stalemate: accept trades after PATIENCE
-        // steps in contact by weighing the threat less.
+        // steps in contact by weighing the threat less, unless ahead in numbers (the step limit
+        // then wins it, and an even trade could only lose the lead).
         let slot = id as usize;
         if slot >= self.engaged.len() {
             self.engaged.resize(slot + 1, 0);
         }
         self.engaged[slot] += 1;
         let mut weights = self.weights;
-        let impatient = self.engaged[slot] > PATIENCE;
+        let impatient = self.engaged[slot] > PATIENCE && !self.ahead;
         if impatient {
             weights.threat *= IMPATIENT_THREAT;
         }
@@ -342,6 +345,7 @@ impl Strategy for Heuristic {
             enemy_x,
             pop: Vec::with_capacity(evolution.population),
             centroid: Vec2::ZERO,
+            ahead: false,
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
@@ -359,6 +363,7 @@ impl Strategy for Heuristic {
         self.team.clear();
         self.team
             .extend(view.agents.iter().map(|a| to_glam(a.me.pos)));
+        self.ahead = view.agents.len() > view.enemies_alive as usize;
         self.centroid = self.team.iter().copied().sum::<Vec2>() / self.team.len().max(1) as f32;
         self.planned.clear();
         self.planned.extend_from_slice(&self.team);
