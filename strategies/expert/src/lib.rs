@@ -46,6 +46,9 @@ pub const COHESION_RADIUS: f32 = 2.5;
 /// Within this distance of a search centre an agent heads for the centre itself, not its ring
 /// slot around it, m.
 pub const SLOT_NEAR: f32 = 3.0;
+/// Steps without an elimination after which a stand-off is traded out by every agent near an
+/// enemy (searching and supporting ones too), when we are not ahead in numbers.
+pub const STALL_STEPS: u32 = 120;
 /// Allies closer than this are steered away from, m.
 pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
@@ -90,6 +93,12 @@ pub struct Expert {
     order: Vec<(f32, usize)>,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
+    /// Living agents on both sides at the last step where that changed, and that step.
+    last_change: (usize, usize, u32),
+    /// Whether nobody has been eliminated for [`STALL_STEPS`] steps while we are not ahead in
+    /// numbers: every move near an enemy then accepts trades (a draw at the step limit is no
+    /// win).
+    stalled: bool,
     /// Position and chased enemy of each of our agents that chased on the previous step.
     fights: Vec<(u32, Vec2, Vec2)>,
     /// Ids of the enemies the agents decided so far this step will shoot at (one per shot).
@@ -178,8 +187,8 @@ impl Expert {
                     });
                 // A stand-off is traded out only when not ahead in numbers: ahead, the step limit
                 // wins it, and an even trade could only lose the lead.
-                let impatient = mem.task == Task::Chase
-                    && step >= mem.since + PATIENCE
+                let impatient = (mem.task == Task::Chase && step >= mem.since + PATIENCE
+                    || self.stalled)
                     && self.alive <= self.enemies_alive;
                 let Engagement { heading: h, speed } = self.engagement(me, heading, &tm, impatient);
                 self.memory[id as usize] = Memory {
@@ -402,7 +411,7 @@ impl Expert {
                     .total_cmp(&y.next.distance_squared(me))
             });
             if let Some(m) = nearest.filter(|m| m.next.distance(me) < engage::ENGAGE_DISTANCE) {
-                let e = self.engagement(me, heading, m, false);
+                let e = self.engagement(me, heading, m, self.stalled);
                 return Command {
                     id,
                     speed: e.speed,
@@ -465,6 +474,8 @@ impl Strategy for Expert {
             alive: 0,
             enemies_alive: 0,
             fights: Vec::new(),
+            last_change: (usize::MAX, usize::MAX, 0),
+            stalled: false,
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
@@ -482,6 +493,11 @@ impl Strategy for Expert {
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
         self.enemies_alive = view.enemies_alive as usize;
+        if self.last_change.0 != self.alive || self.last_change.1 != self.enemies_alive {
+            self.last_change = (self.alive, self.enemies_alive, view.step);
+        }
+        self.stalled = view.step >= self.last_change.2 + STALL_STEPS
+            && self.alive <= self.enemies_alive;
         self.fights.clear();
         for a in view.agents.iter() {
             if let Some(m) = self.memory.get(a.me.id as usize)
