@@ -22,7 +22,7 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
-    geometry::{advantage, to_glam, to_sdk, unit},
+    geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
     team::{cohesive, ring_slot, slot_or_centre},
@@ -49,6 +49,9 @@ pub const SLOT_NEAR: f32 = 3.0;
 /// Steps without an elimination after which a stand-off is traded out by every agent near an
 /// enemy (searching and supporting ones too), when we are not ahead in numbers.
 pub const STALL_STEPS: u32 = 120;
+/// A searching or supporting agent holds, facing it, when an enemy comes at it from within this
+/// distance, m.
+pub const HOLD_DISTANCE: f32 = 4.0;
 /// Allies closer than this are steered away from, m.
 pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
@@ -416,6 +419,21 @@ impl Expert {
                     id,
                     speed: e.speed,
                     heading: e.heading,
+                    task,
+                    subgoal: to_sdk(goal),
+                };
+            }
+            // An enemy coming at us: hold, facing it, and let it meet the team's volley rather
+            // than walk into it one by one.
+            if let Some(m) = nearest.filter(|m| {
+                m.active
+                    && m.next.distance(me) < HOLD_DISTANCE
+                    && m.next.distance_squared(me) < m.pos.distance_squared(me)
+            }) {
+                return Command {
+                    id,
+                    speed: 0.0,
+                    heading: heading_of(m.next - me, heading),
                     task,
                     subgoal: to_sdk(goal),
                 };
