@@ -52,6 +52,9 @@ pub const STALL_STEPS: u32 = 120;
 /// A searching or supporting agent holds, facing it, when an enemy comes at it from within this
 /// distance, m.
 pub const HOLD_DISTANCE: f32 = 4.0;
+/// Cosine of the widest angle between the bearings of enemies coming at an agent under which it
+/// still holds.
+pub const HOLD_SPREAD_COS: f32 = 0.5;
 /// Allies closer than this are steered away from, m.
 pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
@@ -264,11 +267,10 @@ impl Expert {
         }
         // ... or, with none in my window, the nearest of the team's fights (the team coordinates
         // beyond the window, so that it does not split between a fight and a search).
-        let fight = self
-            .fights
-            .iter()
-            .filter(|f| f.0 != id)
-            .min_by(|x, y| me.distance_squared(x.1).total_cmp(&me.distance_squared(y.1)));
+        let fight = self.fights.iter().filter(|f| f.0 != id).min_by(|x, y| {
+            me.distance_squared(x.1)
+                .total_cmp(&me.distance_squared(y.1))
+        });
         if let Some(&(_, _, goal)) = fight {
             self.memory[id as usize] = Memory {
                 task: Task::Support,
@@ -425,11 +427,20 @@ impl Expert {
             }
             // An enemy coming at us: hold, facing it, and let it meet the team's volley rather
             // than walk into it one by one.
-            if let Some(m) = nearest.filter(|m| {
+            // Not when they come from several sides (holding would let them close round us).
+            let coming = |m: &&EnemyModel| {
                 m.active
                     && m.next.distance(me) < HOLD_DISTANCE
                     && m.next.distance_squared(me) < m.pos.distance_squared(me)
-            }) {
+            };
+            let one_side = |m: &EnemyModel| {
+                let d = (m.next - me).normalize_or_zero();
+                self.models
+                    .iter()
+                    .filter(coming)
+                    .all(|o| (o.next - me).normalize_or_zero().dot(d) > HOLD_SPREAD_COS)
+            };
+            if let Some(m) = nearest.filter(coming).filter(|m| one_side(m)) {
                 return Command {
                     id,
                     speed: 0.0,
@@ -514,8 +525,8 @@ impl Strategy for Expert {
         if self.last_change.0 != self.alive || self.last_change.1 != self.enemies_alive {
             self.last_change = (self.alive, self.enemies_alive, view.step);
         }
-        self.stalled = view.step >= self.last_change.2 + STALL_STEPS
-            && self.alive <= self.enemies_alive;
+        self.stalled =
+            view.step >= self.last_change.2 + STALL_STEPS && self.alive <= self.enemies_alive;
         self.fights.clear();
         for a in view.agents.iter() {
             if let Some(m) = self.memory.get(a.me.id as usize)
