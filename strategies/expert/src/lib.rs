@@ -7,13 +7,15 @@
 //!    nearest random free candidate farther than d4 from every predicted cluster centre
 //!    (eq. 18–19). A chase, once begun, holds while its target stays visible.
 //! 2. With no enemy visible, **support** the nearest ally in communication range that is chasing
-//!    or escaping.
+//!    or escaping; with none in range, the nearest of the team's fights.
 //! 3. Otherwise **search** toward the nearest predicted cluster centre (eq. 17), recomputed when
 //!    the task changes, every h steps, or within 0.4 m of it.
 //!
 //! Motion goes through the toolkit's planner (never a move the arena would cut) with avoidance
 //! of allies; near an enemy every move (chase, search or support) is scored in expected hits
-//! made and taken, now and next step ([`engage`]), so that the team meets a chaser in volleys.
+//! made and taken, now and next step ([`engage`]), so that the team meets a chaser in volleys;
+//! an agent an enemy comes at from one side holds for it ([`HOLD_DISTANCE`]), and stand-offs
+//! are traded out only when we are not ahead in numbers ([`PATIENCE`], [`STALL_STEPS`]).
 
 use glam::Vec2;
 use plugins_sdk::{
