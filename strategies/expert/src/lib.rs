@@ -442,7 +442,10 @@ impl Expert {
                     .filter(coming)
                     .all(|o| (o.next - me).normalize_or_zero().dot(d) > HOLD_SPREAD_COS)
             };
-            if let Some(m) = nearest.filter(coming).filter(|m| !self.stalled && one_side(m)) {
+            if let Some(m) = nearest
+                .filter(coming)
+                .filter(|m| !self.stalled && one_side(m))
+            {
                 return Command {
                     id,
                     speed: 0.0,
