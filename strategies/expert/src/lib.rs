@@ -89,6 +89,9 @@ pub struct Expert {
     alive: usize,
     /// Living enemies this step.
     enemies_alive: usize,
+    /// Whether team intel is global (SPEC §3). Under local intel the agents sweep lanes apart,
+    /// so holding for the team and joining far fights are left out.
+    global: bool,
     /// Our agents' positions this step, in view order.
     team: Vec<Vec2>,
     /// Our agents' next positions as decided so far this step (current positions for the rest).
@@ -273,7 +276,7 @@ impl Expert {
             me.distance_squared(x.1)
                 .total_cmp(&me.distance_squared(y.1))
         });
-        if let Some(&(_, _, goal)) = fight {
+        if let Some(&(_, _, goal)) = fight.filter(|_| self.global) {
             self.memory[id as usize] = Memory {
                 task: Task::Support,
                 goal,
@@ -444,7 +447,7 @@ impl Expert {
             };
             if let Some(m) = nearest
                 .filter(coming)
-                .filter(|m| !self.stalled && one_side(m))
+                .filter(|m| self.global && !self.stalled && one_side(m))
             {
                 return Command {
                     id,
@@ -507,6 +510,7 @@ impl Strategy for Expert {
             centroid: Vec2::ZERO,
             alive: 0,
             enemies_alive: 0,
+            global: params.intel == plugins_sdk::IntelMode::Global,
             fights: Vec::new(),
             last_change: (usize::MAX, usize::MAX, 0),
             stalled: false,
