@@ -707,4 +707,55 @@ mod tests {
                 .all(|c| c.distance(esc) > Params::default().escape_distance)
         );
     }
+
+    /// Three agents abreast, an enemy beyond their windows coming at them: step `step` of it.
+    fn approach(step: u32, x: f32, intel: plugins_sdk::IntelMode) -> (MatchInfo, TeamView) {
+        let mut i = info(3, "");
+        i.params.intel = intel;
+        let e = EnemyInfo {
+            id: 0,
+            pos: Vec2f::new(x, 10.0),
+            vel: Vec2f::new(-2.0, 0.0),
+            heading: std::f32::consts::PI,
+        };
+        let view = TeamView {
+            step,
+            agents: vec![
+                agent(0, 8.0, 10.0, 0.0, vec![]),
+                agent(1, 8.0, 10.8, 0.0, vec![]),
+                agent(2, 8.0, 9.2, 0.0, vec![]),
+            ]
+            .into(),
+            intel: vec![e].into(),
+            enemies_alive: 3,
+        };
+        (i, view)
+    }
+
+    #[test]
+    fn the_team_holds_for_an_enemy_coming_at_it_under_global_intel() {
+        for (intel, holds) in [
+            (plugins_sdk::IntelMode::Global, true),
+            (plugins_sdk::IntelMode::Local, false),
+        ] {
+            let (i, _) = approach(0, 12.0, intel);
+            let mut ex = Expert::new(&i).expect("creates");
+            let mut out = RVec::new();
+            for (step, x) in [(0, 12.2), (1, 12.0)] {
+                out.clear();
+                let (_, view) = approach(step, x, intel);
+                ex.decide(&view, &mut out).expect("decides");
+            }
+            for c in out.iter() {
+                assert_ne!(c.task, Task::Chase, "no enemy in its window");
+                assert_eq!(
+                    c.speed == 0.0,
+                    holds,
+                    "{intel:?}: agent {} at {}",
+                    c.id,
+                    c.speed
+                );
+            }
+        }
+    }
 }
