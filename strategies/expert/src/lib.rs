@@ -7,13 +7,15 @@
 //!    nearest random free candidate farther than d4 from every predicted cluster centre
 //!    (eq. 18–19). A chase, once begun, holds while its target stays visible.
 //! 2. With no enemy visible, **support** the nearest ally in communication range that is chasing
-//!    or escaping.
+//!    or escaping; with none in range, the nearest of the team's fights.
 //! 3. Otherwise **search** toward the nearest predicted cluster centre (eq. 17), recomputed when
 //!    the task changes, every h steps, or within 0.4 m of it.
 //!
 //! Motion goes through the toolkit's planner (never a move the arena would cut) with avoidance
 //! of allies; near an enemy every move (chase, search or support) is scored in expected hits
-//! made and taken, now and next step ([`engage`]), so that the team meets a chaser in volleys.
+//! made and taken, now and next step ([`engage`]), so that the team meets a chaser in volleys;
+//! an agent an enemy comes at from one side holds for it ([`HOLD_DISTANCE`]), and stand-offs
+//! are traded out only when we are not ahead in numbers ([`PATIENCE`], [`STALL_STEPS`]).
 
 use glam::Vec2;
 use plugins_sdk::{
@@ -22,7 +24,7 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
-    geometry::{advantage, to_glam, to_sdk, unit},
+    geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
     team::{cohesive, ring_slot, slot_or_centre},
@@ -46,6 +48,15 @@ pub const COHESION_RADIUS: f32 = 2.5;
 /// Within this distance of a search centre an agent heads for the centre itself, not its ring
 /// slot around it, m.
 pub const SLOT_NEAR: f32 = 3.0;
+/// Steps without an elimination after which a stand-off is traded out by every agent near an
+/// enemy (searching and supporting ones too), when we are not ahead in numbers.
+pub const STALL_STEPS: u32 = 120;
+/// A searching or supporting agent holds, facing it, when an enemy comes at it from within this
+/// distance, m.
+pub const HOLD_DISTANCE: f32 = 4.0;
+/// Cosine of the widest angle between the bearings of enemies coming at an agent under which it
+/// still holds.
+pub const HOLD_SPREAD_COS: f32 = 0.5;
 /// Allies closer than this are steered away from, m.
 pub const ALLY_AVOID_RADIUS: f32 = 0.9;
 
@@ -76,6 +87,11 @@ pub struct Expert {
     centroid: Vec2,
     /// Living agents this step.
     alive: usize,
+    /// Living enemies this step.
+    enemies_alive: usize,
+    /// Whether team intel is global (SPEC §3). Under local intel the agents sweep lanes apart,
+    /// so holding for the team and joining far fights are left out.
+    global: bool,
     /// Our agents' positions this step, in view order.
     team: Vec<Vec2>,
     /// Our agents' next positions as decided so far this step (current positions for the rest).
@@ -88,6 +104,14 @@ pub struct Expert {
     order: Vec<(f32, usize)>,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
+    /// Living agents on both sides at the last step where that changed, and that step.
+    last_change: (usize, usize, u32),
+    /// Whether nobody has been eliminated for [`STALL_STEPS`] steps while we are not ahead in
+    /// numbers: every move near an enemy then accepts trades (a draw at the step limit is no
+    /// win).
+    stalled: bool,
+    /// Position and chased enemy of each of our agents that chased on the previous step.
+    fights: Vec<(u32, Vec2, Vec2)>,
     /// Ids of the enemies the agents decided so far this step will shoot at (one per shot).
     shots: Vec<u32>,
 }
@@ -172,7 +196,11 @@ impl Expert {
                     .unwrap_or_else(|| {
                         EnemyModel::predict(&target, true, &self.team, &self.planner, &self.params)
                     });
-                let impatient = mem.task == Task::Chase && step >= mem.since + PATIENCE;
+                // A stand-off is traded out only when not ahead in numbers: ahead, the step limit
+                // wins it, and an even trade could only lose the lead.
+                let impatient = (mem.task == Task::Chase && step >= mem.since + PATIENCE
+                    || self.stalled)
+                    && self.alive <= self.enemies_alive;
                 let Engagement { heading: h, speed } = self.engagement(me, heading, &tm, impatient);
                 self.memory[id as usize] = Memory {
                     task: Task::Chase,
@@ -234,6 +262,21 @@ impl Expert {
             } else {
                 to_glam(ally.state.pos)
             };
+            self.memory[id as usize] = Memory {
+                task: Task::Support,
+                goal,
+                since: step,
+                target: None,
+            };
+            return self.go(id, me, heading, goal, max_step, &allies, Task::Support);
+        }
+        // ... or, with none in my window, the nearest of the team's fights (the team coordinates
+        // beyond the window, so that it does not split between a fight and a search).
+        let fight = self.fights.iter().filter(|f| f.0 != id).min_by(|x, y| {
+            me.distance_squared(x.1)
+                .total_cmp(&me.distance_squared(y.1))
+        });
+        if let Some(&(_, _, goal)) = fight.filter(|_| self.global) {
             self.memory[id as usize] = Memory {
                 task: Task::Support,
                 goal,
@@ -336,6 +379,7 @@ impl Expert {
             undecided: &undecided,
             shots: &self.shots,
             impatient,
+            ahead: self.alive > self.enemies_alive,
         })
     }
 
@@ -377,11 +421,38 @@ impl Expert {
                     .total_cmp(&y.next.distance_squared(me))
             });
             if let Some(m) = nearest.filter(|m| m.next.distance(me) < engage::ENGAGE_DISTANCE) {
-                let e = self.engagement(me, heading, m, false);
+                let e = self.engagement(me, heading, m, self.stalled);
                 return Command {
                     id,
                     speed: e.speed,
                     heading: e.heading,
+                    task,
+                    subgoal: to_sdk(goal),
+                };
+            }
+            // An enemy coming at us: hold, facing it, and let it meet the team's volley rather
+            // than walk into it one by one.
+            // Not when they come from several sides (holding would let them close round us).
+            let coming = |m: &&EnemyModel| {
+                m.active
+                    && m.next.distance(me) < HOLD_DISTANCE
+                    && m.next.distance_squared(me) < m.pos.distance_squared(me)
+            };
+            let one_side = |m: &EnemyModel| {
+                let d = (m.next - me).normalize_or_zero();
+                self.models
+                    .iter()
+                    .filter(coming)
+                    .all(|o| (o.next - me).normalize_or_zero().dot(d) > HOLD_SPREAD_COS)
+            };
+            if let Some(m) = nearest
+                .filter(coming)
+                .filter(|m| self.global && !self.stalled && one_side(m))
+            {
+                return Command {
+                    id,
+                    speed: 0.0,
+                    heading: heading_of(m.next - me, heading),
                     task,
                     subgoal: to_sdk(goal),
                 };
@@ -438,6 +509,11 @@ impl Strategy for Expert {
             enemy_x,
             centroid: Vec2::ZERO,
             alive: 0,
+            enemies_alive: 0,
+            global: params.intel == plugins_sdk::IntelMode::Global,
+            fights: Vec::new(),
+            last_change: (usize::MAX, usize::MAX, 0),
+            stalled: false,
             team: Vec::new(),
             planned: Vec::new(),
             decided: Vec::new(),
@@ -454,6 +530,20 @@ impl Strategy for Expert {
         self.refresh_prediction(view.step);
         let n = view.agents.len().max(1) as f32;
         self.alive = view.agents.len();
+        self.enemies_alive = view.enemies_alive as usize;
+        if self.last_change.0 != self.alive || self.last_change.1 != self.enemies_alive {
+            self.last_change = (self.alive, self.enemies_alive, view.step);
+        }
+        self.stalled =
+            view.step >= self.last_change.2 + STALL_STEPS && self.alive <= self.enemies_alive;
+        self.fights.clear();
+        for a in view.agents.iter() {
+            if let Some(m) = self.memory.get(a.me.id as usize)
+                && m.task == Task::Chase
+            {
+                self.fights.push((a.me.id, to_glam(a.me.pos), m.goal));
+            }
+        }
         self.centroid = view.agents.iter().map(|a| to_glam(a.me.pos)).sum::<Vec2>() / n;
         self.team.clear();
         self.team
@@ -616,5 +706,56 @@ mod tests {
                 .iter()
                 .all(|c| c.distance(esc) > Params::default().escape_distance)
         );
+    }
+
+    /// Three agents abreast, an enemy beyond their windows coming at them: step `step` of it.
+    fn approach(step: u32, x: f32, intel: plugins_sdk::IntelMode) -> (MatchInfo, TeamView) {
+        let mut i = info(3, "");
+        i.params.intel = intel;
+        let e = EnemyInfo {
+            id: 0,
+            pos: Vec2f::new(x, 10.0),
+            vel: Vec2f::new(-2.0, 0.0),
+            heading: std::f32::consts::PI,
+        };
+        let view = TeamView {
+            step,
+            agents: vec![
+                agent(0, 8.0, 10.0, 0.0, vec![]),
+                agent(1, 8.0, 10.8, 0.0, vec![]),
+                agent(2, 8.0, 9.2, 0.0, vec![]),
+            ]
+            .into(),
+            intel: vec![e].into(),
+            enemies_alive: 3,
+        };
+        (i, view)
+    }
+
+    #[test]
+    fn the_team_holds_for_an_enemy_coming_at_it_under_global_intel() {
+        for (intel, holds) in [
+            (plugins_sdk::IntelMode::Global, true),
+            (plugins_sdk::IntelMode::Local, false),
+        ] {
+            let (i, _) = approach(0, 12.0, intel);
+            let mut ex = Expert::new(&i).expect("creates");
+            let mut out = RVec::new();
+            for (step, x) in [(0, 12.2), (1, 12.0)] {
+                out.clear();
+                let (_, view) = approach(step, x, intel);
+                ex.decide(&view, &mut out).expect("decides");
+            }
+            for c in out.iter() {
+                assert_ne!(c.task, Task::Chase, "no enemy in its window");
+                assert_eq!(
+                    c.speed == 0.0,
+                    holds,
+                    "{intel:?}: agent {} at {}",
+                    c.id,
+                    c.speed
+                );
+            }
+        }
     }
 }
