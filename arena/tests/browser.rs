@@ -21,23 +21,12 @@ use std::{
 };
 
 use arena::replay::read_replay;
+use common::{arena_output, faulty_plugin, png_size};
 
-/// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
-fn plugin_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
+mod common;
 
 fn arena(args: &[&str]) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_arena"))
-        .arg("--plugin-dir")
-        .arg(plugin_dir())
-        .args(args)
-        .output()
-        .expect("arena runs");
+    let out = arena_output(args);
     assert!(
         out.status.success(),
         "arena {args:?} failed: {}",
@@ -138,15 +127,6 @@ fn attr(state: &[(String, String)], name: &str) -> u32 {
 }
 
 /// Width and height from a PNG's IHDR chunk.
-fn png_size(bytes: &[u8]) -> (u32, u32) {
-    assert!(
-        bytes.len() > 24 && bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
-        "not a PNG"
-    );
-    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
-    (be(16), be(20))
-}
-
 /// The browser, or `None` (with the reason printed) where the test may be skipped.
 fn chromium_or_skip() -> Option<PathBuf> {
     let exe = find_chromium();
@@ -283,11 +263,7 @@ fn tournament_html_report_renders_its_viewers_in_chromium() {
         return;
     };
     let dir = tempfile::tempdir().expect("tempdir");
-    let faulty = plugin_dir().join(format!(
-        "{}mock_faulty{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
+    let faulty = faulty_plugin();
     let cfg = dir.path().join("t.toml");
     std::fs::write(
         &cfg,

@@ -1,25 +1,9 @@
 //! The `arena` binary end to end: `match` (table and `--json`), `plugins`, and the errors a user
 //! sees for an unknown plugin or a bad parameter file.
 
-use std::{path::PathBuf, process::Command};
+use common::arena_output as arena;
 
-/// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
-fn plugin_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
-
-fn arena(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_arena"))
-        .arg("--plugin-dir")
-        .arg(plugin_dir())
-        .args(args)
-        .output()
-        .expect("arena runs")
-}
+mod common;
 
 #[test]
 fn match_json_has_winner_and_metrics_and_is_reproducible() {

@@ -10,24 +10,13 @@ use std::{
     process::{Command, Output},
 };
 
+use common::{arena_cmd, errors, faulty_plugin, text};
+
+mod common;
+
 /// Where the scaffolded crates are built: `/tmp/swarm-arena-newcomer-target` on Linux.
 fn target_dir() -> PathBuf {
     std::env::temp_dir().join("swarm-arena-newcomer-target")
-}
-
-/// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
-fn deps_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
-
-fn arena_cmd() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_arena"));
-    c.arg("--plugin-dir").arg(deps_dir());
-    c
 }
 
 fn run(cmd: &mut Command) -> Output {
@@ -42,14 +31,6 @@ fn run(cmd: &mut Command) -> Output {
 
 fn arena(args: &[&str]) -> Output {
     run(arena_cmd().args(args))
-}
-
-fn text(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn errors(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
 fn cargo(dir: &Path, args: &[&str]) -> Output {
@@ -254,11 +235,7 @@ fn new_plugin_refuses_bad_names_and_existing_directories() {
 
 #[test]
 fn check_plugin_fails_a_faulty_plugin_with_exit_code_1() {
-    let faulty = deps_dir().join(format!(
-        "{}mock_faulty{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
+    let faulty = faulty_plugin();
     let out = arena(&[
         "check-plugin",
         utf8(&faulty),

@@ -4,28 +4,13 @@
 
 use std::{
     path::{Path, PathBuf},
-    process::{Command, Output},
+    process::Output,
 };
 
 use arena::replay::read_replay;
+use common::{arena_output as arena, png_size};
 
-/// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
-fn plugin_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
-
-fn arena(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_arena"))
-        .arg("--plugin-dir")
-        .arg(plugin_dir())
-        .args(args)
-        .output()
-        .expect("arena runs")
-}
+mod common;
 
 fn ok(args: &[&str]) -> Output {
     let out = arena(args);
@@ -122,12 +107,6 @@ fn html_viewer_is_self_contained_and_embeds_every_frame() {
         .as_ref()
         .map(|e| e.blue.survivors + e.red.survivors);
     assert_eq!(Some(10 - fallen as u32), survivors);
-}
-
-fn png_size(bytes: &[u8]) -> (u32, u32) {
-    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "not a PNG");
-    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
-    (be(16), be(20))
 }
 
 #[test]

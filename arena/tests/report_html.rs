@@ -7,47 +7,24 @@
 use std::{
     collections::BTreeSet,
     path::{Path, PathBuf},
-    process::{Command, Output},
+    process::Output,
 };
 
 use arena::{replay::read_replay, tournament::rerun::safe_key};
+use common::{arena_output as run, assert_ok, faulty_plugin};
 use reports::schema::{MatchRow, Outcome, files};
 
-fn deps_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
+mod common;
 
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_arena"))
-        .arg("--plugin-dir")
-        .arg(deps_dir())
-        .args(args)
-        .output()
-        .expect("arena runs")
-}
-
+/// Asserts that `out` is a success and returns its stdout.
 fn ok(out: &Output) -> String {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    assert_ok(out);
+    common::text(out)
 }
 
 /// rush, idle and a plugin that errors at step 5, at V3 on one instance: 6 matches, 4 faulted.
 fn tournament(dir: &Path) -> PathBuf {
-    let faulty = deps_dir().join(format!(
-        "{}mock_faulty{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
+    let faulty = faulty_plugin();
     let text = format!(
         r#"name = "html"
 format = "round-robin"
@@ -298,11 +275,7 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
 #[test]
 fn a_hung_match_is_replayed_and_embedded() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let faulty = deps_dir().join(format!(
-        "{}mock_faulty{}",
-        std::env::consts::DLL_PREFIX,
-        std::env::consts::DLL_SUFFIX
-    ));
+    let faulty = faulty_plugin();
     let text = format!(
         r#"name = "hang"
 format = "round-robin"

@@ -5,39 +5,14 @@
 
 use std::{
     path::{Path, PathBuf},
-    process::{Command, Output, Stdio},
+    process::Stdio,
     time::{Duration, Instant},
 };
 
+use common::{arena_cmd as arena, arena_output as run, assert_ok as ok};
 use reports::schema::{Manifest, MatchRow, Outcome, files};
 
-fn plugin_dir() -> PathBuf {
-    std::env::current_exe()
-        .expect("current_exe")
-        .parent()
-        .expect("parent")
-        .to_owned()
-}
-
-fn arena() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_arena"));
-    c.arg("--plugin-dir").arg(plugin_dir());
-    c
-}
-
-fn run(args: &[&str]) -> Output {
-    arena().args(args).output().expect("arena runs")
-}
-
-fn ok(out: &Output) {
-    assert!(
-        out.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
+mod common;
 
 /// A round robin of rush and idle at the given scales over `seeds` instances.
 fn config(dir: &Path, name: &str, scales: &str, seeds: u32, extra: &str) -> PathBuf {
