@@ -27,7 +27,9 @@ use toolkit::{
     geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest},
-    team::{cohesive, ring_slot, slot_or_centre},
+    team::{
+        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+    },
     threat::EnemyModel,
 };
 
@@ -345,28 +347,9 @@ impl Expert {
         near.push(*tm);
         // Only allies already decided this step can shield me (their next positions are known);
         // the others may still move away.
-        let others: Vec<Vec2> = self
-            .planned
-            .iter()
-            .zip(&self.decided)
-            .filter(|(_, d)| **d)
-            .map(|(p, _)| *p)
-            .collect();
-        let mates: Vec<Vec2> = self
-            .planned
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| *k != self.current)
-            .map(|(_, p)| *p)
-            .collect();
-        let undecided: Vec<Vec2> = self
-            .team
-            .iter()
-            .zip(&self.decided)
-            .enumerate()
-            .filter(|(k, (_, d))| !**d && *k != self.current)
-            .map(|(_, (p, _))| *p)
-            .collect();
+        let others = decided_positions(&self.planned, &self.decided);
+        let mates = others_planned(&self.planned, self.current);
+        let undecided = undecided_positions(&self.team, &self.decided, self.current);
         engage(&Situation {
             params: &self.params,
             planner: &self.planner,

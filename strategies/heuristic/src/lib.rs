@@ -21,7 +21,9 @@ use toolkit::{
     geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker},
-    team::{cohesive, ring_slot, slot_or_centre},
+    team::{
+        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+    },
     threat::EnemyModel,
 };
 
@@ -199,28 +201,9 @@ impl Heuristic {
                 subgoal: to_sdk(goal),
             };
         }
-        let shields: Vec<Vec2> = self
-            .planned
-            .iter()
-            .zip(&self.decided)
-            .filter(|(_, d)| **d)
-            .map(|(p, _)| *p)
-            .collect();
-        let mates: Vec<Vec2> = self
-            .planned
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| *k != self.current)
-            .map(|(_, p)| *p)
-            .collect();
-        let undecided: Vec<Vec2> = self
-            .team
-            .iter()
-            .zip(&self.decided)
-            .enumerate()
-            .filter(|(k, (_, d))| !**d && *k != self.current)
-            .map(|(_, (p, _))| *p)
-            .collect();
+        let shields = decided_positions(&self.planned, &self.decided);
+        let mates = others_planned(&self.planned, self.current);
+        let undecided = undecided_positions(&self.team, &self.decided, self.current);
         // A long engagement without a decision is a stalemate: accept trades after PATIENCE
         // steps in contact by weighing the threat less, unless ahead in numbers (the step limit
         // then wins it, and an even trade could only lose the lead).

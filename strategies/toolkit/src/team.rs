@@ -46,6 +46,38 @@ pub fn slot_or_centre(me: Vec2, centre: Vec2, id: u32, n: u32, near: f32) -> Vec
     }
 }
 
+/// The planned next positions of the teammates already decided this step (`decided[k]`): the
+/// only ones known to stand there next step, so the only ones that can shield an agent.
+pub fn decided_positions(planned: &[Vec2], decided: &[bool]) -> Vec<Vec2> {
+    planned
+        .iter()
+        .zip(decided)
+        .filter(|(_, d)| **d)
+        .map(|(p, _)| *p)
+        .collect()
+}
+
+/// The planned positions of every teammate but the one at index `current`.
+pub fn others_planned(planned: &[Vec2], current: usize) -> Vec<Vec2> {
+    planned
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k != current)
+        .map(|(_, p)| *p)
+        .collect()
+}
+
+/// The positions (`team`) of the teammates not yet decided this step, the one at index
+/// `current` excepted.
+pub fn undecided_positions(team: &[Vec2], decided: &[bool], current: usize) -> Vec<Vec2> {
+    team.iter()
+        .zip(decided)
+        .enumerate()
+        .filter(|(k, (_, d))| !**d && *k != current)
+        .map(|(_, (p, _))| *p)
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,5 +121,23 @@ mod tests {
                 assert!(a.distance(*b) > 0.9);
             }
         }
+    }
+
+    #[test]
+    fn decided_others_and_undecided_split_the_team() {
+        let team = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(2.0, 0.0),
+        ];
+        let planned = [
+            Vec2::new(0.0, 1.0),
+            Vec2::new(1.0, 1.0),
+            Vec2::new(2.0, 1.0),
+        ];
+        let decided = [true, false, false];
+        assert_eq!(decided_positions(&planned, &decided), vec![planned[0]]);
+        assert_eq!(others_planned(&planned, 1), vec![planned[0], planned[2]]);
+        assert_eq!(undecided_positions(&team, &decided, 1), vec![team[2]]);
     }
 }
