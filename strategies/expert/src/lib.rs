@@ -26,7 +26,7 @@ use rand_chacha::ChaCha8Rng;
 use toolkit::{
     geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
-    predict::{Prediction, Tracker, escape_candidates, nearest},
+    predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale},
     team::{
         cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
     },
@@ -121,10 +121,7 @@ pub struct Expert {
 impl Expert {
     fn refresh_prediction(&mut self, step: u32) {
         let n = self.tracker.tracks().len();
-        let stale = match self.predicted_at {
-            None => true,
-            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
-        };
+        let stale = prediction_stale(self.predicted_at, n, step, self.params.subtask_steps);
         if !stale {
             return;
         }

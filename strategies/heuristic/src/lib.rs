@@ -20,7 +20,7 @@ use rand_chacha::ChaCha8Rng;
 use toolkit::{
     geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
-    predict::{Prediction, Tracker},
+    predict::{Prediction, Tracker, prediction_stale},
     team::{
         cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
     },
@@ -114,10 +114,7 @@ pub struct Heuristic {
 impl Heuristic {
     fn refresh_prediction(&mut self, step: u32) {
         let n = self.tracker.tracks().len();
-        let stale = match self.predicted_at {
-            None => true,
-            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
-        };
+        let stale = prediction_stale(self.predicted_at, n, step, self.params.subtask_steps);
         if stale {
             self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
             self.predicted_at = Some((step, n));

@@ -236,6 +236,21 @@ pub fn escape_candidates(
     out
 }
 
+/// Whether a prediction made at step `at` from `count` tracks (`predicted_at`, `None` before the
+/// first) is due for a refresh at `step` with `tracks` tracks: never made, the number of tracks
+/// changed, or `period` steps (at least one) have passed.
+pub fn prediction_stale(
+    predicted_at: Option<(u32, usize)>,
+    tracks: usize,
+    step: u32,
+    period: u32,
+) -> bool {
+    match predicted_at {
+        None => true,
+        Some((at, count)) => count != tracks || step >= at + period.max(1),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -419,5 +434,14 @@ mod tests {
         v.enemies_alive = 1;
         tr.update(&v, &local, &[]);
         assert!(tr.tracks().is_empty());
+    }
+
+    #[test]
+    fn a_prediction_is_stale_when_new_when_tracks_change_or_after_its_period() {
+        assert!(prediction_stale(None, 0, 0, 5));
+        assert!(!prediction_stale(Some((10, 2)), 2, 14, 5));
+        assert!(prediction_stale(Some((10, 2)), 2, 15, 5));
+        assert!(prediction_stale(Some((10, 2)), 3, 11, 5));
+        assert!(prediction_stale(Some((10, 2)), 2, 11, 0));
     }
 }
