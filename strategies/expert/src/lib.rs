@@ -24,6 +24,7 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
+    geometry::enemy_spawn_x,
     geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale},
@@ -463,10 +464,7 @@ impl Strategy for Expert {
             ));
         }
         let params = info.params;
-        let enemy_x = match info.side {
-            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
-            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
-        };
+        let enemy_x = enemy_spawn_x(&params, info.side);
         Ok(Expert {
             planner: Planner::new(&info.map, &params),
             map: info.map.clone(),

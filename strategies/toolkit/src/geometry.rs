@@ -1,7 +1,7 @@
 //! The arena's geometric rules (docs/rules.md) as plain functions on glam vectors.
 
 use glam::Vec2;
-use plugins_sdk::{Rect, Vec2f};
+use plugins_sdk::{Params, Rect, Side, Vec2f};
 
 /// The SDK vector as a glam vector.
 pub fn to_glam(v: Vec2f) -> Vec2 {
@@ -146,6 +146,14 @@ pub fn line_of_sight(a: Vec2, b: Vec2, rects: &[Aabb]) -> bool {
     !rects.iter().any(|r| r.hits_segment(a, b))
 }
 
+/// The x coordinate of the middle of the enemy's spawn zone, for a team playing `side`, m.
+pub fn enemy_spawn_x(params: &Params, side: Side) -> f32 {
+    match side {
+        Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
+        Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -217,5 +225,19 @@ mod tests {
             Vec2::new(3.0, 3.0),
             &[b]
         ));
+    }
+
+    #[test]
+    fn the_enemy_spawns_on_the_other_side() {
+        let p = Params::default();
+        assert_eq!(
+            enemy_spawn_x(&p, Side::Blue),
+            0.5 * (p.red_spawn_x_min + p.red_spawn_x_max)
+        );
+        assert_eq!(
+            enemy_spawn_x(&p, Side::Red),
+            0.5 * (p.blue_spawn_x_min + p.blue_spawn_x_max)
+        );
+        assert_ne!(enemy_spawn_x(&p, Side::Blue), enemy_spawn_x(&p, Side::Red));
     }
 }
