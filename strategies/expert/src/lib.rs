@@ -24,10 +24,13 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
+    geometry::enemy_spawn_x,
     geometry::{advantage, heading_of, to_glam, to_sdk, unit},
     planner::Planner,
-    predict::{Prediction, Tracker, escape_candidates, nearest},
-    team::{cohesive, ring_slot, slot_or_centre},
+    predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale},
+    team::{
+        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+    },
     threat::EnemyModel,
 };
 
@@ -119,10 +122,7 @@ pub struct Expert {
 impl Expert {
     fn refresh_prediction(&mut self, step: u32) {
         let n = self.tracker.tracks().len();
-        let stale = match self.predicted_at {
-            None => true,
-            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
-        };
+        let stale = prediction_stale(self.predicted_at, n, step, self.params.subtask_steps);
         if !stale {
             return;
         }
@@ -345,28 +345,9 @@ impl Expert {
         near.push(*tm);
         // Only allies already decided this step can shield me (their next positions are known);
         // the others may still move away.
-        let others: Vec<Vec2> = self
-            .planned
-            .iter()
-            .zip(&self.decided)
-            .filter(|(_, d)| **d)
-            .map(|(p, _)| *p)
-            .collect();
-        let mates: Vec<Vec2> = self
-            .planned
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| *k != self.current)
-            .map(|(_, p)| *p)
-            .collect();
-        let undecided: Vec<Vec2> = self
-            .team
-            .iter()
-            .zip(&self.decided)
-            .enumerate()
-            .filter(|(k, (_, d))| !**d && *k != self.current)
-            .map(|(_, (p, _))| *p)
-            .collect();
+        let others = decided_positions(&self.planned, &self.decided);
+        let mates = others_planned(&self.planned, self.current);
+        let undecided = undecided_positions(&self.team, &self.decided, self.current);
         engage(&Situation {
             params: &self.params,
             planner: &self.planner,
@@ -483,10 +464,7 @@ impl Strategy for Expert {
             ));
         }
         let params = info.params;
-        let enemy_x = match info.side {
-            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
-            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
-        };
+        let enemy_x = enemy_spawn_x(&params, info.side);
         Ok(Expert {
             planner: Planner::new(&info.map, &params),
             map: info.map.clone(),

@@ -18,10 +18,13 @@ use plugins_sdk::{
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
+    geometry::enemy_spawn_x,
     geometry::{advantage, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
-    predict::{Prediction, Tracker},
-    team::{cohesive, ring_slot, slot_or_centre},
+    predict::{Prediction, Tracker, prediction_stale},
+    team::{
+        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+    },
     threat::EnemyModel,
 };
 
@@ -112,10 +115,7 @@ pub struct Heuristic {
 impl Heuristic {
     fn refresh_prediction(&mut self, step: u32) {
         let n = self.tracker.tracks().len();
-        let stale = match self.predicted_at {
-            None => true,
-            Some((at, count)) => count != n || step >= at + self.params.subtask_steps.max(1),
-        };
+        let stale = prediction_stale(self.predicted_at, n, step, self.params.subtask_steps);
         if stale {
             self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
             self.predicted_at = Some((step, n));
@@ -199,28 +199,9 @@ impl Heuristic {
                 subgoal: to_sdk(goal),
             };
         }
-        let shields: Vec<Vec2> = self
-            .planned
-            .iter()
-            .zip(&self.decided)
-            .filter(|(_, d)| **d)
-            .map(|(p, _)| *p)
-            .collect();
-        let mates: Vec<Vec2> = self
-            .planned
-            .iter()
-            .enumerate()
-            .filter(|(k, _)| *k != self.current)
-            .map(|(_, p)| *p)
-            .collect();
-        let undecided: Vec<Vec2> = self
-            .team
-            .iter()
-            .zip(&self.decided)
-            .enumerate()
-            .filter(|(k, (_, d))| !**d && *k != self.current)
-            .map(|(_, (p, _))| *p)
-            .collect();
+        let shields = decided_positions(&self.planned, &self.decided);
+        let mates = others_planned(&self.planned, self.current);
+        let undecided = undecided_positions(&self.team, &self.decided, self.current);
         // A long engagement without a decision is a stalemate: accept trades after PATIENCE
         // steps in contact by weighing the threat less, unless ahead in numbers (the step limit
         // then wins it, and an even trade could only lose the lead).
@@ -326,10 +307,7 @@ impl Strategy for Heuristic {
             ));
         }
         let params = info.params;
-        let enemy_x = match info.side {
-            plugins_sdk::Side::Blue => 0.5 * (params.red_spawn_x_min + params.red_spawn_x_max),
-            plugins_sdk::Side::Red => 0.5 * (params.blue_spawn_x_min + params.blue_spawn_x_max),
-        };
+        let enemy_x = enemy_spawn_x(&params, info.side);
         let evolution = Evolution::default();
         Ok(Heuristic {
             planner: Planner::new(&info.map, &params),
