@@ -7,21 +7,9 @@ const TEMPLATE: &str = include_str!("assets/viewer.html");
 const CSS: &str = include_str!("assets/viewer.css");
 const JS: &str = include_str!("assets/viewer.js");
 
-/// Escapes text for HTML element content and attribute values.
-pub fn escape_html(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    for c in text.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&#39;"),
-            c => out.push(c),
-        }
-    }
-    out
-}
+/// Escapes text for HTML element content and attribute values (the reports crate's escape, so
+/// the viewer and the HTML report escape alike).
+pub use reports::html::escape as escape_html;
 
 /// JSON made safe inside `<script type="application/json">`: `<`, `>` and `&` only occur inside
 /// JSON strings, where their `\u` escapes mean the same, so no `</script>` can end the block.
