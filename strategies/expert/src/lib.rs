@@ -529,21 +529,12 @@ impl Strategy for Expert {
         self.planned.clear();
         self.planned.extend_from_slice(&self.team);
         self.models.clear();
-        for t in self.tracker.tracks() {
-            let e = EnemyInfo {
-                id: t.id,
-                pos: to_sdk(t.pos),
-                vel: to_sdk(t.vel),
-                heading: t.heading,
-            };
-            self.models.push(EnemyModel::predict(
-                &e,
-                t.active,
-                &self.team,
-                &self.planner,
-                &self.params,
-            ));
-        }
+        self.models.extend(
+            self.tracker
+                .tracks()
+                .iter()
+                .map(|t| EnemyModel::from_track(t, &self.team, &self.planner, &self.params)),
+        );
         // Agents nearest to an enemy decide first, so that those behind know where the front
         // will be (an enemy shoots the nearest of us in its sector).
         self.order.clear();

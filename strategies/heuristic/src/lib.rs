@@ -12,9 +12,7 @@
 //! seeded with the match seed of `MatchInfo`, so a match is reproducible.
 
 use glam::Vec2;
-use plugins_sdk::{
-    AgentView, Command, EnemyInfo, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView,
-};
+use plugins_sdk::{AgentView, Command, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use toolkit::{
@@ -346,21 +344,12 @@ impl Strategy for Heuristic {
         self.planned.clear();
         self.planned.extend_from_slice(&self.team);
         self.models.clear();
-        for t in self.tracker.tracks() {
-            let e = EnemyInfo {
-                id: t.id,
-                pos: to_sdk(t.pos),
-                vel: to_sdk(t.vel),
-                heading: t.heading,
-            };
-            self.models.push(EnemyModel::predict(
-                &e,
-                t.active,
-                &self.team,
-                &self.planner,
-                &self.params,
-            ));
-        }
+        self.models.extend(
+            self.tracker
+                .tracks()
+                .iter()
+                .map(|t| EnemyModel::from_track(t, &self.team, &self.planner, &self.params)),
+        );
         // Nearest to an enemy first, so that the ones behind know where the front will be.
         let mut order: Vec<(f32, usize)> = self
             .team
@@ -411,7 +400,7 @@ plugins_sdk::export_strategy!(Heuristic);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use plugins_sdk::{AgentState, RVec, Side, Vec2f};
+    use plugins_sdk::{AgentState, EnemyInfo, RVec, Side, Vec2f};
 
     fn info(seed: u64) -> MatchInfo {
         MatchInfo {

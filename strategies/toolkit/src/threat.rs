@@ -33,6 +33,22 @@ pub struct EnemyModel {
 }
 
 impl EnemyModel {
+    /// Predicts a tracked enemy (its last known state) against our `team`, as [`Self::predict`].
+    pub fn from_track(
+        t: &crate::predict::Track,
+        team: &[Vec2],
+        planner: &Planner,
+        params: &Params,
+    ) -> EnemyModel {
+        let e = EnemyInfo {
+            id: t.id,
+            pos: crate::geometry::to_sdk(t.pos),
+            vel: crate::geometry::to_sdk(t.vel),
+            heading: t.heading,
+        };
+        EnemyModel::predict(&e, t.active, team, planner, params)
+    }
+
     /// Predicts enemy `e` against our `team` (current positions); `active` says whether it has
     /// ever moved or turned.
     pub fn predict(
