@@ -23,6 +23,7 @@ pub mod highlights;
 pub mod html;
 pub mod plots;
 pub mod report;
+pub mod reproduction;
 pub mod schema;
 pub mod sprt;
 pub mod stats;

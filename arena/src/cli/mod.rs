@@ -6,6 +6,7 @@ mod new_plugin_cmd;
 mod plugins_cmd;
 mod replay_cmd;
 mod report_cmd;
+mod results_cmd;
 mod tournament_cmd;
 
 use std::{path::PathBuf, process::ExitCode};
@@ -45,6 +46,9 @@ enum Command {
     /// Write the report (report.md, tidy CSVs, plots; with --html also report.html with replay
     /// viewers) of a tournament directory.
     Report(report_cmd::ReportArgs),
+    /// Write the paper-reproduction page (Table I beside the paper's numbers, Fig. 5, Fig. 5_0)
+    /// from finished table1 / generalization / robustness runs.
+    Results(results_cmd::ResultsArgs),
 }
 
 /// Parses the command line and runs the subcommand.
@@ -62,5 +66,6 @@ pub fn run() -> Result<ExitCode> {
         Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
         Command::Tournament(args) => tournament_cmd::run(&host, args),
         Command::Report(args) => report_cmd::run(&host, args),
+        Command::Results(args) => results_cmd::run(args),
     }
 }

@@ -14,6 +14,29 @@ use serde::{Deserialize, Serialize};
 
 use crate::mlp::{HIDDEN, Head, Mlp, rows, to_vec};
 use crate::replay::Replay;
+use crate::store::{StoreError, load_weights, save_weights};
+use std::path::Path;
+
+/// Counters and random-stream position of a learner (checkpoint).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct DqnState {
+    config: DqnConfig,
+    explore_steps: u64,
+    updates: u64,
+    rng_seed: [u8; 32],
+    rng_stream: u64,
+    rng_word_pos: String,
+}
+
+fn optimizer(cfg: &DqnConfig) -> ModuleOptimizer {
+    AdamConfig::new()
+        .with_epsilon(cfg.adam_epsilon)
+        .with_grad_clipping(
+            cfg.grad_clip
+                .map(burn::optim::grad_clipping::GradientClippingConfig::Norm),
+        )
+        .init()
+}
 
 /// Hyper-parameters (SPEC §8 defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -137,13 +160,7 @@ impl Dqn {
         let infer = q.valid();
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(1);
-        let opt = AdamConfig::new()
-            .with_epsilon(cfg.adam_epsilon)
-            .with_grad_clipping(
-                cfg.grad_clip
-                    .map(burn::optim::grad_clipping::GradientClippingConfig::Norm),
-            )
-            .init();
+        let opt = optimizer(&cfg);
         Self {
             replay: Replay::new(cfg.buffer),
             cfg,
@@ -162,6 +179,96 @@ impl Dqn {
     /// The online network without gradients (for saving and inference).
     pub fn network(&self) -> &Mlp {
         &self.infer
+    }
+
+    /// Replaces the online, target and inference networks (e.g. to evaluate saved weights).
+    pub fn set_network(&mut self, q: Mlp) {
+        self.q = q.to_device(&self.dev).train();
+        self.target = self.q.valid();
+        self.infer = self.q.valid();
+    }
+
+    /// Writes the online and target networks (safetensors), the optimiser state (burnpack) and
+    /// the counters and random-stream position (JSON) into `dir`, with file names starting with
+    /// `prefix`. The replay buffer is not saved (a resumed run refills it).
+    pub fn save_checkpoint(&self, dir: &Path, prefix: &str) -> Result<(), StoreError> {
+        std::fs::create_dir_all(dir).map_err(|source| StoreError::Io {
+            path: dir.to_owned(),
+            source,
+        })?;
+        save_weights(&self.infer, &dir.join(format!("{prefix}q.safetensors")))?;
+        save_weights(
+            &self.target,
+            &dir.join(format!("{prefix}q_target.safetensors")),
+        )?;
+        let opt = format!("{prefix}q_optim.bpk");
+        self.opt
+            .save(dir.join(&opt))
+            .map_err(|e| StoreError::Weights {
+                what: dir.join(&opt).display().to_string(),
+                message: format!("{e:?}"),
+            })?;
+        let state = DqnState {
+            config: self.cfg.clone(),
+            explore_steps: self.explore_steps,
+            updates: self.updates,
+            rng_seed: self.rng.get_seed(),
+            rng_stream: self.rng.get_stream(),
+            rng_word_pos: self.rng.get_word_pos().to_string(),
+        };
+        let path = dir.join(format!("{prefix}dqn.json"));
+        let text = serde_json::to_string_pretty(&state).map_err(|source| StoreError::Manifest {
+            path: path.clone(),
+            source,
+        })?;
+        std::fs::write(&path, text).map_err(|source| StoreError::Io { path, source })
+    }
+
+    /// Restores what [`Dqn::save_checkpoint`] wrote with the same `prefix` (the configuration in
+    /// the checkpoint wins).
+    pub fn load_checkpoint(&mut self, dir: &Path, prefix: &str) -> Result<(), StoreError> {
+        let path = dir.join(format!("{prefix}dqn.json"));
+        let text = std::fs::read_to_string(&path).map_err(|source| StoreError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let st: DqnState = serde_json::from_str(&text).map_err(|source| StoreError::Manifest {
+            path: path.clone(),
+            source,
+        })?;
+        let c = st.config.clone();
+        let q = load_weights(
+            &dir.join(format!("{prefix}q.safetensors")),
+            c.obs_dim,
+            &c.hidden,
+            c.actions,
+            &self.dev,
+        )?;
+        let target = load_weights(
+            &dir.join(format!("{prefix}q_target.safetensors")),
+            c.obs_dim,
+            &c.hidden,
+            c.actions,
+            &self.plain,
+        )?;
+        let opt = format!("{prefix}q_optim.bpk");
+        self.opt = optimizer(&c)
+            .load(dir.join(&opt))
+            .map_err(|e| StoreError::Weights {
+                what: dir.join(&opt).display().to_string(),
+                message: format!("{e:?}"),
+            })?;
+        self.cfg = c;
+        self.q = q;
+        self.infer = self.q.valid();
+        self.target = target;
+        self.explore_steps = st.explore_steps;
+        self.updates = st.updates;
+        let mut rng = ChaCha8Rng::from_seed(st.rng_seed);
+        rng.set_stream(st.rng_stream);
+        rng.set_word_pos(st.rng_word_pos.parse().unwrap_or(0));
+        self.rng = rng;
+        Ok(())
     }
 
     /// Q-values of one observation.

@@ -5,16 +5,18 @@
 //! - [`replay`]: a ring replay buffer with seeded sampling.
 //! - [`maddpg`]: MADDPG with one actor shared by a team and a centralised critic.
 //! - [`dqn`]: double DQN with a target network and action masking.
+//! - [`hrl`]: the two-layer HRL runtime (task masks, subgoals, both observations).
 //! - [`action`]: mapping the actor's tanh outputs to speed and heading.
 //! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
 //!
-//! The crate depends on the plugin SDK and burn only (not on the arena), so strategy plugins can
+//! The crate depends on the plugin SDK, the strategy toolkit and burn only (not on the arena), so strategy plugins can
 //! use it for inference. See `docs/learning.md` for the design.
 #![deny(missing_docs)]
 
 pub mod action;
 pub mod dqn;
 pub mod drl;
+pub mod hrl;
 pub mod maddpg;
 pub mod mlp;
 pub mod obs;

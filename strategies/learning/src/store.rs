@@ -102,12 +102,18 @@ pub struct Manifest {
 impl Manifest {
     /// Refuses a model made for another observation layout.
     pub fn check_layout(&self) -> Result<(), StoreError> {
-        if self.obs_layout_version != OBS_LAYOUT_VERSION || self.input_dim != OBS_DIM {
+        self.check_layout_dim(OBS_DIM)
+    }
+
+    /// Refuses a model made for another observation layout or an input of another width than
+    /// `expected_dim` (the HRL layers add fields to the base observation).
+    pub fn check_layout_dim(&self, expected_dim: usize) -> Result<(), StoreError> {
+        if self.obs_layout_version != OBS_LAYOUT_VERSION || self.input_dim != expected_dim {
             return Err(StoreError::Layout {
                 found: self.obs_layout_version,
                 found_dim: self.input_dim,
                 expected: OBS_LAYOUT_VERSION,
-                expected_dim: OBS_DIM,
+                expected_dim,
             });
         }
         Ok(())

@@ -6,6 +6,8 @@ use anyhow::{Context, Result};
 use arena_train::drl::{TrainConfig, opponent, train};
 use clap::{Parser, Subcommand};
 
+mod hrl_cli;
+
 /// Swarm Arena trainer.
 #[derive(Parser, Debug)]
 #[command(name = "arena-train", version, about)]
@@ -20,6 +22,11 @@ enum Cmd {
     Drl(DrlArgs),
     /// Evaluate saved DRL weights: win rate over validation instances, both colours.
     EvalDrl(EvalArgs),
+    /// Cross-train HRL (or HRL/FB with --no-feedback): double DQN task allocation over MADDPG
+    /// path planning.
+    Hrl(hrl_cli::HrlArgs),
+    /// Evaluate saved HRL weights on test instances, both colours.
+    EvalHrl(hrl_cli::EvalHrlArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -158,6 +165,8 @@ fn run() -> Result<()> {
     let a = match cli.command {
         Cmd::Drl(a) => a,
         Cmd::EvalDrl(e) => return eval(e),
+        Cmd::Hrl(h) => return hrl_cli::run_train(h),
+        Cmd::EvalHrl(h) => return hrl_cli::run_eval(h),
     };
     let out = a
         .out

@@ -1,0 +1,44 @@
+//! `arena results`: the paper-reproduction page (Table I beside the paper's, Fig. 5, Fig. 5_0)
+//! from finished tournament directories, e.g. into `docs/reproduction.md`.
+
+use std::{path::PathBuf, process::ExitCode};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use reports::reproduction::{Inputs, write};
+
+#[derive(Args, Debug)]
+pub struct ResultsArgs {
+    /// A finished `configs/table1.toml` run directory.
+    #[arg(long, value_name = "DIR")]
+    table1: Option<PathBuf>,
+    /// A finished `configs/generalization.toml` run directory.
+    #[arg(long, value_name = "DIR")]
+    generalization: Option<PathBuf>,
+    /// A finished `configs/robustness.toml` run directory.
+    #[arg(long, value_name = "DIR")]
+    robustness: Option<PathBuf>,
+    /// The learning-curve figure to link as Fig. 4 (a path relative to the page).
+    #[arg(long, value_name = "PATH")]
+    fig4: Option<String>,
+    /// The page to write.
+    #[arg(long, value_name = "FILE", default_value = "docs/reproduction.md")]
+    out: PathBuf,
+}
+
+pub fn run(a: ResultsArgs) -> Result<ExitCode> {
+    if a.table1.is_none() && a.generalization.is_none() && a.robustness.is_none() {
+        bail!(
+            "nothing to report: pass at least one of --table1 DIR, --generalization DIR, --robustness DIR (directories written by `arena tournament`)"
+        );
+    }
+    let inputs = Inputs {
+        table1: a.table1,
+        generalization: a.generalization,
+        robustness: a.robustness,
+        fig4: a.fig4,
+    };
+    write(&inputs, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
+    println!("wrote {}", a.out.display());
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,277 @@
+//! The paper-reproduction page: Table I with our numbers beside the paper's, Fig. 5 (V9 models
+//! at V10–V20), Fig. 5_0 (message loss × sensor noise), all computed from finished tournament
+//! directories (`configs/table1.toml`, `generalization.toml`, `robustness.toml`), never typed by
+//! hand. `arena results` writes it (README, "Reproducing the paper").
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use crate::data::{Tournament, load};
+use crate::report::ReportError;
+use crate::tables::{Table1Row, table1};
+
+/// The paper's Table I win rates (%), SPEC §9: (method, opponent, [V5, V7, V9]).
+pub const PAPER_TABLE1: [(&str, &str, [f64; 3]); 10] = [
+    ("HRL", "Expert", [82.0, 84.0, 85.0]),
+    ("HRL", "Heuristic", [84.0, 82.0, 81.0]),
+    ("HRL/FB", "Expert", [53.0, 54.0, 56.0]),
+    ("HRL/FB", "Heuristic", [59.0, 54.0, 52.0]),
+    ("DRL", "Expert", [46.0, 47.0, 50.0]),
+    ("DRL", "Heuristic", [46.0, 49.0, 47.0]),
+    ("Expert", "Expert", [51.0, 50.0, 51.0]),
+    ("Expert", "Heuristic", [52.0, 48.0, 46.0]),
+    ("Heuristic", "Expert", [48.0, 52.0, 54.0]),
+    ("Heuristic", "Heuristic", [49.0, 51.0, 50.0]),
+];
+
+/// The paper's win rate (%) of `method` against `opponent` at `scale`, if it reports one.
+pub fn paper_win_rate(method: &str, opponent: &str, scale: u32) -> Option<f64> {
+    let col = match scale {
+        5 => 0,
+        7 => 1,
+        9 => 2,
+        _ => return None,
+    };
+    PAPER_TABLE1
+        .iter()
+        .find(|(m, o, _)| *m == method && *o == opponent)
+        .map(|(_, _, v)| v[col])
+}
+
+/// The opponent's name without the preset's " (opp.)" suffix.
+fn base_name(s: &str) -> &str {
+    s.strip_suffix(" (opp.)").unwrap_or(s)
+}
+
+/// Which run directories to read; any may be absent (its section then says so).
+#[derive(Clone, Debug, Default)]
+pub struct Inputs {
+    /// A finished `configs/table1.toml` run.
+    pub table1: Option<PathBuf>,
+    /// A finished `configs/generalization.toml` run.
+    pub generalization: Option<PathBuf>,
+    /// A finished `configs/robustness.toml` run.
+    pub robustness: Option<PathBuf>,
+    /// The learning-curve figure (Fig. 4) to link, relative to the page.
+    pub fig4: Option<String>,
+}
+
+fn pct(x: f64) -> String {
+    format!("{:.1}", 100.0 * x)
+}
+
+fn loaded(dir: &Option<PathBuf>) -> Result<Option<(PathBuf, Tournament)>, ReportError> {
+    match dir {
+        Some(d) => Ok(Some((d.clone(), load(d)?))),
+        None => Ok(None),
+    }
+}
+
+fn seeds_line(t: &Tournament, dir: &Path) -> String {
+    let n = t.rows.len();
+    format!(
+        "From `{}` ({} matches, configuration `{}`).\n",
+        dir.display(),
+        n,
+        t.manifest.tournament
+    )
+}
+
+/// Table I: ours (W.R. with Wilson 95 % interval, W/D/L, Re., Ti.) and the paper's W.R.
+fn table1_section(out: &mut String, dir: &Path, t: &Tournament) {
+    let rows = table1(t, false);
+    out.push_str("## Table I\n\n");
+    out.push_str(&seeds_line(t, dir));
+    out.push_str(
+        "\n| opponent | method | scale | W.R. % (95 % CI) | paper W.R. % | W / D / L | Re. | Ti. (ms) |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in &rows {
+        let opp = base_name(&r.opponent);
+        let paper = paper_win_rate(&r.method, opp, r.scale)
+            .map_or_else(|| "—".to_string(), |v| format!("{v:.0}"));
+        let _ = writeln!(
+            out,
+            "| {opp} | {} | V{} | {} [{}, {}] | {paper} | {} / {} / {} | {:.1} ± {:.1} | {:.3} |",
+            r.method,
+            r.scale,
+            pct(r.win_rate),
+            pct(r.win_rate_lo),
+            pct(r.win_rate_hi),
+            r.wins,
+            r.draws,
+            r.losses,
+            r.re_mean,
+            r.re_sd,
+            1000.0 * r.ti_mean_s
+        );
+    }
+    out.push('\n');
+    targets(out, &rows);
+}
+
+/// The paper's claims, checked cell by cell on Table I.
+fn targets(out: &mut String, rows: &[Table1Row]) {
+    let wr = |m: &str, o: &str, s: u32| {
+        rows.iter()
+            .find(|r| r.method == m && base_name(&r.opponent) == o && r.scale == s)
+            .map(|r| r.win_rate)
+    };
+    out.push_str("Targets (the paper's claims), per opponent and scale:\n\n");
+    for o in ["Expert", "Heuristic"] {
+        for s in [5, 7, 9] {
+            let (h, fb, d) = (wr("HRL", o, s), wr("HRL/FB", o, s), wr("DRL", o, s));
+            let Some(h) = h else {
+                let _ = writeln!(out, "- vs {o} V{s}: HRL not played");
+                continue;
+            };
+            let order = match (fb, d) {
+                (Some(fb), Some(d)) => format!(
+                    "; HRL > HRL/FB > DRL: {} ({} > {} > {})",
+                    if h > fb && fb > d { "yes" } else { "no" },
+                    pct(h),
+                    pct(fb),
+                    pct(d)
+                ),
+                _ => String::new(),
+            };
+            let _ = writeln!(
+                out,
+                "- vs {o} V{s}: HRL ≥ 80 %: {} ({} %){order}",
+                if h >= 0.8 { "met" } else { "missed" },
+                pct(h)
+            );
+        }
+    }
+    out.push('\n');
+}
+
+/// Fig. 5: win rate per method, opponent and scale of the generalisation run.
+fn generalization_section(out: &mut String, dir: &Path, t: &Tournament) {
+    let rows = table1(t, false);
+    out.push_str("## Fig. 5: V9 models at V10–V20\n\n");
+    out.push_str(&seeds_line(t, dir));
+    let scales: Vec<u32> = {
+        let mut s: Vec<u32> = rows.iter().map(|r| r.scale).collect();
+        s.sort_unstable();
+        s.dedup();
+        s
+    };
+    let _ = write!(out, "\nWin rate %:\n\n| method | opponent |");
+    for s in &scales {
+        let _ = write!(out, " V{s} |");
+    }
+    out.push_str("\n|---|---|");
+    out.push_str(&"---|".repeat(scales.len()));
+    out.push('\n');
+    let mut by: BTreeMap<(usize, String), BTreeMap<u32, f64>> = BTreeMap::new();
+    let order: Vec<String> = rows.iter().map(|r| r.method.clone()).collect();
+    for r in &rows {
+        let k = order.iter().position(|m| *m == r.method).unwrap_or(0);
+        by.entry((k, format!("{}|{}", r.method, base_name(&r.opponent))))
+            .or_default()
+            .insert(r.scale, r.win_rate);
+    }
+    for ((_, key), cells) in &by {
+        let (m, o) = key.split_once('|').unwrap_or((key, ""));
+        let _ = write!(out, "| {m} | {o} |");
+        for s in &scales {
+            let _ = write!(out, " {} |", cells.get(s).map_or("—".into(), |v| pct(*v)));
+        }
+        out.push('\n');
+    }
+    let _ = writeln!(
+        out,
+        "\nPlot: `{}` (win rate vs scale with 95 % bands).\n",
+        dir.join("plots/winrate_vs_scale.png").display()
+    );
+}
+
+/// Fig. 5_0: win rate of each method per sweep point (opponents pooled).
+fn robustness_section(out: &mut String, dir: &Path, t: &Tournament) {
+    let rows = table1(t, true);
+    out.push_str("## Fig. 5_0: message loss × sensor noise\n\n");
+    out.push_str(&seeds_line(t, dir));
+    let mut cells: BTreeMap<(String, String), (u32, u32)> = BTreeMap::new();
+    for r in &rows {
+        let c = cells
+            .entry((r.method.clone(), r.sweep.clone()))
+            .or_default();
+        c.0 += r.wins;
+        c.1 += r.n;
+    }
+    out.push_str("\n| method | sweep point | matches | W.R. % |\n|---|---|---|---|\n");
+    for ((m, s), (w, n)) in &cells {
+        let _ = writeln!(
+            out,
+            "| {m} | {s} | {n} | {} |",
+            pct(*w as f64 / (*n).max(1) as f64)
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nHeatmaps: `{}`.\n",
+        dir.join("plots/sweep_hrl.png").display()
+    );
+}
+
+/// Renders the page from the runs in `inputs`.
+pub fn render(inputs: &Inputs) -> Result<String, ReportError> {
+    let mut out = String::from(
+        "<!-- Generated by `arena results` from finished tournament runs; do not edit by hand. -->\n\n# Reproduction of the paper's results\n\n",
+    );
+    match loaded(&inputs.table1)? {
+        Some((d, t)) => table1_section(&mut out, &d, &t),
+        None => out.push_str("## Table I\n\nNot run (pass --table1 DIR).\n\n"),
+    }
+    if let Some(f) = &inputs.fig4 {
+        let _ = writeln!(
+            out,
+            "## Fig. 4: learning curves\n\n![learning curves]({f})\n"
+        );
+    }
+    match loaded(&inputs.generalization)? {
+        Some((d, t)) => generalization_section(&mut out, &d, &t),
+        None => out.push_str("## Fig. 5\n\nNot run (pass --generalization DIR).\n\n"),
+    }
+    match loaded(&inputs.robustness)? {
+        Some((d, t)) => robustness_section(&mut out, &d, &t),
+        None => out.push_str("## Fig. 5_0\n\nNot run (pass --robustness DIR).\n\n"),
+    }
+    Ok(out)
+}
+
+/// Renders the page and writes it to `path`.
+pub fn write(inputs: &Inputs, path: &Path) -> Result<(), ReportError> {
+    let text = render(inputs)?;
+    std::fs::write(path, text).map_err(|e| ReportError::Write {
+        path: path.to_owned(),
+        message: e.to_string(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_numbers_are_spec_section_9() {
+        assert_eq!(paper_win_rate("HRL", "Expert", 9), Some(85.0));
+        assert_eq!(paper_win_rate("HRL/FB", "Heuristic", 5), Some(59.0));
+        assert_eq!(paper_win_rate("DRL", "Expert", 7), Some(47.0));
+        assert_eq!(paper_win_rate("HRL", "Expert", 10), None);
+        assert_eq!(base_name("Expert (opp.)"), "Expert");
+    }
+
+    #[test]
+    fn a_missing_run_is_reported_not_invented() {
+        let page = render(&Inputs::default()).expect("render");
+        assert!(page.contains("Not run (pass --table1 DIR)"));
+        assert!(!page.contains("| HRL |"));
+        let err = render(&Inputs {
+            table1: Some("/nonexistent/run".into()),
+            ..Inputs::default()
+        });
+        assert!(err.is_err());
+    }
+}

@@ -1,0 +1,291 @@
+//! `hrl`: the paper's bidirectional hierarchical RL (SPEC §8, paper §III) and its HRL/FB ablation.
+//! Inference only; training is `arena-train hrl` (README, "Retraining").
+//!
+//! Every h steps each agent's upper layer (a double-DQN Q-network shared by the team) picks one
+//! of the four tasks among the feasible ones; the task fixes the subgoal (search and escape from
+//! the toolkit's trajectory prediction); every step the lower layer (a MADDPG actor shared by the
+//! team) outputs speed and heading toward it. Every agent declares its task and subgoal. The
+//! runtime is [`learning::hrl`].
+//!
+//! **Configuration** (TOML, all keys optional):
+//! - `variant = "hrl"` (default) or `"hrl-fb"`: which shipped model family;
+//! - `scale = 9`: the shipped scale to use (default: the nearest to the match's N; the
+//!   generalisation preset pins 9);
+//! - `model = "path/stem"`: own weights instead, `stem.upper.safetensors` and
+//!   `stem.lower.safetensors` with their manifests (`stem.upper.json`, `stem.lower.json`) beside
+//!   them, as `arena-train hrl --out stem` writes them.
+//!
+//! The shipped models (`models/hrl/`, `models/hrl-fb/`, V5, V7, V9) are embedded at build time
+//! with `include_bytes!`, so the plugin needs no files at run time.
+
+use std::path::{Path, PathBuf};
+
+use learning::burn::tensor::Device;
+use learning::dqn::masked_argmax;
+use learning::hrl::{HrlRuntime, LOWER_DIM, TASK_COUNT, UPPER_DIM};
+use learning::maddpg::{ACTION_DIM, Actor};
+use learning::mlp::{Head, Mlp, rows, to_vec};
+use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
+use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
+use serde::Deserialize;
+
+/// One shipped network: its manifest and weights.
+struct Net {
+    manifest: &'static str,
+    weights: &'static [u8],
+    name: &'static str,
+}
+
+/// A shipped model: variant, scale, upper and lower networks.
+struct Shipped {
+    variant: &'static str,
+    scale: u32,
+    upper: Net,
+    lower: Net,
+}
+
+macro_rules! shipped {
+    ($variant:literal, $scale:literal) => {
+        Shipped {
+            variant: $variant,
+            scale: $scale,
+            upper: Net {
+                manifest: include_str!(concat!(
+                    "../../../models/",
+                    $variant,
+                    "/v",
+                    $scale,
+                    ".upper.json"
+                )),
+                weights: include_bytes!(concat!(
+                    "../../../models/",
+                    $variant,
+                    "/v",
+                    $scale,
+                    ".upper.safetensors"
+                )),
+                name: concat!("models/", $variant, "/v", $scale, ".upper"),
+            },
+            lower: Net {
+                manifest: include_str!(concat!(
+                    "../../../models/",
+                    $variant,
+                    "/v",
+                    $scale,
+                    ".lower.json"
+                )),
+                weights: include_bytes!(concat!(
+                    "../../../models/",
+                    $variant,
+                    "/v",
+                    $scale,
+                    ".lower.safetensors"
+                )),
+                name: concat!("models/", $variant, "/v", $scale, ".lower"),
+            },
+        }
+    };
+}
+
+const SHIPPED: [Shipped; 6] = [
+    shipped!("hrl", 5),
+    shipped!("hrl", 7),
+    shipped!("hrl", 9),
+    shipped!("hrl-fb", 5),
+    shipped!("hrl-fb", 7),
+    shipped!("hrl-fb", 9),
+];
+
+/// The plugin's configuration (TOML).
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Config {
+    variant: Option<String>,
+    scale: Option<u32>,
+    model: Option<PathBuf>,
+}
+
+/// The HRL strategy of one side of one match.
+pub struct Hrl {
+    runtime: HrlRuntime,
+    upper: Mlp,
+    lower: Actor,
+    device: Device,
+    obs: Vec<f32>,
+    cmds: Vec<Command>,
+}
+
+/// The shipped model of `variant` nearest to `scale` (ties to the larger).
+fn shipped_for(variant: &str, scale: u32) -> Option<&'static Shipped> {
+    SHIPPED
+        .iter()
+        .filter(|s| s.variant == variant)
+        .min_by_key(|s| (s.scale.abs_diff(scale), u32::MAX - s.scale))
+}
+
+fn check(m: &Manifest, dim: usize, outputs: usize, what: &str) -> Result<(), String> {
+    m.check_layout_dim(dim)
+        .map_err(|e| format!("{what}: {e}"))?;
+    if m.output_dim != outputs {
+        return Err(format!(
+            "{what}: {} outputs, this build needs {outputs}; retrain it (README, \"Retraining\")",
+            m.output_dim
+        ));
+    }
+    Ok(())
+}
+
+fn load_file(
+    stem: &Path,
+    part: &str,
+    dim: usize,
+    outputs: usize,
+    device: &Device,
+) -> Result<Mlp, String> {
+    let path = PathBuf::from(format!("{}.{part}.safetensors", stem.display()));
+    let mpath = manifest_path(&path);
+    let m = Manifest::read(&mpath).map_err(|e| {
+        format!(
+            "model = {:?}: the {part} network's manifest {} is needed beside it: {e}",
+            stem,
+            mpath.display()
+        )
+    })?;
+    check(&m, dim, outputs, &path.display().to_string())?;
+    load_weights(&path, m.input_dim, &m.hidden, m.output_dim, device).map_err(|e| e.to_string())
+}
+
+fn load_shipped(net: &Net, dim: usize, outputs: usize, device: &Device) -> Result<Mlp, String> {
+    let m = Manifest::parse(net.manifest, Path::new(net.name)).map_err(|e| e.to_string())?;
+    check(&m, dim, outputs, net.name)?;
+    load_weights_bytes(
+        net.weights,
+        net.name,
+        m.input_dim,
+        &m.hidden,
+        m.output_dim,
+        device,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// Both networks for `config` at match scale N.
+fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp), String> {
+    if let Some(stem) = &config.model {
+        if config.variant.is_some() || config.scale.is_some() {
+            return Err(
+                "hrl: `model` replaces the shipped models; drop `variant` and `scale`".into(),
+            );
+        }
+        return Ok((
+            load_file(stem, "upper", UPPER_DIM, TASK_COUNT, device)?,
+            load_file(stem, "lower", LOWER_DIM, ACTION_DIM, device)?,
+        ));
+    }
+    let variant = config.variant.as_deref().unwrap_or("hrl");
+    if !matches!(variant, "hrl" | "hrl-fb") {
+        return Err(format!(
+            "hrl: unknown variant {variant:?}; use variant = \"hrl\" or \"hrl-fb\""
+        ));
+    }
+    let want = config.scale.unwrap_or(scale);
+    let s = shipped_for(variant, want).ok_or_else(|| format!("hrl: no shipped {variant} model"))?;
+    if config.scale.is_some_and(|k| k != s.scale) {
+        return Err(format!(
+            "hrl: no shipped {variant} model for scale {want}; shipped scales are 5, 7 and 9"
+        ));
+    }
+    Ok((
+        load_shipped(&s.upper, UPPER_DIM, TASK_COUNT, device)?,
+        load_shipped(&s.lower, LOWER_DIM, ACTION_DIM, device)?,
+    ))
+}
+
+impl Strategy for Hrl {
+    const NAME: &'static str = "hrl";
+    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
+    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\"";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        let config: Config = if info.config.trim().is_empty() {
+            Config::default()
+        } else {
+            toml::from_str(info.config.as_str()).map_err(|e| {
+                format!(
+                    "invalid hrl configuration (keys: variant = \"hrl\"|\"hrl-fb\", scale = 5|7|9, model = \"path/stem\"): {e}"
+                )
+            })?
+        };
+        let device = Device::flex();
+        let (upper, lower) = load(&config, info.scale, &device)?;
+        Ok(Hrl {
+            runtime: HrlRuntime::new(info),
+            upper,
+            lower: Actor::new(lower, device.clone()),
+            device,
+            obs: Vec::new(),
+            cmds: Vec::new(),
+        })
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        self.runtime.observe(view);
+        let (upper, device) = (&self.upper, &self.device);
+        self.runtime.decide_tasks(view, &mut |obs, mask| {
+            let q = to_vec(upper.forward(rows(obs.to_vec(), 1, UPPER_DIM, device), Head::Linear));
+            masked_argmax(&q, mask).unwrap_or(0)
+        });
+        self.runtime.follow_targets(view);
+        self.runtime.lower_obs(view, &mut self.obs);
+        let actions = self.lower.act(&self.obs, view.agents.len());
+        self.runtime.commands(view, &actions, &mut self.cmds);
+        out.extend(self.cmds.iter().copied());
+        Ok(())
+    }
+}
+
+plugins_sdk::export_strategy!(Hrl);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_shipped_scale_per_variant() {
+        assert_eq!(shipped_for("hrl", 3).map(|s| s.scale), Some(5));
+        assert_eq!(shipped_for("hrl", 8).map(|s| s.scale), Some(9));
+        assert_eq!(shipped_for("hrl-fb", 20).map(|s| s.scale), Some(9));
+        assert!(shipped_for("drl", 9).is_none());
+    }
+
+    #[test]
+    fn every_shipped_model_loads_and_bad_configurations_are_refused() {
+        let dev = Device::flex();
+        for v in ["hrl", "hrl-fb"] {
+            for k in [5, 7, 9] {
+                let c = Config {
+                    variant: Some(v.into()),
+                    scale: Some(k),
+                    model: None,
+                };
+                let (u, l) = load(&c, 3, &dev).expect("shipped model loads");
+                assert_eq!((u.input_dim(), l.input_dim()), (UPPER_DIM, LOWER_DIM));
+            }
+        }
+        let bad = Config {
+            variant: Some("hrl-xx".into()),
+            ..Config::default()
+        };
+        assert!(load(&bad, 9, &dev).unwrap_err().contains("unknown variant"));
+        let bad = Config {
+            scale: Some(6),
+            ..Config::default()
+        };
+        assert!(load(&bad, 9, &dev).unwrap_err().contains("shipped scales"));
+        let missing = Config {
+            model: Some("/nonexistent/stem".into()),
+            ..Config::default()
+        };
+        assert!(load(&missing, 9, &dev).unwrap_err().contains("manifest"));
+    }
+}

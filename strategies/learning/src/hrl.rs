@@ -1,0 +1,643 @@
+//! The paper's two-layer HRL runtime (SPEC §8, paper §III): shared by the `hrl` plugin
+//! (deterministic) and the trainer (exploring), so both see, mask and decode identically.
+//!
+//! - **Upper layer** (double DQN, parameters shared by the team): every h steps each agent picks
+//!   one of the four tasks of SPEC §5 from its local observation (paper eq. 10: own state,
+//!   visible allies with their declared tasks, visible enemies), infeasible tasks masked:
+//!   - chase: some visible enemy with Adv = cos θ > 0;
+//!   - support: some ally in communication range declared chasing or escaping;
+//!   - escape: some enemy visible;
+//!   - search: always.
+//! - **Subgoal** of the task (paper eq. 11): chase → the most advantageous visible enemy
+//!   (largest own advantage minus its advantage over me), followed as it moves; support → the
+//!   nearest such ally, followed; search → the nearest predicted cluster centre (eq. 14–17,
+//!   toolkit); escape → the nearest escape candidate farther than d4 from every centre (eq. 18).
+//! - **Lower layer** (MADDPG actor, shared): every step speed and heading from the observation
+//!   of eq. 5 with the subgoal; the heading output is relative to the direction of the next
+//!   waypoint ([`HrlRuntime::commands`]). The goal slot of [`crate::obs`] holds the next waypoint of the
+//!   static-map planner's path to the subgoal (ours: the learned layer steers locally, the
+//!   visibility graph says which way round an obstacle is shorter), followed by the task and the
+//!   subgoal itself.
+//!
+//! The declared task and subgoal of every agent are the chosen task and its subgoal q_i, so the
+//! arena's R_l (eq. 8) is computed from the same point the lower layer is steering to.
+
+use glam::Vec2;
+use plugins_sdk::{AgentView, Command, MatchInfo, Params, Side, Task, TeamView, Vec2f};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use toolkit::geometry::{advantage, enemy_spawn_x, heading_of, to_glam, to_sdk};
+use toolkit::planner::Planner;
+use toolkit::predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale};
+
+use crate::action::to_command;
+use crate::drl::DrlCodec;
+use crate::maddpg::ACTION_DIM;
+use crate::obs::{GOAL_SCALE, K_ALLIES, OBS_DIM, ObsEncoder, to_local};
+
+/// Number of tasks (SPEC §5).
+pub const TASK_COUNT: usize = 4;
+/// The tasks in the order of the upper layer's outputs (f = −3, −2, −1, 0).
+pub const TASKS: [Task; TASK_COUNT] = [Task::Search, Task::Escape, Task::Support, Task::Chase];
+/// Offset of the own-task one-hot in the upper observation.
+pub const UPPER_TASK_OFFSET: usize = OBS_DIM;
+/// Offset of the ally-task one-hots (one per ally slot of [`crate::obs`]).
+pub const UPPER_ALLY_TASK_OFFSET: usize = UPPER_TASK_OFFSET + TASK_COUNT;
+/// Offset of the feasibility mask (1 = allowed).
+pub const UPPER_MASK_OFFSET: usize = UPPER_ALLY_TASK_OFFSET + K_ALLIES * TASK_COUNT;
+/// Offset of the chase margin (own advantage minus the enemy's, of the best chase target).
+pub const UPPER_MARGIN_OFFSET: usize = UPPER_MASK_OFFSET + TASK_COUNT;
+/// Width of the upper layer's observation.
+pub const UPPER_DIM: usize = UPPER_MARGIN_OFFSET + 1;
+/// Offset of the task one-hot in the lower observation.
+pub const LOWER_TASK_OFFSET: usize = OBS_DIM;
+/// Offset of the subgoal (own frame, / [`GOAL_SCALE`]) and its distance in the lower observation.
+pub const LOWER_SUBGOAL_OFFSET: usize = LOWER_TASK_OFFSET + TASK_COUNT;
+/// Width of the lower layer's observation.
+pub const LOWER_DIM: usize = LOWER_SUBGOAL_OFFSET + 3;
+
+/// The output index of a task.
+pub fn task_index(t: Task) -> usize {
+    match t {
+        Task::Search => 0,
+        Task::Escape => 1,
+        Task::Support => 2,
+        Task::Chase => 3,
+    }
+}
+
+/// What an agent is doing in the current window.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Assignment {
+    /// The task.
+    pub task: Task,
+    /// The enemy (chase) or ally (support) it follows.
+    pub target: Option<u32>,
+    /// The subgoal q_i, world frame.
+    pub goal: Vec2,
+}
+
+/// One upper-layer decision, for the trainer's replay.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    /// Agent id.
+    pub id: u32,
+    /// Its upper observation ([`UPPER_DIM`]).
+    pub obs: Vec<f32>,
+    /// Its feasibility mask.
+    pub mask: [bool; TASK_COUNT],
+    /// The task index chosen.
+    pub action: usize,
+}
+
+/// The HRL runtime of one side of one match.
+#[derive(Clone, Debug)]
+pub struct HrlRuntime {
+    encoder: ObsEncoder,
+    drl: DrlCodec,
+    params: Params,
+    map: plugins_sdk::MapInfo,
+    planner: Planner,
+    tracker: Tracker,
+    prediction: Prediction,
+    predicted_at: Option<(u32, usize)>,
+    candidates: Vec<Vec2>,
+    rng: ChaCha8Rng,
+    enemy_x: f32,
+    scale: u32,
+    assigned: Vec<Option<Assignment>>,
+    /// The waypoint toward each agent's subgoal at the last [`HrlRuntime::lower_obs`], by id.
+    waypoints: Vec<Option<Vec2>>,
+}
+
+/// The visible enemy agent `a` would chase: the largest own advantage minus the enemy's
+/// advantage over `a`, among those with own advantage > 0 (ties: nearest, then id); with that
+/// margin.
+fn chase_target(a: &AgentView) -> Option<(u32, Vec2, f32)> {
+    let me = to_glam(a.me.pos);
+    let mut best: Option<(u32, Vec2, f32, f32)> = None;
+    for e in a.enemies.iter() {
+        let p = to_glam(e.pos);
+        let mine = advantage(me, a.me.heading, p);
+        if mine <= 0.0 {
+            continue;
+        }
+        let margin = mine - advantage(p, e.heading, me);
+        let d = me.distance(p);
+        let better = match best {
+            None => true,
+            Some((bid, _, bm, bd)) => {
+                margin > bm || (margin == bm && (d < bd || (d == bd && e.id < bid)))
+            }
+        };
+        if better {
+            best = Some((e.id, p, margin, d));
+        }
+    }
+    best.map(|(id, p, m, _)| (id, p, m))
+}
+
+/// The nearest ally of `a` declared chasing or escaping (ties by id).
+fn support_target(a: &AgentView) -> Option<(u32, Vec2)> {
+    let me = to_glam(a.me.pos);
+    a.allies
+        .iter()
+        .filter(|x| matches!(x.task, Task::Chase | Task::Escape))
+        .map(|x| (x.state.id, to_glam(x.state.pos)))
+        .min_by(|x, y| {
+            x.1.distance(me)
+                .total_cmp(&y.1.distance(me))
+                .then(x.0.cmp(&y.0))
+        })
+}
+
+/// Which tasks agent `a` may pick now (indices as [`TASKS`]).
+pub fn feasible(a: &AgentView) -> [bool; TASK_COUNT] {
+    [
+        true,
+        !a.enemies.is_empty(),
+        support_target(a).is_some(),
+        chase_target(a).is_some(),
+    ]
+}
+
+impl HrlRuntime {
+    /// The runtime for one side of the match `info` describes.
+    pub fn new(info: &MatchInfo) -> Self {
+        let n = info.scale.max(1) as usize;
+        Self {
+            encoder: ObsEncoder::new(&info.map, &info.params, info.scale),
+            drl: DrlCodec::new(&info.map, &info.params, info.scale),
+            params: info.params,
+            map: info.map.clone(),
+            planner: Planner::new(&info.map, &info.params),
+            tracker: Tracker::new(),
+            prediction: Prediction::default(),
+            predicted_at: None,
+            candidates: Vec::new(),
+            rng: ChaCha8Rng::seed_from_u64(info.seed ^ 0x4852_4c00),
+            enemy_x: enemy_spawn_x(&info.params, info.side),
+            scale: info.scale,
+            assigned: vec![None; n],
+            waypoints: vec![None; n],
+        }
+    }
+
+    /// A runtime for the learner of a training match (`side`, `seed` as the arena would pass).
+    pub fn for_training(
+        map: &plugins_sdk::MapInfo,
+        params: &Params,
+        scale: u32,
+        side: Side,
+        seed: u64,
+    ) -> Self {
+        Self::new(&MatchInfo {
+            scale,
+            side,
+            seed,
+            params: *params,
+            map: map.clone(),
+            config: Default::default(),
+        })
+    }
+
+    /// The codec of the critic-only features and ally slots (shared with DRL).
+    pub fn drl_codec(&self) -> &DrlCodec {
+        &self.drl
+    }
+
+    /// The current assignment of agent `id`.
+    pub fn assignment(&self, id: u32) -> Option<Assignment> {
+        self.assigned.get(id as usize).copied().flatten()
+    }
+
+    /// Whether the upper layer decides at `step` (every h steps, SPEC §5).
+    pub fn decision_step(&self, step: u32) -> bool {
+        step.is_multiple_of(self.params.subtask_steps.max(1))
+    }
+
+    /// Folds in this step's view: the enemy tracks and, when stale, the prediction and the escape
+    /// candidates (recomputed every h steps or when the number of tracks changes).
+    pub fn observe(&mut self, view: &TeamView) {
+        self.tracker
+            .update(view, &self.params, self.planner.rects());
+        let n = self.tracker.tracks().len();
+        if prediction_stale(self.predicted_at, n, view.step, self.params.subtask_steps) {
+            self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
+            let rng = &mut self.rng;
+            let mut uniform = || rng.random::<f32>();
+            self.candidates = escape_candidates(
+                self.prediction.centres(),
+                self.params.escape_distance,
+                self.params.escape_candidates,
+                &self.planner,
+                &self.map,
+                &mut uniform,
+            );
+            self.predicted_at = Some((view.step, n));
+        }
+    }
+
+    /// The upper observation of agent `a` (length [`UPPER_DIM`]).
+    pub fn upper_obs(&self, view: &TeamView, a: &AgentView, out: &mut [f32]) {
+        assert_eq!(
+            out.len(),
+            UPPER_DIM,
+            "upper observation holds UPPER_DIM floats"
+        );
+        let goal = self.drl.goal(view, a);
+        self.encoder
+            .encode(a, goal, view.enemies_alive, &mut out[..OBS_DIM]);
+        out[OBS_DIM..].fill(0.0);
+        if let Some(s) = self.assignment(a.me.id) {
+            out[UPPER_TASK_OFFSET + task_index(s.task)] = 1.0;
+        }
+        for (slot, id) in self.encoder.ally_slots(a).into_iter().enumerate() {
+            if let Some(x) = a.allies.iter().find(|x| x.state.id == id) {
+                out[UPPER_ALLY_TASK_OFFSET + slot * TASK_COUNT + task_index(x.task)] = 1.0;
+            }
+        }
+        for (k, ok) in feasible(a).into_iter().enumerate() {
+            out[UPPER_MASK_OFFSET + k] = if ok { 1.0 } else { 0.0 };
+        }
+        out[UPPER_MARGIN_OFFSET] = chase_target(a).map_or(0.0, |(_, _, m)| m * 0.5);
+    }
+
+    /// The search subgoal: the nearest predicted centre, or (no enemy ever located) a lane of the
+    /// enemy's spawn zone.
+    fn search_goal(&self, a: &AgentView) -> Vec2 {
+        let me = to_glam(a.me.pos);
+        self.prediction.nearest_centre(me).unwrap_or_else(|| {
+            let lane = (a.me.id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
+            self.planner.nearest_free(Vec2::new(self.enemy_x, lane))
+        })
+    }
+
+    /// The escape subgoal: the nearest candidate, or 3 m straight away from the nearest visible
+    /// enemy when none was found.
+    fn escape_goal(&self, a: &AgentView) -> Vec2 {
+        let me = to_glam(a.me.pos);
+        if let Some(c) = nearest(&self.candidates, me) {
+            return c;
+        }
+        let away = a
+            .enemies
+            .iter()
+            .map(|e| to_glam(e.pos))
+            .min_by(|x, y| x.distance(me).total_cmp(&y.distance(me)))
+            .map_or(Vec2::X, |e| (me - e).normalize_or(Vec2::X));
+        self.planner
+            .nearest_free(me + away * self.params.escape_distance)
+    }
+
+    /// Gives agent `a` task `TASKS[k]` (an infeasible task falls back to search) and its subgoal.
+    pub fn assign(&mut self, a: &AgentView, k: usize) {
+        let task = TASKS[k.min(TASK_COUNT - 1)];
+        let assignment = match task {
+            Task::Chase => chase_target(a).map(|(id, p, _)| Assignment {
+                task,
+                target: Some(id),
+                goal: p,
+            }),
+            Task::Support => support_target(a).map(|(id, p)| Assignment {
+                task,
+                target: Some(id),
+                goal: p,
+            }),
+            Task::Escape => (!a.enemies.is_empty()).then(|| Assignment {
+                task,
+                target: None,
+                goal: self.escape_goal(a),
+            }),
+            Task::Search => None,
+        }
+        .unwrap_or_else(|| Assignment {
+            task: Task::Search,
+            target: None,
+            goal: self.search_goal(a),
+        });
+        if let Some(slot) = self.assigned.get_mut(a.me.id as usize) {
+            *slot = Some(assignment);
+        }
+    }
+
+    /// Every agent without an assignment, or all of them at a decision step, picks a task with
+    /// `choose(upper_obs, mask) → task index`. Returns the decisions made.
+    pub fn decide_tasks(
+        &mut self,
+        view: &TeamView,
+        choose: &mut dyn FnMut(&[f32], &[bool; TASK_COUNT]) -> usize,
+    ) -> Vec<Decision> {
+        let all = self.decision_step(view.step);
+        let mut out = Vec::new();
+        let mut obs = vec![0.0; UPPER_DIM];
+        for a in view.agents.iter() {
+            if !all && self.assignment(a.me.id).is_some() {
+                continue;
+            }
+            self.upper_obs(view, a, &mut obs);
+            let mask = feasible(a);
+            let k = choose(&obs, &mask);
+            self.assign(a, k);
+            out.push(Decision {
+                id: a.me.id,
+                obs: obs.clone(),
+                mask,
+                action: k,
+            });
+        }
+        out
+    }
+
+    /// Moves the subgoals of followed targets (chase: the enemy, support: the ally) to where they
+    /// are now; a target out of sight keeps its last known point (chase falls back to the team
+    /// intel first).
+    pub fn follow_targets(&mut self, view: &TeamView) {
+        for a in view.agents.iter() {
+            let Some(mut s) = self.assignment(a.me.id) else {
+                continue;
+            };
+            match (s.task, s.target) {
+                (Task::Chase, Some(t)) => {
+                    if let Some(e) = a
+                        .enemies
+                        .iter()
+                        .find(|e| e.id == t)
+                        .or_else(|| view.intel.iter().find(|e| e.id == t))
+                    {
+                        s.goal = to_glam(e.pos);
+                    }
+                }
+                (Task::Support, Some(t)) => {
+                    if let Some(x) = a.allies.iter().find(|x| x.state.id == t) {
+                        s.goal = to_glam(x.state.pos);
+                    }
+                }
+                _ => {}
+            }
+            self.assigned[a.me.id as usize] = Some(s);
+        }
+    }
+
+    /// The lower observations of every living agent, row by row in `view.agents` order
+    /// ([`LOWER_DIM`] each).
+    pub fn lower_obs(&mut self, view: &TeamView, out: &mut Vec<f32>) {
+        out.clear();
+        out.resize(view.agents.len() * LOWER_DIM, 0.0);
+        for (i, a) in view.agents.iter().enumerate() {
+            let row = &mut out[i * LOWER_DIM..(i + 1) * LOWER_DIM];
+            let me = to_glam(a.me.pos);
+            let s = self.assignment(a.me.id);
+            let wp = s.map(|s| self.planner.next_waypoint(me, s.goal));
+            if let Some(slot) = self.waypoints.get_mut(a.me.id as usize) {
+                *slot = wp;
+            }
+            let waypoint = wp.map(to_sdk);
+            self.encoder
+                .encode(a, waypoint, view.enemies_alive, &mut row[..OBS_DIM]);
+            if let Some(s) = s {
+                row[LOWER_TASK_OFFSET + task_index(s.task)] = 1.0;
+                let d = to_local(to_sdk(s.goal) - a.me.pos, a.me.heading);
+                row[LOWER_SUBGOAL_OFFSET] = d.x / GOAL_SCALE;
+                row[LOWER_SUBGOAL_OFFSET + 1] = d.y / GOAL_SCALE;
+                row[LOWER_SUBGOAL_OFFSET + 2] = d.length() / GOAL_SCALE;
+            }
+        }
+    }
+
+    /// Distance from agent `a` to its subgoal (0 without one).
+    pub fn goal_distance(&self, a: &AgentView) -> f32 {
+        self.assignment(a.me.id)
+            .map_or(0.0, |s| s.goal.distance(to_glam(a.me.pos)))
+    }
+
+    /// The heading the lower layer's u₁ = 0 stands for: toward the agent's waypoint (its own
+    /// heading when it has none or stands on it).
+    pub fn reference_heading(&self, a: &AgentView) -> f32 {
+        let me = to_glam(a.me.pos);
+        match self.waypoints.get(a.me.id as usize).copied().flatten() {
+            Some(w) => heading_of(w - me, a.me.heading),
+            None => a.me.heading,
+        }
+    }
+
+    /// Commands for `view.agents` from lower-layer outputs (`2` per agent, same order; call
+    /// [`HrlRuntime::lower_obs`] on the same view first), each declaring its task and subgoal.
+    /// Speed `(u₀ + 1)/2 · max_speed`; heading `ψ_w + π·u₁` relative to the direction of the
+    /// waypoint ψ_w (ours: u₁ = 0 heads along the planned path, the learned part is the
+    /// deviation from it — avoidance, the angle of approach).
+    pub fn commands(&self, view: &TeamView, actions: &[f32], out: &mut Vec<Command>) {
+        out.clear();
+        for (i, a) in view.agents.iter().enumerate() {
+            let u = [actions[i * ACTION_DIM], actions[i * ACTION_DIM + 1]];
+            let (speed, heading) = to_command(u, self.reference_heading(a), self.params.max_speed);
+            let (task, subgoal) = match self.assignment(a.me.id) {
+                Some(s) => (s.task, to_sdk(s.goal)),
+                None => (Task::Search, a.me.pos),
+            };
+            out.push(Command {
+                id: a.me.id,
+                speed,
+                heading,
+                task,
+                subgoal: if subgoal.x.is_finite() && subgoal.y.is_finite() {
+                    subgoal
+                } else {
+                    Vec2f::new(a.me.pos.x, a.me.pos.y)
+                },
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use plugins_sdk::{AgentState, AllyInfo, EnemyInfo, MapInfo, RVec};
+
+    fn info() -> MatchInfo {
+        MatchInfo {
+            scale: 3,
+            side: Side::Blue,
+            seed: 5,
+            params: Params::default(),
+            map: MapInfo {
+                width: 30.0,
+                height: 20.0,
+                rects: RVec::new(),
+                circles: RVec::new(),
+            },
+            config: Default::default(),
+        }
+    }
+
+    fn agent(id: u32, x: f32, y: f32, heading: f32) -> AgentView {
+        AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(x, y),
+                vel: Vec2f::ZERO,
+                heading,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::new(x, y),
+            allies: RVec::new(),
+            enemies: RVec::new(),
+        }
+    }
+
+    fn enemy(id: u32, x: f32, y: f32, heading: f32) -> EnemyInfo {
+        EnemyInfo {
+            id,
+            pos: Vec2f::new(x, y),
+            vel: Vec2f::ZERO,
+            heading,
+        }
+    }
+
+    fn view(agents: Vec<AgentView>, intel: Vec<EnemyInfo>) -> TeamView {
+        TeamView {
+            step: 0,
+            enemies_alive: intel.len() as u32,
+            agents: agents.into_iter().collect(),
+            intel: intel.into_iter().collect(),
+        }
+    }
+
+    #[test]
+    fn masks_follow_what_is_visible() {
+        let lone = agent(0, 5.0, 5.0, 0.0);
+        assert_eq!(feasible(&lone), [true, false, false, false]);
+        // An enemy behind me: escape allowed, chase not (Adv ≤ 0).
+        let mut behind = agent(0, 5.0, 5.0, 0.0);
+        behind.enemies.push(enemy(0, 3.0, 5.0, 0.0));
+        assert_eq!(feasible(&behind), [true, true, false, false]);
+        // In front: chase allowed too.
+        let mut ahead = agent(0, 5.0, 5.0, 0.0);
+        ahead.enemies.push(enemy(0, 7.0, 5.0, 0.0));
+        assert_eq!(feasible(&ahead), [true, true, false, true]);
+        // An ally declared chasing: support allowed; one declared searching is not enough.
+        let mut mate = agent(0, 5.0, 5.0, 0.0);
+        let ally = |task| AllyInfo {
+            state: AgentState {
+                id: 1,
+                pos: Vec2f::new(6.0, 6.0),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            },
+            task,
+            subgoal: Vec2f::new(6.0, 6.0),
+        };
+        mate.allies.push(ally(Task::Search));
+        assert!(!feasible(&mate)[2]);
+        mate.allies[0] = ally(Task::Chase);
+        assert!(feasible(&mate)[2]);
+    }
+
+    #[test]
+    fn chase_picks_the_most_advantageous_enemy_not_the_nearest() {
+        let mut a = agent(0, 5.0, 5.0, 0.0);
+        // Nearest enemy faces me (margin 1 − 1 = 0); a farther one shows me its back (1 + 1).
+        a.enemies.push(enemy(0, 6.0, 5.0, std::f32::consts::PI));
+        a.enemies.push(enemy(1, 8.0, 5.0, 0.0));
+        let (id, _, m) = chase_target(&a).expect("a target");
+        assert_eq!(id, 1);
+        assert!((m - 2.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn each_task_maps_to_its_subgoal_and_infeasible_ones_fall_back_to_search() {
+        let mut rt = HrlRuntime::new(&info());
+        let mut a = agent(0, 5.0, 5.0, 0.0);
+        a.enemies.push(enemy(7, 8.0, 6.0, 0.0));
+        let v = view(vec![a.clone()], vec![enemy(7, 8.0, 6.0, 0.0)]);
+        rt.observe(&v);
+        rt.assign(&a, task_index(Task::Chase));
+        let s = rt.assignment(0).expect("assigned");
+        assert_eq!((s.task, s.target), (Task::Chase, Some(7)));
+        assert_eq!(s.goal, Vec2::new(8.0, 6.0));
+        // Search goes to the nearest predicted centre.
+        rt.assign(&a, task_index(Task::Search));
+        let s = rt.assignment(0).expect("assigned");
+        assert_eq!(s.task, Task::Search);
+        let centre = rt
+            .prediction
+            .nearest_centre(Vec2::new(5.0, 5.0))
+            .expect("centre");
+        assert_eq!(s.goal, centre);
+        // Escape: farther than d4 from every centre.
+        rt.assign(&a, task_index(Task::Escape));
+        let s = rt.assignment(0).expect("assigned");
+        assert_eq!(s.task, Task::Escape);
+        for c in rt.prediction.centres() {
+            assert!(c.distance(s.goal) > Params::default().escape_distance);
+        }
+        // Support with no ally to support: search instead.
+        rt.assign(&a, task_index(Task::Support));
+        assert_eq!(rt.assignment(0).map(|s| s.task), Some(Task::Search));
+        // The chase subgoal follows the target.
+        rt.assign(&a, task_index(Task::Chase));
+        let mut moved = a.clone();
+        moved.enemies[0].pos = Vec2f::new(9.0, 7.0);
+        let v2 = view(vec![moved], vec![enemy(7, 9.0, 7.0, 0.0)]);
+        rt.follow_targets(&v2);
+        assert_eq!(rt.assignment(0).map(|s| s.goal), Some(Vec2::new(9.0, 7.0)));
+    }
+
+    #[test]
+    fn the_chooser_never_sees_a_masked_task_chosen_and_windows_are_h_steps() {
+        let mut rt = HrlRuntime::new(&info());
+        let lone = agent(0, 5.0, 5.0, 0.0);
+        let mut v = view(vec![lone], vec![enemy(0, 25.0, 5.0, 0.0)]);
+        rt.observe(&v);
+        let masked = |_: &[f32], m: &[bool; TASK_COUNT]| {
+            crate::dqn::masked_argmax(&[0.0, 5.0, 9.0, 7.0], m).unwrap_or(0)
+        };
+        let d = rt.decide_tasks(&v, &mut { masked });
+        assert_eq!(d.len(), 1);
+        assert_eq!(
+            d[0].action, 0,
+            "only search is allowed with nothing in view"
+        );
+        assert_eq!(
+            d[0].obs[UPPER_MASK_OFFSET..UPPER_MASK_OFFSET + 4],
+            [1.0, 0.0, 0.0, 0.0]
+        );
+        assert_eq!(d[0].obs[UPPER_TASK_OFFSET..UPPER_TASK_OFFSET + 4], [0.0; 4]);
+        for step in 1..5 {
+            v.step = step;
+            assert!(rt.decide_tasks(&v, &mut { masked }).is_empty());
+        }
+        v.step = 5;
+        let d = rt.decide_tasks(&v, &mut { masked });
+        assert_eq!(d.len(), 1);
+        assert_eq!(
+            d[0].obs[UPPER_TASK_OFFSET], 1.0,
+            "own current task is observed"
+        );
+    }
+
+    #[test]
+    fn lower_observation_carries_waypoint_task_and_subgoal() {
+        let mut rt = HrlRuntime::new(&info());
+        let a = agent(0, 5.0, 5.0, 0.0);
+        let v = view(vec![a.clone()], vec![enemy(0, 15.0, 5.0, 0.0)]);
+        rt.observe(&v);
+        rt.assign(&a, 0);
+        let mut out = Vec::new();
+        rt.lower_obs(&v, &mut out);
+        assert_eq!(out.len(), LOWER_DIM);
+        assert_eq!(out[LOWER_TASK_OFFSET], 1.0);
+        let g = rt.assignment(0).expect("assigned").goal;
+        assert!(
+            (out[LOWER_SUBGOAL_OFFSET + 2] - g.distance(Vec2::new(5.0, 5.0)) / 10.0).abs() < 1e-5
+        );
+        // Empty field: the waypoint is the subgoal itself.
+        assert!((out[crate::obs::GOAL_OFFSET + 2] - out[LOWER_SUBGOAL_OFFSET + 2]).abs() < 1e-5);
+        let mut cmds = Vec::new();
+        rt.commands(&v, &[1.0, 0.0], &mut cmds);
+        assert_eq!(cmds[0].task, Task::Search);
+        assert_eq!(cmds[0].subgoal, to_sdk(g));
+        assert_eq!(cmds[0].speed, 2.0);
+    }
+}

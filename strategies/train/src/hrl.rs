@@ -1,0 +1,681 @@
+//! Cross-training HRL and HRL/FB (paper Algorithm 1, SPEC §5 and §8).
+//!
+//! Every step the lower layer (shared MADDPG actor over [`learning::hrl::LOWER_DIM`] inputs)
+//! acts with exploration noise and learns from its per-agent reward; every h steps each agent's
+//! upper layer (shared double DQN over [`learning::hrl::UPPER_DIM`] inputs) picks a task with
+//! ε-greedy among the feasible ones and learns from the window's reward:
+//!
+//! - lower, per agent and step: `R_l,i + κ·(d_i(t) − d_i(t+1))`, with R_l,i = ε1·r_a + (1 − ε1)·r_b
+//!   the arena's term for the agent's declared subgoal (eq. 8, SPEC §5) and a potential-based
+//!   shaping term on the distance d_i to its subgoal, κ = [`HrlTrainConfig::shaping`] per metre
+//!   (ours: r_b alone moves by about 1 % per step toward a far subgoal);
+//! - upper, per agent and window (eq. 13): `R_u,i = r_env + Σ_window R_l,i` for HRL, and
+//!   `R_u,i = r_env` for HRL/FB (no feedback from the lower layer), with r_env the team's
+//!   eliminations minus losses in the window.
+//!
+//! Episodes cycle through the opponents and the training instances: episode e plays opponent
+//! ⌊e/2⌋ mod k on instance ⌊e/2k⌋ mod `instances`, the learner blue on even episodes and red on
+//! odd ones, so every instance is played in both colours against every opponent. Validation and
+//! curve as for DRL ([`crate::drl`]): the learning curve holds the mean over the opponents.
+
+use std::{
+    io::Write,
+    path::{Path, PathBuf},
+    time::Instant,
+};
+
+use anyhow::{Context, Result, bail};
+use arena::{env::TrainEnv, game::Entrant};
+use learning::{
+    dqn::{Dqn, DqnConfig, DqnTransition},
+    drl::EXTRA_DIM,
+    hrl::{HrlRuntime, LOWER_DIM, TASK_COUNT, UPPER_DIM},
+    maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
+    obs::{K_ALLIES, OBS_LAYOUT_VERSION},
+    store::{Manifest, git_commit, load_weights, manifest_path, save_weights},
+};
+use plugins_sdk::{Command, Params, Side, TeamView};
+use serde::{Deserialize, Serialize};
+
+use crate::drl::{CurvePoint, EVAL_SEED0, EvalCounts};
+
+/// What to train.
+#[derive(Clone, Debug)]
+pub struct HrlTrainConfig {
+    /// Agents per team.
+    pub scale: u32,
+    /// Scenario parameters.
+    pub params: Params,
+    /// Training episodes.
+    pub episodes: u64,
+    /// Distinct training instances (SPEC §8: 100).
+    pub instances: u64,
+    /// First training seed.
+    pub train_seed0: u64,
+    /// Validation instances per opponent and evaluation (each in both colours).
+    pub eval_instances: u64,
+    /// Evaluate every this many episodes (0: only at the end).
+    pub eval_every: u64,
+    /// Learner seed.
+    pub seed: u64,
+    /// Team steps between lower-layer updates.
+    pub update_every: u64,
+    /// Checkpoint every this many episodes (0: only at the end).
+    pub checkpoint_every: u64,
+    /// Output stem, e.g. `models/hrl/v9`: writes `v9.upper.safetensors`, `v9.lower.safetensors`,
+    /// their manifests (`.json`), `v9.curve.csv` and the checkpoint `v9.checkpoint/`.
+    pub out: PathBuf,
+    /// Resume from the checkpoint.
+    pub resume: bool,
+    /// Start both layers from these trained networks (a model stem), e.g. a V9 model fine-tuned
+    /// at V5.
+    pub init: Option<PathBuf>,
+    /// HRL (true: R_u includes Σ R_l) or HRL/FB (false).
+    pub feedback: bool,
+    /// Shaping weight κ per metre of approach to the subgoal in the lower reward.
+    pub shaping: f32,
+    /// Opponent names (for the manifest).
+    pub opponent_names: Vec<String>,
+    /// The command line (for the manifest).
+    pub command: String,
+    /// Show a progress bar.
+    pub progress: bool,
+    /// Ship the networks of the best validation point instead of the last ones.
+    pub keep_best: bool,
+    /// Lower layer hyper-parameters.
+    pub maddpg: MaddpgConfig,
+    /// Upper layer hyper-parameters.
+    pub dqn: DqnConfig,
+}
+
+impl HrlTrainConfig {
+    /// SPEC defaults for scale N.
+    pub fn new(scale: u32, out: PathBuf) -> Self {
+        let mut maddpg = MaddpgConfig::new(LOWER_DIM, EXTRA_DIM, K_ALLIES);
+        maddpg.warmup = 300;
+        let mut dqn = DqnConfig::new(UPPER_DIM, TASK_COUNT);
+        dqn.epsilon_decay_steps = 100_000;
+        dqn.warmup = 500;
+        Self {
+            scale,
+            params: Params::default(),
+            episodes: 200,
+            instances: 100,
+            train_seed0: 0,
+            eval_instances: 10,
+            eval_every: 20,
+            seed: 1,
+            update_every: 2,
+            checkpoint_every: 20,
+            out,
+            resume: false,
+            init: None,
+            feedback: true,
+            shaping: 0.5,
+            opponent_names: Vec::new(),
+            command: String::new(),
+            progress: false,
+            keep_best: true,
+            maddpg,
+            dqn,
+        }
+    }
+
+    /// `out` with `suffix` appended to the file name (`models/hrl/v9` + `.upper.safetensors`).
+    pub fn path(&self, suffix: &str) -> PathBuf {
+        let mut s = self.out.clone().into_os_string();
+        s.push(suffix);
+        PathBuf::from(s)
+    }
+
+    /// The upper layer's weights.
+    pub fn upper_path(&self) -> PathBuf {
+        self.path(".upper.safetensors")
+    }
+
+    /// The lower layer's weights.
+    pub fn lower_path(&self) -> PathBuf {
+        self.path(".lower.safetensors")
+    }
+
+    /// The checkpoint directory.
+    pub fn checkpoint_dir(&self) -> PathBuf {
+        self.path(".checkpoint")
+    }
+
+    /// The learning-curve CSV.
+    pub fn curve_path(&self) -> PathBuf {
+        self.path(".curve.csv")
+    }
+}
+
+/// Both layers of a learner.
+pub struct Learners {
+    /// Lower layer (path planning).
+    pub lower: Maddpg,
+    /// Upper layer (task allocation).
+    pub upper: Dqn,
+}
+
+/// How an episode learns.
+#[derive(Clone, Copy, Debug)]
+struct Learn {
+    update_every: u64,
+    feedback: bool,
+    shaping: f32,
+}
+
+/// What a finished run reports.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HrlReport {
+    /// Learning curve.
+    pub curve: Vec<CurvePoint>,
+    /// Team steps played.
+    pub env_steps: u64,
+    /// Lower-layer updates.
+    pub lower_updates: u64,
+    /// Upper-layer updates.
+    pub upper_updates: u64,
+    /// Training wall time (evaluations excluded), s.
+    pub train_wall_s: f64,
+    /// Shipped parameters of both networks (upper first), for determinism checks.
+    pub params: Vec<Vec<f32>>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+struct RunState {
+    episode: u64,
+    env_steps: u64,
+    train_wall_s: f64,
+    curve: Vec<CurvePoint>,
+    best: Option<(f64, u64)>,
+}
+
+/// One step's share of an agent's upper-layer reward (eq. 13): the team's r_env of the step plus,
+/// for HRL (`feedback`), the agent's own lower-layer term R_l,i; HRL/FB drops the feedback.
+pub fn upper_reward(r_env: f32, r_l: f32, feedback: bool) -> f32 {
+    if feedback { r_env + r_l } else { r_env }
+}
+
+/// Per-id rows of the lower layer's inputs.
+struct Rows {
+    obs: Vec<f32>,
+    extra: Vec<f32>,
+    allies: Vec<i32>,
+    dist: Vec<f32>,
+}
+
+fn rows_by_id(rt: &mut HrlRuntime, view: &TeamView, n: usize) -> (Rows, Vec<f32>) {
+    let mut lo = Vec::new();
+    rt.lower_obs(view, &mut lo);
+    let mut extra = Vec::new();
+    rt.drl_codec().extra(view, &mut extra);
+    let slots = rt.drl_codec().ally_slots(view, K_ALLIES);
+    let mut r = Rows {
+        obs: vec![0.0; n * LOWER_DIM],
+        extra: vec![0.0; n * EXTRA_DIM],
+        allies: vec![-1; n * K_ALLIES],
+        dist: vec![0.0; n],
+    };
+    for (i, a) in view.agents.iter().enumerate() {
+        let id = a.me.id as usize;
+        r.obs[id * LOWER_DIM..(id + 1) * LOWER_DIM]
+            .copy_from_slice(&lo[i * LOWER_DIM..(i + 1) * LOWER_DIM]);
+        r.extra[id * EXTRA_DIM..(id + 1) * EXTRA_DIM]
+            .copy_from_slice(&extra[i * EXTRA_DIM..(i + 1) * EXTRA_DIM]);
+        r.allies[id * K_ALLIES..(id + 1) * K_ALLIES]
+            .copy_from_slice(&slots[i * K_ALLIES..(i + 1) * K_ALLIES]);
+        r.dist[id] = rt.goal_distance(a);
+    }
+    (r, lo)
+}
+
+/// An upper-layer decision waiting for its window to end.
+struct Pending {
+    obs: Vec<f32>,
+    action: usize,
+    reward: f32,
+}
+
+/// Plays one episode; with `learn = Some`, explores, stores transitions of both layers and
+/// updates them. Returns (learner's return: Σ per step of r_env + the mean over agents of R_l,i;
+/// result +1/0/−1; steps).
+fn episode(
+    env: &mut TrainEnv,
+    seed: u64,
+    l: &mut Learners,
+    learn: Option<Learn>,
+    steps_so_far: &mut u64,
+) -> Result<(f64, f64, u64)> {
+    let n = env.scale() as usize;
+    let mut view = env.reset(seed).context("reset")?.clone();
+    let mut rt = HrlRuntime::new(&env.match_info());
+    let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
+    let mut cmds: Vec<Command> = Vec::new();
+    let mut total = 0.0f64;
+    let mut steps = 0u64;
+    loop {
+        rt.observe(&view);
+        let upper = &mut l.upper;
+        let decisions = rt.decide_tasks(&view, &mut |o, m| {
+            let pick = if learn.is_some() {
+                upper.explore(o, m)
+            } else {
+                upper.act(o, m)
+            };
+            pick.unwrap_or(0)
+        });
+        if learn.is_some() {
+            for d in &decisions {
+                let id = d.id as usize;
+                if let Some(p) = pending[id].take() {
+                    l.upper.remember(DqnTransition {
+                        obs: p.obs,
+                        action: p.action,
+                        reward: p.reward,
+                        next_obs: d.obs.clone(),
+                        next_mask: d.mask.to_vec(),
+                        done: false,
+                    });
+                }
+                pending[id] = Some(Pending {
+                    obs: d.obs.clone(),
+                    action: d.action,
+                    reward: 0.0,
+                });
+            }
+            if !decisions.is_empty() {
+                l.upper.update();
+            }
+        }
+        rt.follow_targets(&view);
+        let (cur, lo) = rows_by_id(&mut rt, &view, n);
+        let k = view.agents.len();
+        let acts = if learn.is_some() {
+            l.lower.explore(&lo, k)
+        } else {
+            l.lower.act(&lo, k)
+        };
+        rt.commands(&view, &acts, &mut cmds);
+        let out = env.step(&cmds).context("step")?;
+        steps += 1;
+        *steps_so_far += 1;
+        let next_view = (!out.done).then(|| env.view().clone());
+        let next = next_view.as_ref().map(|v| {
+            rt.follow_targets(v);
+            rows_by_id(&mut rt, v, n).0
+        });
+        let mut rewards = vec![0.0f32; n];
+        let mut acted = vec![false; n];
+        let mut done = vec![true; n];
+        let mut actions = vec![0.0f32; n * ACTION_DIM];
+        for (i, a) in view.agents.iter().enumerate() {
+            let id = a.me.id as usize;
+            actions[id * ACTION_DIM..(id + 1) * ACTION_DIM]
+                .copy_from_slice(&acts[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        }
+        let mut r_l_sum = 0.0f64;
+        for s in &out.agents {
+            let id = s.id as usize;
+            acted[id] = true;
+            let alive_next = !s.eliminated && !out.done;
+            done[id] = !alive_next;
+            let shaping = match (&next, learn) {
+                (Some(nx), Some(c)) if alive_next => c.shaping * (cur.dist[id] - nx.dist[id]),
+                _ => 0.0,
+            };
+            rewards[id] = s.r_l as f32 + shaping;
+            r_l_sum += s.r_l;
+            if let (Some(c), Some(p)) = (learn, pending[id].as_mut()) {
+                p.reward += upper_reward(out.r_env as f32, s.r_l as f32, c.feedback);
+                if !alive_next {
+                    let p = pending[id].take().expect("pending decision");
+                    l.upper.remember(DqnTransition {
+                        obs: p.obs,
+                        action: p.action,
+                        reward: p.reward,
+                        next_obs: vec![0.0; UPPER_DIM],
+                        next_mask: vec![true; TASK_COUNT],
+                        done: true,
+                    });
+                }
+            }
+        }
+        total += out.r_env + r_l_sum / out.agents.len().max(1) as f64;
+        if let Some(c) = learn {
+            let (next_obs, next_extra, next_allies) = match &next {
+                Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
+                None => (
+                    vec![0.0; n * LOWER_DIM],
+                    vec![0.0; n * EXTRA_DIM],
+                    vec![-1; n * K_ALLIES],
+                ),
+            };
+            l.lower.remember(TeamTransition {
+                obs: cur.obs,
+                extra: cur.extra,
+                actions,
+                rewards,
+                acted,
+                done,
+                allies: cur.allies,
+                next_obs,
+                next_extra,
+                next_allies,
+            });
+            if (*steps_so_far).is_multiple_of(c.update_every.max(1)) {
+                l.lower.update();
+            }
+        }
+        match next_view {
+            Some(v) => view = v,
+            None => return Ok((total, out.result_for(env.side()), steps)),
+        }
+    }
+}
+
+/// The deterministic learner on `instances` validation instances from [`EVAL_SEED0`] against
+/// every opponent, both colours: (win rate with draws ½, mean return, sd), averaged over all
+/// matches.
+pub fn evaluate(
+    l: &mut Learners,
+    scale: u32,
+    params: Params,
+    opponents: &[Entrant],
+    instances: u64,
+) -> Result<(f64, f64, f64)> {
+    let mut score = 0.0;
+    let mut returns = Vec::new();
+    let mut dummy = 0;
+    for opp in opponents {
+        for i in 0..instances {
+            for side in [Side::Blue, Side::Red] {
+                let mut env = TrainEnv::new(scale, params, side, opp.clone());
+                let (ret, result, _) = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
+                score += 0.5 * (result + 1.0);
+                returns.push(ret);
+            }
+        }
+    }
+    let k = returns.len().max(1) as f64;
+    let mean = returns.iter().sum::<f64>() / k;
+    let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
+    Ok((score / k, mean, var.sqrt()))
+}
+
+/// Win / draw / loss counts of the deterministic learner on instances `seed0 ..`, both colours.
+pub fn evaluate_detailed(
+    l: &mut Learners,
+    scale: u32,
+    params: Params,
+    opponent: &Entrant,
+    seed0: u64,
+    instances: u64,
+) -> Result<EvalCounts> {
+    let mut c = EvalCounts::default();
+    let mut dummy = 0;
+    for i in 0..instances {
+        for side in [Side::Blue, Side::Red] {
+            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
+            let (_, result, _) = episode(&mut env, seed0 + i, l, None, &mut dummy)?;
+            c.matches += 1;
+            match result {
+                r if r > 0.0 => c.wins += 1,
+                r if r < 0.0 => c.losses += 1,
+                _ => c.draws += 1,
+            }
+        }
+    }
+    Ok(c)
+}
+
+/// Fresh learners for `cfg` (the lower buffer holds 1e5 agent transitions, SPEC §8).
+pub fn learners(cfg: &HrlTrainConfig) -> Learners {
+    let mut mcfg = cfg.maddpg.clone();
+    mcfg.buffer = mcfg.buffer.div_ceil(cfg.scale.max(1) as usize);
+    Learners {
+        lower: Maddpg::new(mcfg, cfg.seed),
+        upper: Dqn::new(cfg.dqn.clone(), cfg.seed.wrapping_add(1_000_003)),
+    }
+}
+
+/// Loads shipped or saved weights (`stem.upper.safetensors`, `stem.lower.safetensors`) into
+/// learners for evaluation.
+pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
+    let mut l = learners(cfg);
+    let dev = l.lower.actor().device().clone();
+    let up = PathBuf::from(format!("{}.upper.safetensors", stem.display()));
+    let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
+    let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
+        .with_context(|| format!("reading {}", up.display()))?;
+    let a = load_weights(&lo, LOWER_DIM, &cfg.maddpg.hidden, ACTION_DIM, &dev)
+        .with_context(|| format!("reading {}", lo.display()))?;
+    l.upper.set_network(q);
+    l.lower.set_actor(a);
+    Ok(l)
+}
+
+fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
+    let mut f =
+        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
+    writeln!(
+        f,
+        "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise"
+    )?;
+    for p in curve {
+        writeln!(
+            f,
+            "{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4}",
+            p.episode,
+            p.env_steps,
+            p.updates,
+            p.wall_s,
+            p.win_rate,
+            p.return_mean,
+            p.return_sd,
+            p.noise
+        )?;
+    }
+    Ok(())
+}
+
+/// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
+pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
+    if cfg.scale == 0 {
+        bail!("--scale must be at least 1");
+    }
+    if opponents.is_empty() {
+        bail!("no opponent: pass --vs NAME[,NAME…]");
+    }
+    if let Some(dir) = cfg.out.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let commit = git_commit();
+    let mut l = match (&cfg.init, cfg.resume) {
+        (Some(stem), false) => {
+            load_learners(cfg, stem).with_context(|| format!("starting from {}", stem.display()))?
+        }
+        _ => learners(cfg),
+    };
+    let mut state = RunState {
+        episode: 0,
+        env_steps: 0,
+        train_wall_s: 0.0,
+        curve: Vec::new(),
+        best: None,
+    };
+    let ck = cfg.checkpoint_dir();
+    if cfg.resume {
+        l.lower
+            .load_checkpoint(&ck.join("lower"))
+            .with_context(|| format!("resuming the lower layer from {}", ck.display()))?;
+        l.upper
+            .load_checkpoint(&ck, "upper_")
+            .with_context(|| format!("resuming the upper layer from {}", ck.display()))?;
+        let p = ck.join("run.json");
+        let text =
+            std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
+        state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+    }
+    let bar = if cfg.progress {
+        let b = indicatif::ProgressBar::new(cfg.episodes);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:30}] {pos}/{len} episodes (eta {eta}) {msg}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b.set_position(state.episode);
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let save_checkpoint = |l: &Learners, state: &RunState| -> Result<()> {
+        l.lower
+            .save_checkpoint(&ck.join("lower"))
+            .with_context(|| format!("writing checkpoint {}", ck.display()))?;
+        l.upper
+            .save_checkpoint(&ck, "upper_")
+            .with_context(|| format!("writing checkpoint {}", ck.display()))?;
+        let p = ck.join("run.json");
+        std::fs::write(&p, serde_json::to_string_pretty(state)?)
+            .with_context(|| format!("writing {}", p.display()))?;
+        Ok(())
+    };
+    let learn = Learn {
+        update_every: cfg.update_every,
+        feedback: cfg.feedback,
+        shaping: cfg.shaping,
+    };
+    let k = opponents.len() as u64;
+    while state.episode < cfg.episodes {
+        let ep = state.episode;
+        let side = if ep.is_multiple_of(2) {
+            Side::Blue
+        } else {
+            Side::Red
+        };
+        let opp = &opponents[((ep / 2) % k) as usize];
+        let seed = cfg.train_seed0 + (ep / (2 * k)) % cfg.instances.max(1);
+        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opp.clone());
+        let t0 = Instant::now();
+        episode(&mut env, seed, &mut l, Some(learn), &mut state.env_steps)
+            .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
+        state.train_wall_s += t0.elapsed().as_secs_f64();
+        state.episode += 1;
+        bar.inc(1);
+        let last = state.episode == cfg.episodes;
+        if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
+            let (wr, mean, sd) =
+                evaluate(&mut l, cfg.scale, cfg.params, opponents, cfg.eval_instances)?;
+            state.curve.push(CurvePoint {
+                episode: state.episode,
+                env_steps: state.env_steps,
+                updates: l.lower.updates,
+                wall_s: state.train_wall_s,
+                win_rate: wr,
+                return_mean: mean,
+                return_sd: sd,
+                noise: l.upper.epsilon(),
+            });
+            bar.set_message(format!(
+                "val win {:.0}% return {mean:.1}±{sd:.1} ε {:.2}",
+                100.0 * wr,
+                l.upper.epsilon()
+            ));
+            write_curve(&cfg.curve_path(), &state.curve)?;
+            if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
+                state.best = Some((wr, state.episode));
+                std::fs::create_dir_all(&ck)
+                    .with_context(|| format!("creating {}", ck.display()))?;
+                save_weights(l.upper.network(), &ck.join("best_upper.safetensors"))
+                    .context("writing the best upper network")?;
+                save_weights(&l.lower.actor().net, &ck.join("best_lower.safetensors"))
+                    .context("writing the best lower network")?;
+            }
+        }
+        if (cfg.checkpoint_every > 0 && state.episode.is_multiple_of(cfg.checkpoint_every)) || last
+        {
+            save_checkpoint(&l, &state)?;
+        }
+    }
+    bar.finish();
+    let mut shipped_win_rate = state.curve.last().map(|p| p.win_rate);
+    let mut shipped_episode = state.episode;
+    if let (true, Some((wr, ep))) = (cfg.keep_best, state.best) {
+        let dev = l.lower.actor().device().clone();
+        let up = ck.join("best_upper.safetensors");
+        let lo = ck.join("best_lower.safetensors");
+        let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
+            .with_context(|| format!("reading {}", up.display()))?;
+        let a = load_weights(&lo, LOWER_DIM, &cfg.maddpg.hidden, ACTION_DIM, &dev)
+            .with_context(|| format!("reading {}", lo.display()))?;
+        l.upper.set_network(q);
+        l.lower.set_actor(a);
+        shipped_win_rate = Some(wr);
+        shipped_episode = ep;
+    }
+    let algorithm = if cfg.feedback { "hrl" } else { "hrl-fb" };
+    let manifest = |network: &str, input_dim, hidden: &[usize], output_dim, updates| Manifest {
+        algorithm: algorithm.into(),
+        network: network.into(),
+        obs_layout_version: OBS_LAYOUT_VERSION,
+        input_dim,
+        hidden: hidden.to_vec(),
+        output_dim,
+        scale: cfg.scale,
+        opponent: cfg.opponent_names.join(","),
+        seed: cfg.seed,
+        train_seeds: [cfg.train_seed0, cfg.train_seed0 + cfg.instances.max(1) - 1],
+        eval_seeds: [EVAL_SEED0, EVAL_SEED0 + cfg.eval_instances.max(1) - 1],
+        episodes: shipped_episode,
+        env_steps: state.env_steps,
+        updates,
+        git_commit: commit.clone(),
+        wall_time_s: state.train_wall_s,
+        command: cfg.command.clone(),
+        eval_win_rate: shipped_win_rate,
+    };
+    let actor = l.lower.actor();
+    for (path, net, m) in [
+        (
+            cfg.upper_path(),
+            l.upper.network(),
+            manifest(
+                "upper",
+                UPPER_DIM,
+                &cfg.dqn.hidden,
+                TASK_COUNT,
+                l.upper.updates,
+            ),
+        ),
+        (
+            cfg.lower_path(),
+            &actor.net,
+            manifest(
+                "lower",
+                LOWER_DIM,
+                &cfg.maddpg.hidden,
+                ACTION_DIM,
+                l.lower.updates,
+            ),
+        ),
+    ] {
+        save_weights(net, &path).with_context(|| format!("writing {}", path.display()))?;
+        let mp = manifest_path(&path);
+        m.write(&mp)
+            .with_context(|| format!("writing {}", mp.display()))?;
+    }
+    let mut params = l.upper.network().flat_params();
+    params.extend(actor.net.flat_params());
+    Ok(HrlReport {
+        curve: state.curve,
+        env_steps: state.env_steps,
+        lower_updates: l.lower.updates,
+        upper_updates: l.upper.updates,
+        train_wall_s: state.train_wall_s,
+        params,
+    })
+}
