@@ -8,7 +8,9 @@
 //! - lower, per agent and step: `R_l,i + κ·(d_i(t) − d_i(t+1))`, with R_l,i = ε1·r_a + (1 − ε1)·r_b
 //!   the arena's term for the agent's declared subgoal (eq. 8, SPEC §5) and a potential-based
 //!   shaping term on the distance d_i to its subgoal, κ = [`HrlTrainConfig::shaping`] per metre
-//!   (ours: r_b alone moves by about 1 % per step toward a far subgoal);
+//!   (ours: r_b alone moves by about 1 % per step toward a far subgoal), plus, with
+//!   [`HrlTrainConfig::combat`] > 0, that weight times the agent's own kills minus 1 if it is
+//!   eliminated (ours, off by default: the paper's lower layer only plans paths);
 //! - upper, per agent and window (eq. 13): `R_u,i = r_env + Σ_window R_l,i` for HRL, and
 //!   `R_u,i = r_env` for HRL/FB (no feedback from the lower layer), with r_env the team's
 //!   eliminations minus losses in the window.
@@ -74,6 +76,9 @@ pub struct HrlTrainConfig {
     pub feedback: bool,
     /// Shaping weight κ per metre of approach to the subgoal in the lower reward.
     pub shaping: f32,
+    /// Weight of the agent's own combat outcome (its kills minus 1 if it is eliminated) in the
+    /// lower reward; 0 is the paper's pure path-planning R_l.
+    pub combat: f32,
     /// Opponent names (for the manifest).
     pub opponent_names: Vec<String>,
     /// The command line (for the manifest).
@@ -112,6 +117,7 @@ impl HrlTrainConfig {
             init: None,
             feedback: true,
             shaping: 0.5,
+            combat: 0.0,
             opponent_names: Vec::new(),
             command: String::new(),
             progress: false,
@@ -163,6 +169,7 @@ struct Learn {
     update_every: u64,
     feedback: bool,
     shaping: f32,
+    combat: f32,
 }
 
 /// What a finished run reports.
@@ -324,7 +331,10 @@ fn episode(
                 (Some(nx), Some(c)) if alive_next => c.shaping * (cur.dist[id] - nx.dist[id]),
                 _ => 0.0,
             };
-            rewards[id] = s.r_l as f32 + shaping;
+            let combat = learn.map_or(0.0, |c| {
+                c.combat * (s.kills as f32 - if s.eliminated { 1.0 } else { 0.0 })
+            });
+            rewards[id] = s.r_l as f32 + shaping + combat;
             r_l_sum += s.r_l;
             if let (Some(c), Some(p)) = (learn, pending[id].as_mut()) {
                 p.reward += upper_reward(out.r_env as f32, s.r_l as f32, c.feedback);
@@ -548,6 +558,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         update_every: cfg.update_every,
         feedback: cfg.feedback,
         shaping: cfg.shaping,
+        combat: cfg.combat,
     };
     let k = opponents.len() as u64;
     while state.episode < cfg.episodes {

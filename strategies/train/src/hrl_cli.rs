@@ -82,6 +82,10 @@ pub struct HrlArgs {
     /// Shaping weight κ per metre of approach to the subgoal in the lower reward.
     #[arg(long, default_value_t = 0.5)]
     shaping: f32,
+    /// Weight of the agent's own kills minus its elimination in the lower reward (0: the
+    /// paper's pure path-planning R_l).
+    #[arg(long, default_value_t = 0.0)]
+    combat: f32,
     /// Output stem (writes STEM.upper.safetensors, STEM.lower.safetensors, manifests,
     /// STEM.curve.csv, STEM.checkpoint/). Default: models/hrl/v<scale> (models/hrl-fb/… with
     /// --no-feedback).
@@ -125,6 +129,7 @@ pub fn run_train(a: HrlArgs) -> Result<()> {
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.dqn.epsilon_decay_steps = a.epsilon_decay_steps;
     cfg.shaping = a.shaping;
+    cfg.combat = a.combat;
     cfg.resume = a.resume;
     cfg.init = a.init.clone();
     cfg.progress = !a.quiet;

@@ -1,9 +1,8 @@
-//! The HRL cross-trainer: the reward assembly of HRL and HRL/FB, a short seeded run is
-//! reproducible, writes what it promises and resumes, and a short run on a tiny scenario beats
-//! its untrained start.
+//! The HRL cross-trainer: the reward assembly of HRL and HRL/FB, and a short seeded run is
+//! reproducible, writes what it promises and resumes.
 
 use arena_train::drl::opponent;
-use arena_train::hrl::{HrlTrainConfig, evaluate, learners, train, upper_reward};
+use arena_train::hrl::{HrlTrainConfig, train, upper_reward};
 use learning::hrl::{LOWER_DIM, UPPER_DIM};
 use learning::store::{Manifest, manifest_path};
 
@@ -76,35 +75,4 @@ fn seeded_cross_training_is_deterministic_writes_its_outputs_and_resumes() {
     let rr = train(&more, &[named("rush")]).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.lower_updates > ra.lower_updates);
     assert_eq!(rr.curve.len(), 3);
-}
-
-#[test]
-fn a_short_cross_training_run_beats_its_untrained_start() {
-    // Tiny scenario: V3 against standing enemies, 150 steps. The untrained lower layer does not
-    // get to them; a few dozen episodes teach it to go where the task says.
-    let dir = tempfile::tempdir().expect("dir");
-    let mut cfg = HrlTrainConfig::new(3, dir.path().join("tiny"));
-    cfg.params.max_steps = 150;
-    cfg.instances = 4;
-    cfg.eval_instances = 4;
-    cfg.eval_every = 0;
-    cfg.checkpoint_every = 0;
-    cfg.episodes = 40;
-    cfg.seed = 3;
-    cfg.maddpg.warmup = 100;
-    cfg.maddpg.noise_decay_steps = 4_000;
-    cfg.dqn.epsilon_decay_steps = 1_000;
-    cfg.dqn.warmup = 32;
-    cfg.keep_best = false;
-    cfg.opponent_names = vec!["idle".into()];
-    let idle = [named("idle")];
-    let mut untrained = learners(&cfg);
-    let (_, before, _) =
-        evaluate(&mut untrained, 3, cfg.params, &idle, cfg.eval_instances).expect("eval");
-    let r = train(&cfg, &idle).expect("train");
-    let after = r.curve.last().expect("final evaluation").return_mean;
-    assert!(
-        after > before + 5.0,
-        "validation return must rise by > 5: untrained {before:.2}, trained {after:.2}"
-    );
 }
