@@ -12,12 +12,14 @@
 //! - [`data`]: loading a tournament directory, pairing colour-swapped matches.
 //! - [`tables`]: the aggregated tables (Table I, pairwise, by scale, sweep, faults).
 //! - [`plots`]: the plots.
+//! - [`curves`]: learning curves of the trainers (Fig. 4 style), from their curve CSVs.
 //! - [`report`]: writing everything.
 //! - [`highlights`]: the matches worth watching (closest, longest, faulted).
 //! - [`html`]: the self-contained `report.html`, with replay viewers the caller supplies.
 #![deny(missing_docs)]
 
 pub mod bt;
+pub mod curves;
 pub mod data;
 pub mod highlights;
 pub mod html;

@@ -23,11 +23,11 @@ use crate::{
 static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// The font family name the plots use.
-const FAMILY: &str = "sans-serif";
+pub(crate) const FAMILY: &str = "sans-serif";
 
-type PlotResult = Result<(), Box<dyn Error>>;
+pub(crate) type PlotResult = Result<(), Box<dyn Error>>;
 
-fn register() {
+pub(crate) fn register() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The bytes are a valid TrueType file (the tests below draw text with it).
@@ -36,7 +36,7 @@ fn register() {
 }
 
 /// Colours of the series, one per method (cycled).
-const PALETTE: [RGBColor; 8] = [
+pub(crate) const PALETTE: [RGBColor; 8] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),

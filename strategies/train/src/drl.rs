@@ -1,15 +1,22 @@
-//! Training the single-layer DRL strategy (shared MADDPG actor) against one opponent.
+//! Training the single-layer DRL strategy (shared MADDPG actor) against one opponent or a mix.
 //!
-//! Episodes cycle through the training instances (seeds `train_seed0 ..`), the learner plays
-//! blue on even episodes and red on odd ones. Every `eval_every` episodes the deterministic actor
-//! plays every validation instance (seeds from [`EVAL_SEED0`], disjoint from training seeds)
-//! in both colours; the learning curve gets the win rate (draws ½) and the mean ± sd of the
-//! learner's return across those instances (the paper's Fig. 4 style).
+//! The opponent is one strategy or a mix of k (`--vs expert,heuristic`). Episode e plays
+//! opponent ⌊e/2⌋ mod k on training instance ⌊e/(2k)⌋ mod `instances` (seeds `train_seed0 ..`),
+//! the learner blue on even episodes and red on odd ones: every instance is played in both
+//! colours against every opponent of the mix, one after the other (with k = 1 this is the
+//! single-opponent schedule). Every `eval_every` episodes the deterministic actor plays every
+//! validation instance (seeds from [`EVAL_SEED0`], disjoint from training seeds) in both
+//! colours against every opponent; the learning curve gets the win rate (draws ½, the mean over
+//! the opponents, each opponent's own at the end of the row) and the mean ± sd of the learner's
+//! return across all those matches (the paper's Fig. 4 style).
 //!
 //! Per-agent training reward at each step (ours, see docs/learning.md):
-//! `r_i = r_env + ε1·r_a,i + κ·(d_i(t) − d_i(t+1))`, with r_env the team's eliminations minus
-//! losses of the step (SPEC §5), r_a,i = −1 on a collision event, and a potential-based shaping
-//! term on the distance d_i to the nearest enemy of the team intel, κ = [`SHAPING`] per metre.
+//! `r_i = r_env + ε1·r_a,i + κ·(d_i(t) − d_i(t+1)) + w_k·(kills_i − died_i)`, with r_env the
+//! team's eliminations minus losses of the step (SPEC §5), r_a,i = −1 on a collision event, a
+//! potential-based shaping term on the distance d_i to the nearest enemy of the team intel,
+//! κ = [`SHAPING`] per metre, and a per-agent term crediting the agent's own eliminations and
+//! charging its own loss, w_k = [`TrainConfig::kill_weight`] (default [`KILL_WEIGHT`]; 0 gives
+//! the first shipped set's reward).
 
 use std::{
     io::Write,
@@ -33,6 +40,9 @@ use serde::{Deserialize, Serialize};
 pub const EVAL_SEED0: u64 = 1_000_000;
 /// Shaping weight κ per metre of approach to the nearest known enemy.
 pub const SHAPING: f32 = 0.1;
+/// Default weight of the per-agent kill/death term: +w per enemy the agent's own shots
+/// eliminated, −w when the agent itself is eliminated.
+pub const KILL_WEIGHT: f32 = 1.0;
 
 /// What to train.
 #[derive(Clone, Debug)]
@@ -69,6 +79,8 @@ pub struct TrainConfig {
     pub progress: bool,
     /// Ship the actor of the best validation point instead of the last one.
     pub keep_best: bool,
+    /// Weight w_k of the per-agent kill/death reward term (0: team-shared r_env only).
+    pub kill_weight: f32,
     /// MADDPG hyper-parameters.
     pub maddpg: MaddpgConfig,
 }
@@ -95,6 +107,7 @@ impl TrainConfig {
             command: String::new(),
             progress: false,
             keep_best: true,
+            kill_weight: KILL_WEIGHT,
             maddpg,
         }
     }
@@ -155,6 +168,39 @@ struct RunState {
     curve: Vec<CurvePoint>,
     #[serde(default)]
     best: Option<(f64, u64)>,
+    /// Per evaluation, the win rate against each opponent of the mix (curve order).
+    #[serde(default)]
+    per_opponent: Vec<Vec<f64>>,
+}
+
+/// One opponent of the training mix: its name (for the curve's columns) and the entrant.
+#[derive(Clone)]
+pub struct Opponent {
+    /// Name as given to `--vs`.
+    pub name: String,
+    /// The strategy and its configuration.
+    pub entrant: Entrant,
+}
+
+impl std::fmt::Debug for Opponent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Opponent")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
+    }
+}
+
+/// Validation of one actor against a mix: per-opponent win rates and the pooled returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MixEval {
+    /// Mean over the opponents of the win rate (draws ½).
+    pub win_rate: f64,
+    /// Win rate (draws ½) against each opponent, in mix order.
+    pub per_opponent: Vec<f64>,
+    /// Mean learner return over all matches.
+    pub return_mean: f64,
+    /// Its standard deviation over all matches.
+    pub return_sd: f64,
 }
 
 /// Rows laid out by agent id (N rows); agents that are not alive keep zero rows.
@@ -196,6 +242,7 @@ fn episode(
     m: &mut Maddpg,
     learn: bool,
     update_every: u64,
+    kill_weight: f32,
     steps_so_far: &mut u64,
 ) -> Result<(f64, f64, u64)> {
     let n = env.scale() as usize;
@@ -246,7 +293,9 @@ fn episode(
                 _ => 0.0,
             };
             let r_a = if s.collided { -1.0 } else { 0.0 };
-            rewards[id] = out.r_env as f32 + params.avoidance_weight * r_a + shaping;
+            let own = s.kills as f32 - if s.eliminated { 1.0 } else { 0.0 };
+            rewards[id] =
+                out.r_env as f32 + params.avoidance_weight * r_a + shaping + kill_weight * own;
         }
         let active = out.agents.len().max(1) as f64;
         total += rewards.iter().map(|&r| r as f64).sum::<f64>() / active;
@@ -285,7 +334,48 @@ fn episode(
     }
 }
 
-/// Plays every validation instance in both colours with the deterministic actor.
+/// Plays every validation instance in both colours with the deterministic actor; the return
+/// counts the per-agent kill/death term with weight `kill_weight`.
+/// Returns (win rate with draws ½, the returns of every match).
+fn validate(
+    m: &mut Maddpg,
+    scale: u32,
+    params: Params,
+    opponent: &Entrant,
+    instances: u64,
+    kill_weight: f32,
+) -> Result<(f64, Vec<f64>)> {
+    let mut score = 0.0;
+    let mut returns = Vec::new();
+    let mut dummy = 0u64;
+    for i in 0..instances {
+        for side in [Side::Blue, Side::Red] {
+            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
+            let (ret, result, _) = episode(
+                &mut env,
+                EVAL_SEED0 + i,
+                m,
+                false,
+                1,
+                kill_weight,
+                &mut dummy,
+            )?;
+            score += 0.5 * (result + 1.0);
+            returns.push(ret);
+        }
+    }
+    Ok((score / returns.len().max(1) as f64, returns))
+}
+
+fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    let k = xs.len().max(1) as f64;
+    let mean = xs.iter().sum::<f64>() / k;
+    let var = xs.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
+    (mean, var.sqrt())
+}
+
+/// Plays every validation instance in both colours with the deterministic actor, with the
+/// default reward ([`KILL_WEIGHT`]).
 /// Returns (win rate with draws ½, mean return, sd of return).
 pub fn evaluate(
     m: &mut Maddpg,
@@ -294,21 +384,36 @@ pub fn evaluate(
     opponent: &Entrant,
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
-    let mut score = 0.0;
-    let mut returns = Vec::new();
-    let mut dummy = 0u64;
-    for i in 0..instances {
-        for side in [Side::Blue, Side::Red] {
-            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (ret, result, _) = episode(&mut env, EVAL_SEED0 + i, m, false, 1, &mut dummy)?;
-            score += 0.5 * (result + 1.0);
-            returns.push(ret);
-        }
+    let (wr, returns) = validate(m, scale, params, opponent, instances, KILL_WEIGHT)?;
+    let (mean, sd) = mean_sd(&returns);
+    Ok((wr, mean, sd))
+}
+
+/// [`evaluate`] against every opponent of a mix: the win rate is the mean over the opponents,
+/// the return's mean and sd are over all matches.
+pub fn evaluate_mix(
+    m: &mut Maddpg,
+    scale: u32,
+    params: Params,
+    opponents: &[Opponent],
+    instances: u64,
+    kill_weight: f32,
+) -> Result<MixEval> {
+    let mut per_opponent = Vec::with_capacity(opponents.len());
+    let mut all = Vec::new();
+    for o in opponents {
+        let (wr, returns) = validate(m, scale, params, &o.entrant, instances, kill_weight)
+            .with_context(|| format!("validating against {}", o.name))?;
+        per_opponent.push(wr);
+        all.extend(returns);
     }
-    let k = returns.len().max(1) as f64;
-    let mean = returns.iter().sum::<f64>() / k;
-    let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
-    Ok((score / k, mean, var.sqrt()))
+    let (return_mean, return_sd) = mean_sd(&all);
+    Ok(MixEval {
+        win_rate: per_opponent.iter().sum::<f64>() / per_opponent.len().max(1) as f64,
+        per_opponent,
+        return_mean,
+        return_sd,
+    })
 }
 
 /// Counts of a detailed evaluation.
@@ -338,7 +443,7 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, &mut dummy)?;
+            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, 0.0, &mut dummy)?;
             c.matches += 1;
             match result {
                 r if r > 0.0 => c.wins += 1,
@@ -350,15 +455,29 @@ pub fn evaluate_detailed(
     Ok(c)
 }
 
-fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
+/// Writes the learning curve; with two or more opponents each row ends with one
+/// `win_rate_<name>` column per opponent.
+fn write_curve(
+    path: &Path,
+    curve: &[CurvePoint],
+    names: &[String],
+    per_opponent: &[Vec<f64>],
+) -> Result<()> {
     let mut f =
         std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    writeln!(
+    write!(
         f,
         "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise"
     )?;
-    for p in curve {
-        writeln!(
+    let split = names.len() > 1;
+    if split {
+        for n in names {
+            write!(f, ",win_rate_{n}")?;
+        }
+    }
+    writeln!(f)?;
+    for (i, p) in curve.iter().enumerate() {
+        write!(
             f,
             "{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4}",
             p.episode,
@@ -370,15 +489,51 @@ fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
             p.return_sd,
             p.noise
         )?;
+        if split {
+            let row = per_opponent.get(i);
+            for k in 0..names.len() {
+                match row.and_then(|r| r.get(k)) {
+                    Some(w) => write!(f, ",{w:.4}")?,
+                    None => write!(f, ",")?,
+                }
+            }
+        }
+        writeln!(f)?;
     }
     Ok(())
 }
 
-/// Trains, writing checkpoints, the learning curve, the final weights and their manifest.
+/// The training schedule: episode `ep` against a mix of `k` opponents over `instances`
+/// instances plays (opponent index, instance index) = (⌊ep/2⌋ mod k, ⌊ep/(2k)⌋ mod instances);
+/// the colour is blue on even episodes.
+pub fn schedule(ep: u64, k: u64, instances: u64) -> (usize, u64) {
+    let k = k.max(1);
+    (((ep / 2) % k) as usize, (ep / (2 * k)) % instances.max(1))
+}
+
+/// Trains against one opponent, writing checkpoints, the learning curve, the final weights
+/// and their manifest.
 pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
+    train_mix(
+        cfg,
+        &[Opponent {
+            name: cfg.opponent_name.clone(),
+            entrant: opponent,
+        }],
+    )
+}
+
+/// Trains against a mix of opponents (see the module docs for the schedule), writing
+/// checkpoints, the learning curve, the final weights and their manifest.
+pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainReport> {
     if cfg.scale == 0 {
         bail!("--scale must be at least 1");
     }
+    if opponents.is_empty() {
+        bail!("no opponent to train against");
+    }
+    let k = opponents.len() as u64;
+    let names: Vec<String> = opponents.iter().map(|o| o.name.clone()).collect();
     if let Some(dir) = cfg.out.parent()
         && !dir.as_os_str().is_empty()
     {
@@ -396,6 +551,7 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
         train_wall_s: 0.0,
         curve: Vec::new(),
         best: None,
+        per_opponent: Vec::new(),
     };
     let ck = cfg.checkpoint_dir();
     if cfg.resume {
@@ -434,8 +590,10 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
         } else {
             Side::Red
         };
-        let seed = cfg.train_seed0 + (ep / 2) % cfg.instances.max(1);
-        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opponent.clone());
+        let (o, instance) = schedule(ep, k, cfg.instances);
+        let opp = &opponents[o];
+        let seed = cfg.train_seed0 + instance;
+        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opp.entrant.clone());
         let t0 = Instant::now();
         episode(
             &mut env,
@@ -443,15 +601,25 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
             &mut m,
             true,
             cfg.update_every,
+            cfg.kill_weight,
             &mut state.env_steps,
-        )?;
+        )
+        .with_context(|| format!("training episode {ep} against {}", opp.name))?;
         state.train_wall_s += t0.elapsed().as_secs_f64();
         state.episode += 1;
         bar.inc(1);
         let last = state.episode == cfg.episodes;
         if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
-            let (wr, mean, sd) =
-                evaluate(&mut m, cfg.scale, cfg.params, &opponent, cfg.eval_instances)?;
+            let ev = evaluate_mix(
+                &mut m,
+                cfg.scale,
+                cfg.params,
+                opponents,
+                cfg.eval_instances,
+                cfg.kill_weight,
+            )?;
+            let (wr, mean, sd) = (ev.win_rate, ev.return_mean, ev.return_sd);
+            state.per_opponent.push(ev.per_opponent);
             state.curve.push(CurvePoint {
                 episode: state.episode,
                 env_steps: state.env_steps,
@@ -466,7 +634,7 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
                 "val win {:.0}% return {mean:.1}±{sd:.1}",
                 100.0 * wr
             ));
-            write_curve(&cfg.curve_path(), &state.curve)?;
+            write_curve(&cfg.curve_path(), &state.curve, &names, &state.per_opponent)?;
             if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));
                 std::fs::create_dir_all(&ck)
@@ -552,6 +720,36 @@ impl plugins_sdk::Strategy for Idle {
         }
         Ok(())
     }
+}
+
+/// The opponents of a comma-separated mix (`expert,heuristic`), each with `config` (which only
+/// a single opponent may have: configurations are per plugin).
+pub fn opponents(
+    host: &arena::plugin::PluginHost,
+    mix: &str,
+    config: String,
+) -> Result<Vec<Opponent>> {
+    let names: Vec<&str> = mix.split(',').map(str::trim).collect();
+    if names.iter().any(|n| n.is_empty()) {
+        bail!("--vs {mix:?}: empty opponent name (expected e.g. `expert,heuristic`)");
+    }
+    if names.len() > 1 && !config.is_empty() {
+        bail!("--vs-config applies to a single opponent, not to the mix {mix:?}");
+    }
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            bail!("--vs {mix:?}: {n} appears twice");
+        }
+    }
+    names
+        .into_iter()
+        .map(|n| {
+            Ok(Opponent {
+                name: n.to_owned(),
+                entrant: opponent(host, n, config.clone())?,
+            })
+        })
+        .collect()
 }
 
 /// An opponent from a name: `idle` and `rush` in-process, anything else a plugin from `host`.

@@ -3,7 +3,7 @@
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result};
-use arena_train::drl::{TrainConfig, opponent, train};
+use arena_train::drl::{TrainConfig, opponents, train_mix};
 use clap::{Parser, Subcommand};
 
 /// Swarm Arena trainer.
@@ -18,8 +18,10 @@ struct Cli {
 enum Cmd {
     /// Train the single-layer DRL strategy (shared MADDPG actor).
     Drl(DrlArgs),
-    /// Evaluate saved DRL weights: win rate over validation instances, both colours.
+    /// Evaluate saved DRL weights: win rate over test instances, both colours.
     EvalDrl(EvalArgs),
+    /// Plot learning curves (Fig. 4 style) from the trainers' curve CSVs.
+    PlotCurves(PlotArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -27,7 +29,8 @@ struct EvalArgs {
     /// Agents per team N.
     #[arg(long, default_value_t = 9)]
     scale: u32,
-    /// Opponent strategy: `idle`, `rush` or a plugin.
+    /// Opponent strategy: `idle`, `rush` or a plugin; a comma-separated list evaluates
+    /// against each in turn.
     #[arg(long, default_value = "rush")]
     vs: String,
     /// Actor weights (manifest beside it). Default: models/drl/v<scale>.safetensors.
@@ -63,34 +66,35 @@ fn eval(a: EvalArgs) -> Result<()> {
     if let Some(d) = a.plugin_dir {
         host.prepend(d);
     }
-    let opp = opponent(&host, &a.vs, String::new())?;
     let cfg = TrainConfig::new(a.scale, model.clone());
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);
-    let t0 = std::time::Instant::now();
-    let r = arena_train::drl::evaluate_detailed(
-        &mut m,
-        a.scale,
-        cfg.params,
-        &opp,
-        a.seed0,
-        a.instances,
-    )?;
-    println!(
-        "{} (trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
-        model.display(),
-        man.scale,
-        man.opponent,
-        a.scale,
-        a.vs,
-        r.matches,
-        r.wins,
-        r.draws,
-        r.losses,
-        100.0 * r.wins as f64 / r.matches.max(1) as f64,
-        100.0 * (r.wins as f64 + 0.5 * r.draws as f64) / r.matches.max(1) as f64,
-        t0.elapsed().as_secs_f64()
-    );
+    for opp in opponents(&host, &a.vs, String::new())? {
+        let t0 = std::time::Instant::now();
+        let r = arena_train::drl::evaluate_detailed(
+            &mut m,
+            a.scale,
+            cfg.params,
+            &opp.entrant,
+            a.seed0,
+            a.instances,
+        )?;
+        println!(
+            "{} (trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
+            model.display(),
+            man.scale,
+            man.opponent,
+            a.scale,
+            opp.name,
+            r.matches,
+            r.wins,
+            r.draws,
+            r.losses,
+            100.0 * r.wins as f64 / r.matches.max(1) as f64,
+            100.0 * (r.wins as f64 + 0.5 * r.draws as f64) / r.matches.max(1) as f64,
+            t0.elapsed().as_secs_f64()
+        );
+    }
     Ok(())
 }
 
@@ -99,10 +103,11 @@ struct DrlArgs {
     /// Agents per team N.
     #[arg(long, default_value_t = 9)]
     scale: u32,
-    /// Opponent strategy: `idle`, `rush` (in-process) or any plugin name or path.
+    /// Opponent strategy: `idle`, `rush` (in-process) or any plugin name or path; a
+    /// comma-separated mix (`expert,heuristic`) alternates them (see docs/learning.md).
     #[arg(long, default_value = "rush")]
     vs: String,
-    /// The opponent's configuration file (TOML).
+    /// The opponent's configuration file (TOML; a single opponent only).
     #[arg(long, value_name = "FILE")]
     vs_config: Option<PathBuf>,
     /// Training episodes (matches of up to T steps).
@@ -151,6 +156,9 @@ struct DrlArgs {
     /// Ship the last actor instead of the one of the best validation point.
     #[arg(long)]
     keep_last: bool,
+    /// Weight of the per-agent kill/death reward term (0: the team-shared r_env only).
+    #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
+    kill_weight: f32,
 }
 
 fn run() -> Result<()> {
@@ -158,6 +166,7 @@ fn run() -> Result<()> {
     let a = match cli.command {
         Cmd::Drl(a) => a,
         Cmd::EvalDrl(e) => return eval(e),
+        Cmd::PlotCurves(p) => return plot_curves(p),
     };
     let out = a
         .out
@@ -180,6 +189,7 @@ fn run() -> Result<()> {
     cfg.resume = a.resume;
     cfg.progress = !a.quiet;
     cfg.keep_best = !a.keep_last;
+    cfg.kill_weight = a.kill_weight;
     cfg.command = std::env::args().collect::<Vec<_>>().join(" ");
     let config = match &a.vs_config {
         Some(p) => std::fs::read_to_string(p)
@@ -195,8 +205,8 @@ fn run() -> Result<()> {
     if let Some(d) = a.plugin_dir {
         host.prepend(d);
     }
-    let opp = opponent(&host, &a.vs, config)?;
-    let report = train(&cfg, opp)?;
+    let opps = opponents(&host, &a.vs, config)?;
+    let report = train_mix(&cfg, &opps)?;
     let sps = report.env_steps as f64 / report.train_wall_s.max(1e-9);
     println!(
         "trained {} episodes, {} team steps, {} updates in {:.1} s ({sps:.0} team steps/s incl. updates)",
@@ -211,6 +221,46 @@ fn run() -> Result<()> {
         );
     }
     println!("wrote {} and its manifest", cfg.out.display());
+    Ok(())
+}
+
+#[derive(clap::Args, Debug)]
+struct PlotArgs {
+    /// Output path without extension: writes PREFIX.png and PREFIX.svg.
+    #[arg(long, value_name = "PREFIX")]
+    out: PathBuf,
+    /// Title above the plot.
+    #[arg(long, default_value = "Learning curves")]
+    title: String,
+    /// Curves as LABEL=CSV (the trainers' `<out>.curve.csv`), one or more.
+    #[arg(required = true, value_name = "LABEL=CSV")]
+    curves: Vec<String>,
+}
+
+fn plot_curves(a: PlotArgs) -> Result<()> {
+    let mut curves = Vec::with_capacity(a.curves.len());
+    for spec in &a.curves {
+        let Some((label, path)) = spec.split_once('=') else {
+            anyhow::bail!("{spec:?}: expected LABEL=CSV, e.g. DRL=models/drl/v9.curve.csv");
+        };
+        let points = reports::curves::read_curve(std::path::Path::new(path))
+            .with_context(|| format!("reading the curve {label:?}"))?;
+        curves.push(reports::curves::Curve {
+            label: label.to_owned(),
+            points,
+        });
+    }
+    if let Some(dir) = a.out.parent()
+        && !dir.as_os_str().is_empty()
+    {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let files = reports::curves::plot_curves(&a.out, &a.title, &curves)
+        .map_err(|e| anyhow::anyhow!("{e}"))
+        .with_context(|| format!("plotting {}", a.out.display()))?;
+    for f in files {
+        println!("wrote {}", f.display());
+    }
     Ok(())
 }
 

@@ -84,3 +84,79 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
 fn burn_device() -> learning::burn::tensor::Device {
     learning::burn::tensor::Device::flex()
 }
+
+#[test]
+fn the_mix_schedule_plays_every_instance_in_both_colours_against_every_opponent() {
+    use arena_train::drl::schedule;
+    // k = 1 is the single-opponent schedule: instance ⌊e/2⌋.
+    assert_eq!(
+        (0..6).map(|e| schedule(e, 1, 100)).collect::<Vec<_>>(),
+        vec![(0, 0), (0, 0), (0, 1), (0, 1), (0, 2), (0, 2)]
+    );
+    // k = 2: instance 0 blue/red vs opponent 0, then blue/red vs opponent 1, then instance 1.
+    assert_eq!(
+        (0..8).map(|e| schedule(e, 2, 100)).collect::<Vec<_>>(),
+        vec![
+            (0, 0),
+            (0, 0),
+            (1, 0),
+            (1, 0),
+            (0, 1),
+            (0, 1),
+            (1, 1),
+            (1, 1)
+        ]
+    );
+    // Every (instance, opponent) pair comes up within one cycle of 2·k·instances episodes.
+    let mut seen = std::collections::HashSet::new();
+    for e in 0..2 * 3 * 5 {
+        seen.insert(schedule(e, 3, 5));
+    }
+    assert_eq!(seen.len(), 15);
+}
+
+#[test]
+fn a_mix_validates_against_each_opponent_and_records_the_mix() {
+    use arena_train::drl::{opponents, train_mix};
+    let dir = tempfile::tempdir().expect("dir");
+    let host = arena::plugin::PluginHost::default();
+    let mix = opponents(&host, "rush, idle", String::new()).expect("mix");
+    assert_eq!(
+        mix.iter().map(|o| o.name.as_str()).collect::<Vec<_>>(),
+        ["rush", "idle"]
+    );
+    let mut cfg = short(dir.path(), 5);
+    cfg.episodes = 4;
+    cfg.eval_every = 2;
+    cfg.opponent_name = "rush,idle".into();
+    let r = train_mix(&cfg, &mix).expect("train");
+    assert_eq!(r.curve.len(), 2);
+    let m = Manifest::read(&manifest_path(&cfg.out)).expect("manifest");
+    assert_eq!(m.opponent, "rush,idle");
+    let curve = std::fs::read_to_string(cfg.curve_path()).expect("curve");
+    let mut lines = curve.lines();
+    assert_eq!(
+        lines.next(),
+        Some(
+            "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise,win_rate_rush,win_rate_idle"
+        )
+    );
+    for (line, p) in lines.zip(&r.curve) {
+        let f: Vec<f64> = line
+            .split(',')
+            .map(|x| x.parse().expect("number"))
+            .collect();
+        assert_eq!(f.len(), 10);
+        // The curve's win rate is the mean of the two opponents' (4-decimal rounding).
+        assert!((f[4] - 0.5 * (f[8] + f[9])).abs() < 2e-4, "{line}");
+        assert!((f[4] - p.win_rate).abs() < 1e-4);
+    }
+
+    for bad in ["rush,", "rush,rush", ""] {
+        assert!(opponents(&host, bad, String::new()).is_err(), "{bad:?}");
+    }
+    assert!(
+        opponents(&host, "rush,idle", "x = 1".into()).is_err(),
+        "a configuration belongs to one opponent"
+    );
+}
