@@ -246,15 +246,25 @@ where
         .flat_map(|c| c.points.iter().map(|p| p.return_mean + p.return_sd))
         .fold(f64::NEG_INFINITY, f64::max);
 
+    let y = padded(lo, hi);
+    let y_fmt = if y.end - y.start >= 10.0 {
+        |v: &f64| format!("{v:.0}")
+    } else {
+        |v: &f64| format!("{v:.1}")
+    };
+    let whole = |v: &f64| format!("{v:.0}");
     let mut ret = ChartBuilder::on(&top)
         .margin(12)
         .margin_right(24)
         .x_label_area_size(42)
         .y_label_area_size(70)
-        .build_cartesian_2d(x.clone(), padded(lo, hi))?;
+        .build_cartesian_2d(x.clone(), y)?;
     ret.configure_mesh()
         .x_desc("training episodes")
         .y_desc("validation return (mean ± sd)")
+        .x_label_formatter(&whole)
+        .y_label_formatter(&y_fmt)
+        .light_line_style(BLACK.mix(0.03))
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
@@ -304,6 +314,9 @@ where
         .x_desc("training episodes")
         .y_desc("validation win rate (%, draws ½)")
         .y_labels(6)
+        .x_label_formatter(&whole)
+        .y_label_formatter(&whole)
+        .light_line_style(BLACK.mix(0.03))
         .label_style((FAMILY, 15))
         .axis_desc_style((FAMILY, 16))
         .draw()?;
