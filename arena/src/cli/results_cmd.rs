@@ -1,5 +1,6 @@
 //! `arena results`: the paper-reproduction page (Table I beside the paper's, Fig. 5, Fig. 5_0)
-//! from finished tournament directories, e.g. into `docs/reproduction.md`.
+//! from finished tournament directories, into `docs/results.md` (between markers, the rest of
+//! the page is kept).
 
 use std::{path::PathBuf, process::ExitCode};
 
@@ -21,8 +22,9 @@ pub struct ResultsArgs {
     /// The learning-curve figure to link as Fig. 4 (a path relative to the page).
     #[arg(long, value_name = "PATH")]
     fig4: Option<String>,
-    /// The page to write.
-    #[arg(long, value_name = "FILE", default_value = "docs/reproduction.md")]
+    /// The page to write into: the generated part replaces the one between its markers (or is
+    /// appended), the rest of the page is kept.
+    #[arg(long, value_name = "FILE", default_value = "docs/results.md")]
     out: PathBuf,
 }
 

@@ -694,10 +694,10 @@ plugin = "idle"
     fn presets_are_valid() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs");
         let expect = [
-            ("default", 10 * 3 * 100 * 2),
+            ("default", 21 * 3 * 100 * 2),
             ("table1", 10 * 3 * 100 * 2),
-            ("generalization", 10 * 11 * 50 * 2),
-            ("robustness", 10 * 16 * 50 * 2),
+            ("generalization", 10 * 11 * 20 * 2),
+            ("robustness", 10 * 16 * 20 * 2),
         ];
         for (name, matches) in expect {
             let t =

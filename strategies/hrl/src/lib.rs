@@ -21,7 +21,6 @@
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
-use learning::dqn::masked_argmax;
 use learning::hrl::{HrlRuntime, LOWER_DIM, TASK_COUNT, UPPER_DIM};
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
@@ -231,9 +230,8 @@ impl Strategy for Hrl {
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
         self.runtime.observe(view);
         let (upper, device) = (&self.upper, &self.device);
-        self.runtime.decide_tasks(view, &mut |obs, mask| {
-            let q = to_vec(upper.forward(rows(obs.to_vec(), 1, UPPER_DIM, device), Head::Linear));
-            masked_argmax(&q, mask).unwrap_or(0)
+        self.runtime.decide_tasks_greedy(view, &mut |obs, n| {
+            to_vec(upper.forward(rows(obs.to_vec(), n, UPPER_DIM, device), Head::Linear))
         });
         self.runtime.follow_targets(view);
         self.runtime.lower_obs(view, &mut self.obs);

@@ -349,6 +349,34 @@ impl HrlRuntime {
         out
     }
 
+    /// As [`HrlRuntime::decide_tasks`], greedy, with one batched evaluation of the upper layer:
+    /// `q(rows, n)` returns the `n × TASK_COUNT` Q-values of `n` stacked upper observations.
+    pub fn decide_tasks_greedy(
+        &mut self,
+        view: &TeamView,
+        q: &mut dyn FnMut(&[f32], usize) -> Vec<f32>,
+    ) {
+        let all = self.decision_step(view.step);
+        let deciding: Vec<&AgentView> = view
+            .agents
+            .iter()
+            .filter(|a| all || self.assignment(a.me.id).is_none())
+            .collect();
+        if deciding.is_empty() {
+            return;
+        }
+        let mut obs = vec![0.0; deciding.len() * UPPER_DIM];
+        for (i, a) in deciding.iter().enumerate() {
+            self.upper_obs(view, a, &mut obs[i * UPPER_DIM..(i + 1) * UPPER_DIM]);
+        }
+        let values = q(&obs, deciding.len());
+        for (i, a) in deciding.iter().enumerate() {
+            let row = &values[i * TASK_COUNT..(i + 1) * TASK_COUNT];
+            let k = crate::dqn::masked_argmax(row, &feasible(a)).unwrap_or(0);
+            self.assign(a, k);
+        }
+    }
+
     /// Moves the subgoals of followed targets (chase: the enemy, support: the ally) to where they
     /// are now; a target out of sight keeps its last known point (chase falls back to the team
     /// intel first).
@@ -615,6 +643,29 @@ mod tests {
             d[0].obs[UPPER_TASK_OFFSET], 1.0,
             "own current task is observed"
         );
+    }
+
+    #[test]
+    fn the_batched_greedy_choice_equals_one_agent_at_a_time() {
+        let mut a = agent(0, 5.0, 5.0, 0.0);
+        a.enemies.push(enemy(3, 7.0, 5.0, 0.0));
+        let b = agent(1, 9.0, 15.0, 0.0);
+        let v = view(vec![a, b], vec![enemy(3, 7.0, 5.0, 0.0)]);
+        // Q favours chase, then support, escape, search (fixed, as a network would give).
+        let prefs = [0.0, 1.0, 2.0, 3.0];
+        let mut one = HrlRuntime::new(&info());
+        one.observe(&v);
+        one.decide_tasks(&v, &mut |_, m| {
+            crate::dqn::masked_argmax(&prefs, m).unwrap_or(0)
+        });
+        let mut batch = HrlRuntime::new(&info());
+        batch.observe(&v);
+        batch.decide_tasks_greedy(&v, &mut |_, n| prefs.repeat(n));
+        for id in [0, 1] {
+            assert_eq!(one.assignment(id), batch.assignment(id));
+        }
+        assert_eq!(batch.assignment(0).map(|s| s.task), Some(Task::Chase));
+        assert_eq!(batch.assignment(1).map(|s| s.task), Some(Task::Search));
     }
 
     #[test]
