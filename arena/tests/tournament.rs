@@ -191,7 +191,7 @@ fn killed_run_resumes_to_the_same_rows() {
 #[test]
 fn missing_plugins_are_named_and_can_be_skipped() {
     let tmp = tempfile::tempdir().expect("tempdir");
-    let extra = "[[entrants]]\nname = \"HRL/FB\"\nplugin = \"hrl\"\nconfig = { variant = \"fb\" }\n[[entrants]]\nname = \"mine\"\nplugin = \"no/such/libstrategy_mine.so\"\n";
+    let extra = "[[entrants]]\nname = \"Future\"\nplugin = \"not-written-yet\"\nconfig = { variant = \"fb\" }\n[[entrants]]\nname = \"mine\"\nplugin = \"no/such/libstrategy_mine.so\"\n";
     let text =
         std::fs::read_to_string(config(tmp.path(), "miss", "[3]", 2, "")).expect("read") + extra;
     let cfg = tmp.path().join("miss.toml");
@@ -206,7 +206,7 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     let out = run(&args);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("`HRL/FB` needs plugin `hrl`"), "{err}");
+    assert!(err.contains("`Future` needs plugin `not-written-yet`"), "{err}");
     // A relative library path is taken relative to the configuration file.
     let expected = tmp.path().join("no/such/libstrategy_mine.so");
     assert!(
@@ -222,7 +222,7 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     assert_eq!(rows(&out_dir).len(), 4);
     assert_eq!(
         manifest(&out_dir).skipped,
-        vec!["HRL/FB".to_owned(), "mine".to_owned()]
+        vec!["Future".to_owned(), "mine".to_owned()]
     );
     // A second run into the same directory is refused rather than overwriting results.
     let again = run(&skip);
