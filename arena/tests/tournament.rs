@@ -206,7 +206,10 @@ fn missing_plugins_are_named_and_can_be_skipped() {
     let out = run(&args);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("`Future` needs plugin `not-written-yet`"), "{err}");
+    assert!(
+        err.contains("`Future` needs plugin `not-written-yet`"),
+        "{err}"
+    );
     // A relative library path is taken relative to the configuration file.
     let expected = tmp.path().join("no/such/libstrategy_mine.so");
     assert!(
