@@ -457,7 +457,9 @@ pub fn evaluate_detailed(
 
 /// Writes the learning curve; with two or more opponents each row ends with one
 /// `win_rate_<name>` column per opponent.
-fn write_curve(
+/// Writes the learning-curve CSV (with per-opponent win-rate columns when `names` holds more
+/// than one opponent); the HRL trainer writes the same format.
+pub(crate) fn write_curve(
     path: &Path,
     curve: &[CurvePoint],
     names: &[String],

@@ -21,7 +21,6 @@
 //! curve as for DRL ([`crate::drl`]): the learning curve holds the mean over the opponents.
 
 use std::{
-    io::Write,
     path::{Path, PathBuf},
     time::Instant,
 };
@@ -465,30 +464,6 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     Ok(l)
 }
 
-fn write_curve(path: &Path, curve: &[CurvePoint]) -> Result<()> {
-    let mut f =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    writeln!(
-        f,
-        "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise"
-    )?;
-    for p in curve {
-        writeln!(
-            f,
-            "{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4}",
-            p.episode,
-            p.env_steps,
-            p.updates,
-            p.wall_s,
-            p.win_rate,
-            p.return_mean,
-            p.return_sd,
-            p.noise
-        )?;
-    }
-    Ok(())
-}
-
 /// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
 pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     if cfg.scale == 0 {
@@ -596,7 +571,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
                 100.0 * wr,
                 l.upper.epsilon()
             ));
-            write_curve(&cfg.curve_path(), &state.curve)?;
+            crate::drl::write_curve(&cfg.curve_path(), &state.curve, &[], &[])?;
             if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));
                 std::fs::create_dir_all(&ck)

@@ -2,30 +2,17 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
-use arena_train::{
-    drl::opponent,
-    hrl::{HrlTrainConfig, evaluate_detailed, load_learners, train},
-};
+use anyhow::{Context, Result};
+use arena_train::hrl::{HrlTrainConfig, evaluate_detailed, load_learners, train};
 
-/// Opponents from a comma-separated list of names.
+/// Opponents from a comma-separated list of names (the DRL trainer's parser: no empty or
+/// repeated names).
 fn opponents(
     host: &arena::plugin::PluginHost,
     names: &str,
 ) -> Result<(Vec<String>, Vec<arena::game::Entrant>)> {
-    let names: Vec<String> = names
-        .split(',')
-        .map(|s| s.trim().to_string())
-        .filter(|s| !s.is_empty())
-        .collect();
-    if names.is_empty() {
-        bail!("--vs needs at least one opponent name, e.g. --vs expert,heuristic");
-    }
-    let mut out = Vec::new();
-    for n in &names {
-        out.push(opponent(host, n, String::new())?);
-    }
-    Ok((names, out))
+    let opps = arena_train::drl::opponents(host, names, String::new())?;
+    Ok(opps.into_iter().map(|o| (o.name, o.entrant)).unzip())
 }
 
 fn host(dir: Option<PathBuf>) -> arena::plugin::PluginHost {
