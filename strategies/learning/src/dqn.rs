@@ -6,7 +6,7 @@
 //! neither when acting nor in the target. The target network follows by polyak averaging τ.
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::Device;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -29,13 +29,7 @@ struct DqnState {
 }
 
 fn optimizer(cfg: &DqnConfig) -> ModuleOptimizer {
-    AdamConfig::new()
-        .with_epsilon(cfg.adam_epsilon)
-        .with_grad_clipping(
-            cfg.grad_clip
-                .map(burn::optim::grad_clipping::GradientClippingConfig::Norm),
-        )
-        .init()
+    crate::mlp::adam(cfg.adam_epsilon, cfg.grad_clip)
 }
 
 /// Hyper-parameters (SPEC §8 defaults).

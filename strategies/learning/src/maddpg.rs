@@ -17,7 +17,7 @@
 //!   by its own norm, not by the global norm).
 
 use burn::module::Module;
-use burn::optim::{AdamConfig, GradientsParams, ModuleOptimizer};
+use burn::optim::{GradientsParams, ModuleOptimizer};
 use burn::tensor::{Device, Tensor};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -215,13 +215,7 @@ impl std::fmt::Debug for Maddpg {
 }
 
 fn optimizer(cfg: &MaddpgConfig) -> ModuleOptimizer {
-    AdamConfig::new()
-        .with_epsilon(cfg.adam_epsilon)
-        .with_grad_clipping(
-            cfg.grad_clip
-                .map(burn::optim::grad_clipping::GradientClippingConfig::Norm),
-        )
-        .init()
+    crate::mlp::adam(cfg.adam_epsilon, cfg.grad_clip)
 }
 
 impl Maddpg {

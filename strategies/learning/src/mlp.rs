@@ -126,6 +126,15 @@ impl Mlp {
     }
 }
 
+/// Adam with `epsilon` and burn's per-tensor gradient-norm clipping (`None`: no clipping), the
+/// optimiser of every learner here (docs/learning.md).
+pub fn adam(epsilon: f32, grad_clip: Option<f32>) -> burn::optim::ModuleOptimizer {
+    burn::optim::AdamConfig::new()
+        .with_epsilon(epsilon)
+        .with_grad_clipping(grad_clip.map(burn::optim::grad_clipping::GradientClippingConfig::Norm))
+        .init()
+}
+
 /// A float tensor's values, row-major.
 pub fn to_vec<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     let data = t.into_data();
