@@ -10,7 +10,9 @@
 //!   shaping term on the distance d_i to its subgoal, κ = [`HrlTrainConfig::shaping`] per metre
 //!   (ours: r_b alone moves by about 1 % per step toward a far subgoal), plus, with
 //!   [`HrlTrainConfig::combat`] > 0, that weight times the agent's own kills minus 1 if it is
-//!   eliminated (ours, off by default: the paper's lower layer only plans paths);
+//!   eliminated (ours, off by default: the paper's lower layer only plans paths), plus, with
+//!   [`HrlTrainConfig::sector`] > 0, that weight times [`sector_reward`] of the state the step
+//!   led to (ours: a dense signal on the angle of approach, which kills alone give rarely);
 //! - upper, per agent and window (eq. 13): `R_u,i = r_env + Σ_window R_l,i` for HRL, and
 //!   `R_u,i = r_env` for HRL/FB (no feedback from the lower layer), with r_env the team's
 //!   eliminations minus losses in the window.
@@ -35,7 +37,8 @@ use learning::{
     obs::{K_ALLIES, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, load_weights, manifest_path, save_weights},
 };
-use plugins_sdk::{Command, Params, Side, TeamView};
+use plugins_sdk::{AgentView, Command, Params, Side, TeamView};
+use toolkit::geometry::{in_sector, to_glam};
 use serde::{Deserialize, Serialize};
 
 use crate::drl::{CurvePoint, EVAL_SEED0, EvalCounts};
@@ -78,6 +81,12 @@ pub struct HrlTrainConfig {
     /// Weight of the agent's own combat outcome (its kills minus 1 if it is eliminated) in the
     /// lower reward; 0 is the paper's pure path-planning R_l.
     pub combat: f32,
+    /// Weight of [`sector_reward`] (enemies I can shoot minus [`SECTOR_EXPOSURE`] times those
+    /// that can shoot me, after the step) in the lower reward; 0 is the paper's R_l.
+    pub sector: f32,
+    /// Stop once this many team steps have been played (the paper's budget: E_c × instances ×
+    /// T = 1.8 M), even before [`HrlTrainConfig::episodes`].
+    pub max_env_steps: Option<u64>,
     /// Opponent names (for the manifest).
     pub opponent_names: Vec<String>,
     /// The command line (for the manifest).
@@ -117,6 +126,8 @@ impl HrlTrainConfig {
             feedback: true,
             shaping: 0.5,
             combat: 0.0,
+            sector: 0.0,
+            max_env_steps: None,
             opponent_names: Vec::new(),
             command: String::new(),
             progress: false,
@@ -169,6 +180,7 @@ struct Learn {
     feedback: bool,
     shaping: f32,
     combat: f32,
+    sector: f32,
 }
 
 /// What a finished run reports.
@@ -201,6 +213,28 @@ struct RunState {
 /// for HRL (`feedback`), the agent's own lower-layer term R_l,i; HRL/FB drops the feedback.
 pub fn upper_reward(r_env: f32, r_l: f32, feedback: bool) -> f32 {
     if feedback { r_env + r_l } else { r_env }
+}
+
+/// Weight of being inside an enemy's attack sector against having one in mine, in
+/// [`sector_reward`]: above 1, so that a head-on approach (both sectors) scores below a flank.
+pub const SECTOR_EXPOSURE: f32 = 2.0;
+
+/// The sector term of agent `a`'s view (ours, SPEC §4 geometry): 1 if some visible enemy is in
+/// its attack sector, minus [`SECTOR_EXPOSURE`] per visible enemy that has `a` in its own sector.
+/// Visibility already implies line of sight (SPEC §3), and the sector radius is inside the window.
+pub fn sector_reward(a: &AgentView, params: &Params) -> f32 {
+    let me = to_glam(a.me.pos);
+    let (r, half) = (params.attack_radius, params.attack_angle * 0.5);
+    let can_hit = a
+        .enemies
+        .iter()
+        .any(|e| in_sector(me, a.me.heading, to_glam(e.pos), r, half));
+    let exposed = a
+        .enemies
+        .iter()
+        .filter(|e| in_sector(to_glam(e.pos), e.heading, me, r, half))
+        .count();
+    f32::from(u8::from(can_hit)) - SECTOR_EXPOSURE * exposed as f32
 }
 
 /// Per-id rows of the lower layer's inputs.
@@ -254,6 +288,7 @@ fn episode(
     steps_so_far: &mut u64,
 ) -> Result<(f64, f64, u64)> {
     let n = env.scale() as usize;
+    let params = *env.params();
     let mut view = env.reset(seed).context("reset")?.clone();
     let mut rt = HrlRuntime::new(&env.match_info());
     let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
@@ -333,7 +368,15 @@ fn episode(
             let combat = learn.map_or(0.0, |c| {
                 c.combat * (s.kills as f32 - if s.eliminated { 1.0 } else { 0.0 })
             });
-            rewards[id] = s.r_l as f32 + shaping + combat;
+            let sector = match (&next_view, learn) {
+                (Some(v), Some(c)) if alive_next && c.sector != 0.0 => v
+                    .agents
+                    .iter()
+                    .find(|x| x.me.id == s.id)
+                    .map_or(0.0, |x| c.sector * sector_reward(x, &params)),
+                _ => 0.0,
+            };
+            rewards[id] = s.r_l as f32 + shaping + combat + sector;
             r_l_sum += s.r_l;
             if let (Some(c), Some(p)) = (learn, pending[id].as_mut()) {
                 p.reward += upper_reward(out.r_env as f32, s.r_l as f32, c.feedback);
@@ -534,9 +577,11 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         feedback: cfg.feedback,
         shaping: cfg.shaping,
         combat: cfg.combat,
+        sector: cfg.sector,
     };
     let k = opponents.len() as u64;
-    while state.episode < cfg.episodes {
+    let budget_left = |steps: u64| cfg.max_env_steps.is_none_or(|b| steps < b);
+    while state.episode < cfg.episodes && budget_left(state.env_steps) {
         let ep = state.episode;
         let side = if ep.is_multiple_of(2) {
             Side::Blue
@@ -552,7 +597,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         state.train_wall_s += t0.elapsed().as_secs_f64();
         state.episode += 1;
         bar.inc(1);
-        let last = state.episode == cfg.episodes;
+        let last = state.episode == cfg.episodes || !budget_left(state.env_steps);
         if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
             let (wr, mean, sd) =
                 evaluate(&mut l, cfg.scale, cfg.params, opponents, cfg.eval_instances)?;

@@ -39,6 +39,10 @@ pub struct HrlArgs {
     /// Training episodes (matches of up to T steps).
     #[arg(long, default_value_t = 200)]
     episodes: u64,
+    /// Stop once this many team steps have been played (the paper's budget is 1800000 =
+    /// 60 × 100 instances × 300 steps), even before --episodes.
+    #[arg(long, value_name = "STEPS")]
+    max_env_steps: Option<u64>,
     /// Distinct training instances (seeds train-seed0 ..).
     #[arg(long, default_value_t = 100)]
     instances: u64,
@@ -73,6 +77,10 @@ pub struct HrlArgs {
     /// paper's pure path-planning R_l).
     #[arg(long, default_value_t = 0.0)]
     combat: f32,
+    /// Weight of the sector term in the lower reward: after each step, 1 if an enemy is in my
+    /// attack sector, minus 2 per enemy that has me in its sector (0: the paper's R_l).
+    #[arg(long, default_value_t = 0.0)]
+    sector: f32,
     /// Output stem (writes STEM.upper.safetensors, STEM.lower.safetensors, manifests,
     /// STEM.curve.csv, STEM.checkpoint/). Default: models/hrl/v<scale> (models/hrl-fb/… with
     /// --no-feedback).
@@ -117,6 +125,8 @@ pub fn run_train(a: HrlArgs) -> Result<()> {
     cfg.dqn.epsilon_decay_steps = a.epsilon_decay_steps;
     cfg.shaping = a.shaping;
     cfg.combat = a.combat;
+    cfg.sector = a.sector;
+    cfg.max_env_steps = a.max_env_steps;
     cfg.resume = a.resume;
     cfg.init = a.init.clone();
     cfg.progress = !a.quiet;
