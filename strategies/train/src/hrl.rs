@@ -38,8 +38,8 @@ use learning::{
     store::{Manifest, git_commit, load_weights, manifest_path, save_weights},
 };
 use plugins_sdk::{AgentView, Command, Params, Side, TeamView};
-use toolkit::geometry::{in_sector, to_glam};
 use serde::{Deserialize, Serialize};
+use toolkit::geometry::{in_sector, to_glam};
 
 use crate::drl::{CurvePoint, EVAL_SEED0, EvalCounts};
 
@@ -277,24 +277,35 @@ struct Pending {
     reward: f32,
 }
 
+/// What one episode gave the learner.
+#[derive(Clone, Copy, Debug, Default)]
+struct EpisodeStats {
+    /// Σ per step of r_env + the mean over agents of R_l,i.
+    ret: f64,
+    /// +1 win, 0 draw, −1 loss.
+    result: f64,
+    /// Σ over agent-steps of the approach to the subgoal d(t) − d(t+1), m.
+    approach: f64,
+    /// Agent-steps summed in `approach` (the agent alive after the step).
+    approach_steps: u64,
+}
+
 /// Plays one episode; with `learn = Some`, explores, stores transitions of both layers and
-/// updates them. Returns (learner's return: Σ per step of r_env + the mean over agents of R_l,i;
-/// result +1/0/−1; steps).
+/// updates them.
 fn episode(
     env: &mut TrainEnv,
     seed: u64,
     l: &mut Learners,
     learn: Option<Learn>,
     steps_so_far: &mut u64,
-) -> Result<(f64, f64, u64)> {
+) -> Result<EpisodeStats> {
     let n = env.scale() as usize;
     let params = *env.params();
     let mut view = env.reset(seed).context("reset")?.clone();
     let mut rt = HrlRuntime::new(&env.match_info());
     let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
     let mut cmds: Vec<Command> = Vec::new();
-    let mut total = 0.0f64;
-    let mut steps = 0u64;
+    let mut stats = EpisodeStats::default();
     loop {
         rt.observe(&view);
         let upper = &mut l.upper;
@@ -339,7 +350,6 @@ fn episode(
         };
         rt.commands(&view, &acts, &mut cmds);
         let out = env.step(&cmds).context("step")?;
-        steps += 1;
         *steps_so_far += 1;
         let next_view = (!out.done).then(|| env.view().clone());
         let next = next_view.as_ref().map(|v| {
@@ -361,6 +371,10 @@ fn episode(
             acted[id] = true;
             let alive_next = !s.eliminated && !out.done;
             done[id] = !alive_next;
+            if let (Some(nx), true) = (&next, alive_next) {
+                stats.approach += f64::from(cur.dist[id] - nx.dist[id]);
+                stats.approach_steps += 1;
+            }
             let shaping = match (&next, learn) {
                 (Some(nx), Some(c)) if alive_next => c.shaping * (cur.dist[id] - nx.dist[id]),
                 _ => 0.0,
@@ -393,7 +407,7 @@ fn episode(
                 }
             }
         }
-        total += out.r_env + r_l_sum / out.agents.len().max(1) as f64;
+        stats.ret += out.r_env + r_l_sum / out.agents.len().max(1) as f64;
         if let Some(c) = learn {
             let (next_obs, next_extra, next_allies) = match &next {
                 Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
@@ -421,7 +435,10 @@ fn episode(
         }
         match next_view {
             Some(v) => view = v,
-            None => return Ok((total, out.result_for(env.side()), steps)),
+            None => {
+                stats.result = out.result_for(env.side());
+                return Ok(stats);
+            }
         }
     }
 }
@@ -443,9 +460,9 @@ pub fn evaluate(
         for i in 0..instances {
             for side in [Side::Blue, Side::Red] {
                 let mut env = TrainEnv::new(scale, params, side, opp.clone());
-                let (ret, result, _) = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
-                score += 0.5 * (result + 1.0);
-                returns.push(ret);
+                let e = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
+                score += 0.5 * (e.result + 1.0);
+                returns.push(e.ret);
             }
         }
     }
@@ -453,6 +470,32 @@ pub fn evaluate(
     let mean = returns.iter().sum::<f64>() / k;
     let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
     Ok((score / k, mean, var.sqrt()))
+}
+
+/// Mean approach of the deterministic learner's agents to their subgoals, in metres per
+/// agent-step (the distance shaping of the lower reward without its weight; at most
+/// max speed × δt, 0.2 m by default), over `instances` validation instances from
+/// [`EVAL_SEED0`] against every opponent, both colours.
+pub fn evaluate_approach(
+    l: &mut Learners,
+    scale: u32,
+    params: Params,
+    opponents: &[Entrant],
+    instances: u64,
+) -> Result<f64> {
+    let (mut sum, mut n) = (0.0, 0u64);
+    let mut dummy = 0;
+    for opp in opponents {
+        for i in 0..instances {
+            for side in [Side::Blue, Side::Red] {
+                let mut env = TrainEnv::new(scale, params, side, opp.clone());
+                let e = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
+                sum += e.approach;
+                n += e.approach_steps;
+            }
+        }
+    }
+    Ok(sum / n.max(1) as f64)
 }
 
 /// Win / draw / loss counts of the deterministic learner on instances `seed0 ..`, both colours.
@@ -469,9 +512,9 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(&mut env, seed0 + i, l, None, &mut dummy)?;
+            let e = episode(&mut env, seed0 + i, l, None, &mut dummy)?;
             c.matches += 1;
-            match result {
+            match e.result {
                 r if r > 0.0 => c.wins += 1,
                 r if r < 0.0 => c.losses += 1,
                 _ => c.draws += 1,

@@ -2,7 +2,7 @@
 //! reproducible, writes what it promises and resumes.
 
 use arena_train::drl::opponent;
-use arena_train::hrl::{HrlTrainConfig, train, upper_reward};
+use arena_train::hrl::{HrlTrainConfig, SECTOR_EXPOSURE, sector_reward, train, upper_reward};
 use learning::hrl::{LOWER_DIM, UPPER_DIM};
 use learning::store::{Manifest, manifest_path};
 
@@ -31,6 +31,51 @@ fn the_feedback_term_is_in_hrl_and_not_in_hrl_fb() {
     assert_eq!(upper_reward(1.0, -0.25, true), 0.75);
     assert_eq!(upper_reward(1.0, -0.25, false), 1.0);
     assert_eq!(upper_reward(0.0, -0.5, false), 0.0);
+}
+
+fn facing(heading: f32, enemy_x: f32, enemy_heading: f32) -> plugins_sdk::AgentView {
+    use plugins_sdk::{AgentState, AgentView, EnemyInfo, RVec, Task, Vec2f};
+    AgentView {
+        me: AgentState {
+            id: 0,
+            pos: Vec2f::new(5.0, 5.0),
+            vel: Vec2f::ZERO,
+            heading,
+        },
+        task: Task::Chase,
+        subgoal: Vec2f::new(5.0, 5.0),
+        allies: RVec::new(),
+        enemies: [EnemyInfo {
+            id: 0,
+            pos: Vec2f::new(enemy_x, 5.0),
+            vel: Vec2f::ZERO,
+            heading: enemy_heading,
+        }]
+        .into_iter()
+        .collect(),
+    }
+}
+
+#[test]
+fn the_sector_term_rewards_a_shot_and_punishes_exposure_more() {
+    use std::f32::consts::PI;
+    let p = plugins_sdk::Params::default();
+    // In front of me, facing away: I can shoot, it cannot.
+    assert_eq!(sector_reward(&facing(0.0, 5.8, 0.0), &p), 1.0);
+    // Head on: both can shoot, which scores below nothing.
+    assert_eq!(
+        sector_reward(&facing(0.0, 5.8, PI), &p),
+        1.0 - SECTOR_EXPOSURE
+    );
+    // Behind me and facing me: only it can shoot.
+    assert_eq!(sector_reward(&facing(0.0, 4.2, 0.0), &p), -SECTOR_EXPOSURE);
+    // Out of range (ρ1 = 1 m) in front: nothing.
+    assert_eq!(sector_reward(&facing(0.0, 6.2, PI), &p), 0.0);
+    // In range but off my sector (turned away by 90°): only its shot counts.
+    assert_eq!(
+        sector_reward(&facing(PI / 2.0, 5.8, PI), &p),
+        -SECTOR_EXPOSURE
+    );
 }
 
 #[test]
@@ -75,4 +120,55 @@ fn seeded_cross_training_is_deterministic_writes_its_outputs_and_resumes() {
     let rr = train(&more, &[named("rush")]).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.lower_updates > ra.lower_updates);
     assert_eq!(rr.curve.len(), 3);
+}
+
+/// A short cross-training run (V1 against `idle` on an empty field, 30 episodes of 100 steps)
+/// against its own untrained start, both played greedily on the same validation instances: the
+/// lower layer must have learned to close on its subgoals (mean approach per agent-step, at most
+/// max speed × δt = 0.2 m) and the arena's return Re. (Σ r_env + Σ R_l) must be higher. Measured
+/// when the test was written (training seeds 1–5): approach 0.09–0.12 → 0.196–0.199 m, Re.
+/// −49.3…−49.0 → −47.4…−47.1; with the trainer's default shaping κ = 0.5 instead of 2 the same
+/// run slowed its agents down instead (seeds 1–3: 0.094 → 0.000, 0.107 → 0.078,
+/// 0.112 → 0.095 m), which this test catches.
+#[test]
+fn short_cross_training_beats_its_untrained_start() {
+    use arena_train::hrl::{evaluate, evaluate_approach, learners, load_learners};
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = HrlTrainConfig::new(1, dir.path().join("tiny"));
+    cfg.params.max_steps = 100;
+    cfg.params.obstacles_min = 0;
+    cfg.params.obstacles_max = 0;
+    cfg.episodes = 30;
+    cfg.instances = 4;
+    cfg.eval_instances = 1;
+    cfg.eval_every = 0;
+    cfg.checkpoint_every = 0;
+    cfg.keep_best = false;
+    cfg.seed = 3;
+    cfg.update_every = 1;
+    cfg.shaping = 2.0;
+    cfg.maddpg.warmup = 100;
+    cfg.maddpg.noise_decay_steps = 3_000;
+    cfg.dqn.warmup = 20;
+    cfg.dqn.epsilon_decay_steps = 300;
+    cfg.opponent_names = vec!["idle".into()];
+    let opp = [named("idle")];
+    let (n, params) = (cfg.scale, cfg.params);
+
+    let mut before = learners(&cfg);
+    let a0 = evaluate_approach(&mut before, n, params, &opp, 4).expect("evaluate");
+    let (_, r0, _) = evaluate(&mut before, n, params, &opp, 4).expect("evaluate");
+    train(&cfg, &opp).expect("train");
+    let mut after = load_learners(&cfg, &cfg.out).expect("trained networks");
+    let a1 = evaluate_approach(&mut after, n, params, &opp, 4).expect("evaluate");
+    let (_, r1, _) = evaluate(&mut after, n, params, &opp, 4).expect("evaluate");
+
+    assert!(
+        a1 >= a0 + 0.05 && a1 >= 0.15,
+        "approach per agent-step {a0:.4} m untrained -> {a1:.4} m trained"
+    );
+    assert!(
+        r1 > r0 + 0.5,
+        "return Re. {r0:.2} untrained -> {r1:.2} trained"
+    );
 }
