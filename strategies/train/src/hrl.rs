@@ -443,6 +443,29 @@ fn episode(
     }
 }
 
+/// Plays the deterministic learner on instances `seed0 .. seed0 + instances` against every
+/// opponent, both colours, handing each episode's stats to `f`.
+fn play_greedy(
+    l: &mut Learners,
+    scale: u32,
+    params: Params,
+    opponents: &[&Entrant],
+    seed0: u64,
+    instances: u64,
+    mut f: impl FnMut(EpisodeStats),
+) -> Result<()> {
+    let mut dummy = 0;
+    for opp in opponents {
+        for i in 0..instances {
+            for side in [Side::Blue, Side::Red] {
+                let mut env = TrainEnv::new(scale, params, side, (*opp).clone());
+                f(episode(&mut env, seed0 + i, l, None, &mut dummy)?);
+            }
+        }
+    }
+    Ok(())
+}
+
 /// The deterministic learner on `instances` validation instances from [`EVAL_SEED0`] against
 /// every opponent, both colours: (win rate with draws ½, mean return, sd), averaged over all
 /// matches.
@@ -453,19 +476,12 @@ pub fn evaluate(
     opponents: &[Entrant],
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
-    let mut score = 0.0;
-    let mut returns = Vec::new();
-    let mut dummy = 0;
-    for opp in opponents {
-        for i in 0..instances {
-            for side in [Side::Blue, Side::Red] {
-                let mut env = TrainEnv::new(scale, params, side, opp.clone());
-                let e = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
-                score += 0.5 * (e.result + 1.0);
-                returns.push(e.ret);
-            }
-        }
-    }
+    let (mut score, mut returns) = (0.0, Vec::new());
+    let opps: Vec<&Entrant> = opponents.iter().collect();
+    play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, |e| {
+        score += 0.5 * (e.result + 1.0);
+        returns.push(e.ret);
+    })?;
     let k = returns.len().max(1) as f64;
     let mean = returns.iter().sum::<f64>() / k;
     let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
@@ -484,17 +500,11 @@ pub fn evaluate_approach(
     instances: u64,
 ) -> Result<f64> {
     let (mut sum, mut n) = (0.0, 0u64);
-    let mut dummy = 0;
-    for opp in opponents {
-        for i in 0..instances {
-            for side in [Side::Blue, Side::Red] {
-                let mut env = TrainEnv::new(scale, params, side, opp.clone());
-                let e = episode(&mut env, EVAL_SEED0 + i, l, None, &mut dummy)?;
-                sum += e.approach;
-                n += e.approach_steps;
-            }
-        }
-    }
+    let opps: Vec<&Entrant> = opponents.iter().collect();
+    play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, |e| {
+        sum += e.approach;
+        n += e.approach_steps;
+    })?;
     Ok(sum / n.max(1) as f64)
 }
 
@@ -508,19 +518,14 @@ pub fn evaluate_detailed(
     instances: u64,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
-    let mut dummy = 0;
-    for i in 0..instances {
-        for side in [Side::Blue, Side::Red] {
-            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let e = episode(&mut env, seed0 + i, l, None, &mut dummy)?;
-            c.matches += 1;
-            match e.result {
-                r if r > 0.0 => c.wins += 1,
-                r if r < 0.0 => c.losses += 1,
-                _ => c.draws += 1,
-            }
+    play_greedy(l, scale, params, &[opponent], seed0, instances, |e| {
+        c.matches += 1;
+        match e.result {
+            r if r > 0.0 => c.wins += 1,
+            r if r < 0.0 => c.losses += 1,
+            _ => c.draws += 1,
         }
-    }
+    })?;
     Ok(c)
 }
 

@@ -126,8 +126,8 @@ fn seeded_cross_training_is_deterministic_writes_its_outputs_and_resumes() {
 /// against its own untrained start, both played greedily on the same validation instances: the
 /// lower layer must have learned to close on its subgoals (mean approach per agent-step, at most
 /// max speed × δt = 0.2 m) and the arena's return Re. (Σ r_env + Σ R_l) must be higher. Measured
-/// when the test was written (training seeds 1–5): approach 0.09–0.12 → 0.196–0.199 m, Re.
-/// −49.3…−49.0 → −47.4…−47.1; with the trainer's default shaping κ = 0.5 instead of 2 the same
+/// when the test was written (training seeds 1–5): approach 0.09–0.12 → 0.191–0.199 m, Re.
+/// −49.3…−49.0 → −47.9…−47.1; with the trainer's default shaping κ = 0.5 instead of 2 the same
 /// run slowed its agents down instead (seeds 1–3: 0.094 → 0.000, 0.107 → 0.078,
 /// 0.112 → 0.095 m), which this test catches.
 #[test]
