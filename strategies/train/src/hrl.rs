@@ -188,6 +188,8 @@ struct Learn {
 pub struct HrlReport {
     /// Learning curve.
     pub curve: Vec<CurvePoint>,
+    /// Episodes played (fewer than asked when the step budget ran out first).
+    pub episodes: u64,
     /// Team steps played.
     pub env_steps: u64,
     /// Lower-layer updates.
@@ -750,6 +752,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     let mut params = l.upper.network().flat_params();
     params.extend(actor.net.flat_params());
     Ok(HrlReport {
+        episodes: state.episode,
         curve: state.curve,
         env_steps: state.env_steps,
         lower_updates: l.lower.updates,

@@ -139,7 +139,7 @@ pub fn run_train(a: HrlArgs) -> Result<()> {
     let sps = r.env_steps as f64 / r.train_wall_s.max(1e-9);
     println!(
         "trained {} episodes, {} team steps, {} lower and {} upper updates in {:.1} s ({sps:.0} team steps/s incl. updates)",
-        cfg.episodes, r.env_steps, r.lower_updates, r.upper_updates, r.train_wall_s
+        r.episodes, r.env_steps, r.lower_updates, r.upper_updates, r.train_wall_s
     );
     if let Some(p) = r.curve.last() {
         println!(
