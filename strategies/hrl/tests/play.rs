@@ -1,0 +1,37 @@
+//! The `hrl` plugin plays whole matches in-process at the smallest and largest scales of the
+//! paper (V3, V20) with its shipped models, HRL against HRL/FB: no faults, a finite Re. and
+//! survivor counts in range, and the same seed gives the same match.
+
+use std::sync::Arc;
+
+use arena::game::{Entrant, MatchSpec, play};
+use arena::plugin::InProcess;
+use strategy_hrl::Hrl;
+
+fn hrl(config: &str) -> Entrant {
+    Entrant {
+        source: Arc::new(InProcess::new::<Hrl>()),
+        config: config.to_owned(),
+    }
+}
+
+#[test]
+fn shipped_models_play_v3_and_v20_without_faults_and_reproducibly() {
+    for scale in [3, 20] {
+        let spec = MatchSpec::new(11, scale);
+        let (blue, red) = (hrl(""), hrl("variant = \"hrl-fb\""));
+        let a = play(&spec, &blue, &red).expect("match");
+        assert!(a.faults.is_empty(), "V{scale}: {:?}", a.faults);
+        assert!(a.steps > 0 && a.steps <= spec.params.max_steps);
+        for t in [&a.blue, &a.red] {
+            assert!(t.re.is_finite(), "V{scale}: Re. {}", t.re);
+            assert!(t.survivors <= scale);
+        }
+        let b = play(&spec, &blue, &red).expect("match");
+        assert_eq!(
+            (a.winner, a.steps, a.blue.eliminations, a.red.eliminations),
+            (b.winner, b.steps, b.blue.eliminations, b.red.eliminations),
+            "V{scale}: same seed, same match"
+        );
+    }
+}
