@@ -562,6 +562,9 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     if cfg.scale == 0 {
         bail!("--scale must be at least 1");
     }
+    if cfg.max_env_steps == Some(0) {
+        bail!("--max-env-steps must be at least 1 (leave it out for no step budget)");
+    }
     if opponents.is_empty() {
         bail!("no opponent: pass --vs NAME[,NAME…]");
     }

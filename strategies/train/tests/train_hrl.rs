@@ -57,6 +57,30 @@ fn facing(heading: f32, enemy_x: f32, enemy_heading: f32) -> plugins_sdk::AgentV
 }
 
 #[test]
+fn a_step_budget_stops_the_run_before_its_episodes() {
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = short(dir.path(), 5);
+    cfg.episodes = 50;
+    cfg.eval_every = 0;
+    cfg.max_env_steps = Some(150);
+    let r = train(&cfg, &[named("rush")]).expect("train");
+    // Episodes last at most 100 steps: the run stops in the episode that crosses 150.
+    assert!(
+        r.env_steps >= 150 && r.env_steps < 250,
+        "{} steps",
+        r.env_steps
+    );
+    assert!(
+        r.episodes >= 2 && r.episodes < 50,
+        "{} episodes",
+        r.episodes
+    );
+    cfg.max_env_steps = Some(0);
+    let e = train(&cfg, &[named("rush")]).expect_err("a zero budget is refused");
+    assert!(e.to_string().contains("--max-env-steps"), "{e}");
+}
+
+#[test]
 fn the_sector_term_rewards_a_shot_and_punishes_exposure_more() {
     use std::f32::consts::PI;
     let p = plugins_sdk::Params::default();
