@@ -429,6 +429,23 @@ pub struct EvalCounts {
     pub losses: u64,
 }
 
+impl std::fmt::Display for EvalCounts {
+    /// `N matches, W wins, D draws, L losses, win rate x% (draws ½: y%)`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let n = self.matches.max(1) as f64;
+        write!(
+            f,
+            "{} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%)",
+            self.matches,
+            self.wins,
+            self.draws,
+            self.losses,
+            100.0 * self.wins as f64 / n,
+            100.0 * (self.wins as f64 + 0.5 * self.draws as f64) / n
+        )
+    }
+}
+
 /// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,

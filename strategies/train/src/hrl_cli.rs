@@ -198,19 +198,13 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
         let t0 = std::time::Instant::now();
         let r = evaluate_detailed(&mut l, a.scale, cfg.params, opp, a.seed0, a.instances)?;
         println!(
-            "{} ({} trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
+            "{} ({} trained V{} vs {}) at V{} vs {}: {r}, {:.1} s",
             stem.display(),
             man.algorithm,
             man.scale,
             man.opponent,
             a.scale,
             name,
-            r.matches,
-            r.wins,
-            r.draws,
-            r.losses,
-            100.0 * r.wins as f64 / r.matches.max(1) as f64,
-            100.0 * (r.wins as f64 + 0.5 * r.draws as f64) / r.matches.max(1) as f64,
             t0.elapsed().as_secs_f64()
         );
     }

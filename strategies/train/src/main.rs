@@ -87,18 +87,12 @@ fn eval(a: EvalArgs) -> Result<()> {
             a.instances,
         )?;
         println!(
-            "{} (trained V{} vs {}) at V{} vs {}: {} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%), {:.1} s",
+            "{} (trained V{} vs {}) at V{} vs {}: {r}, {:.1} s",
             model.display(),
             man.scale,
             man.opponent,
             a.scale,
             opp.name,
-            r.matches,
-            r.wins,
-            r.draws,
-            r.losses,
-            100.0 * r.wins as f64 / r.matches.max(1) as f64,
-            100.0 * (r.wins as f64 + 0.5 * r.draws as f64) / r.matches.max(1) as f64,
             t0.elapsed().as_secs_f64()
         );
     }

@@ -160,3 +160,17 @@ fn a_mix_validates_against_each_opponent_and_records_the_mix() {
         "a configuration belongs to one opponent"
     );
 }
+
+#[test]
+fn eval_counts_read_as_the_eval_commands_print_them() {
+    let c = arena_train::drl::EvalCounts {
+        matches: 8,
+        wins: 3,
+        draws: 2,
+        losses: 3,
+    };
+    assert_eq!(
+        c.to_string(),
+        "8 matches, 3 wins, 2 draws, 3 losses, win rate 37.5% (draws ½: 50.0%)"
+    );
+}
