@@ -44,11 +44,22 @@ impl RootModule for StrategyModRef {
     const VERSION_STRINGS: VersionStrings = package_version_strings!();
 }
 
-/// The exported symbol name abi_stable looks up (`abi_stable::library::ROOT_MODULE_LOADER_NAME`);
-/// spelled out because [`crate::export_strategy!`] must name it without a direct abi_stable
-/// dependency in the plugin. A unit test checks it against abi_stable's constant.
+/// The exported symbol name abi_stable itself uses (`abi_stable::library::ROOT_MODULE_LOADER_NAME`).
+/// Plugins of SDK 0.1 exported their root module under it; the host still looks for it so that
+/// such a plugin is refused with a message naming its SDK version. A unit test checks it against
+/// abi_stable's constant.
 #[doc(hidden)]
 pub const ROOT_MODULE_SYMBOL: &str = "_1as_0lib_1header_0root_bmodule_bloader";
+
+/// The start of the symbol [`crate::export_strategy!`] exports; the crate name follows
+/// (`swarm_arena_strategy_root_strategy_rush`). One name per crate, so strategy crates do not
+/// clash when linked together as rlibs.
+pub const ROOT_SYMBOL_PREFIX: &str = "swarm_arena_strategy_root_";
+
+/// The root-module symbol of the plugin crate `crate_name` (`-` written `_`, as cargo does).
+pub fn root_symbol(crate_name: &str) -> String {
+    format!("{ROOT_SYMBOL_PREFIX}{}", crate_name.replace('-', "_"))
+}
 
 #[cfg(test)]
 mod tests {

@@ -143,7 +143,8 @@ mod types;
 pub use abi_stable;
 pub use abi_stable::std_types::{RString, RVec};
 pub use ffi::{
-    FfiStrategy, FfiStrategy_TO, ROOT_MODULE_SYMBOL, StrategyBox, StrategyMod, StrategyModRef,
+    FfiStrategy, FfiStrategy_TO, ROOT_MODULE_SYMBOL, ROOT_SYMBOL_PREFIX, StrategyBox, StrategyMod,
+    StrategyModRef, root_symbol,
 };
 pub use geometry::{Circle, Rect, Vec2f};
 pub use params::{IntelMode, Params};

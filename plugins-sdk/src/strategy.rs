@@ -81,12 +81,18 @@ pub fn plugin_info<S: Strategy>(panic_unwind: bool) -> PluginInfo {
 ///
 /// Put it once in the `lib.rs` of a crate with `crate-type = ["cdylib", "rlib"]` built with
 /// `panic = "unwind"` (the default). The plugin then depends on `plugins-sdk` alone.
+///
+/// The exported symbol is named after the crate ([`ROOT_SYMBOL_PREFIX`](crate::ROOT_SYMBOL_PREFIX)
+/// followed by the crate name, e.g. `swarm_arena_strategy_root_strategy_rush`), so several
+/// strategy crates can be linked as rlibs into one binary (tests, benches, the trainer) without
+/// a clash; the host finds it from the library's file name, which cargo derives from the
+/// crate name (`libstrategy_rush.so`).
 #[macro_export]
 macro_rules! export_strategy {
     ($ty:ty) => {
         #[doc(hidden)]
         #[allow(non_upper_case_globals)]
-        #[unsafe(export_name = "_1as_0lib_1header_0root_bmodule_bloader")]
+        #[unsafe(export_name = concat!("swarm_arena_strategy_root_", env!("CARGO_CRATE_NAME")))]
         pub static __SWARM_ARENA_ROOT_MODULE: $crate::abi_stable::library::LibHeader = {
             extern "C" fn info() -> $crate::PluginInfo {
                 $crate::plugin_info::<$ty>(cfg!(panic = "unwind"))

@@ -5,7 +5,7 @@ use std::{
     path::{Path, PathBuf},
 };
 
-use crate::schema::{Colour, FaultRecord, Manifest, MatchRow, files};
+use arena_results::{Colour, FaultRecord, Manifest, MatchRow, files};
 
 /// A tournament directory that cannot be read.
 #[derive(Debug, thiserror::Error)]
@@ -134,7 +134,7 @@ pub fn pairs(rows: &[MatchRow]) -> Vec<Pair<'_>> {
 
 /// A sweep label split into `(parameter, value)` pairs (empty for the base point).
 pub fn sweep_values(label: &str) -> Vec<(String, String)> {
-    if label == crate::schema::BASE_SWEEP {
+    if label == arena_results::BASE_SWEEP {
         return Vec::new();
     }
     label
@@ -167,7 +167,7 @@ mod tests {
 
     fn row(instance: u64, colour: Colour, winner: &str) -> MatchRow {
         MatchRow {
-            match_id: crate::schema::match_id("a", "b", 3, "base", instance, colour),
+            match_id: arena_results::match_id("a", "b", 3, "base", instance, colour),
             entrant_a: "a".into(),
             entrant_b: "b".into(),
             scale: 3,

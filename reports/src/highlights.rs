@@ -4,7 +4,9 @@
 
 use std::collections::BTreeMap;
 
-use crate::{data::Tournament, schema::MatchRow};
+use crate::data::Tournament;
+
+use arena_results::{FaultRecord, MatchRow};
 
 /// The default cap on embedded replays.
 pub const DEFAULT_MAX_REPLAYS: usize = 8;
@@ -148,10 +150,127 @@ pub fn choose(t: &Tournament, cap: usize) -> Highlights {
     }
 }
 
+/// `s` with its first letter upper-cased.
+pub fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    match c.next() {
+        Some(f) => f.to_uppercase().chain(c).collect(),
+        None => String::new(),
+    }
+}
+
+fn plural(n: u32, one: &str) -> String {
+    if n == 1 {
+        format!("{n} {one}")
+    } else {
+        format!("{n} {one}s")
+    }
+}
+
+/// The result of a row in words: "blue (rush) won by elimination after 120 steps, 2 vs 0
+/// survivors".
+pub fn result_text(r: &MatchRow) -> String {
+    let who = match r.winner.as_str() {
+        "blue" => format!("blue ({}) won", r.blue),
+        "red" => format!("red ({}) won", r.red),
+        _ => "draw".to_owned(),
+    };
+    format!(
+        "{who} by {} after {}, {} vs {} survivors",
+        r.reason.replace('_', " "),
+        plural(r.steps, "step"),
+        r.blue_survivors,
+        r.red_survivors
+    )
+}
+
+/// Why a chosen match is shown and its recorded result, in words.
+pub fn why_text(h: &Highlight, faults: &[FaultRecord]) -> String {
+    let mut parts = Vec::new();
+    for w in &h.why {
+        match w {
+            Why::Closest { margin } => parts.push(format!(
+                "Closest decisive match (won by {})",
+                plural(*margin, "survivor")
+            )),
+            Why::Longest { steps } => {
+                parts.push(format!("Longest match ({})", plural(*steps, "step")))
+            }
+            Why::Fault => {
+                let list: Vec<String> = faults
+                    .iter()
+                    .map(|f| {
+                        format!(
+                            "{} ({}) faulted at step {}: {}: {}",
+                            f.side,
+                            f.entrant,
+                            f.step,
+                            f.kind,
+                            f.message.replace('\n', " ")
+                        )
+                    })
+                    .collect();
+                parts.push(if list.is_empty() {
+                    "Forfeit".to_owned()
+                } else {
+                    format!("Fault: {}", list.join("; "))
+                });
+            }
+        }
+    }
+    format!(
+        "{}. Recorded result: {}.",
+        parts.join("; "),
+        result_text(&h.row)
+    )
+}
+
+/// The heading of a chosen match's viewer: "rush (blue) vs idle (red), V5, instance 7".
+pub fn viewer_title(r: &MatchRow) -> String {
+    format!(
+        "{} (blue) vs {} (red), V{}, instance {}{}",
+        r.blue,
+        r.red,
+        r.scale,
+        r.instance,
+        if r.sweep == arena_results::BASE_SWEEP {
+            String::new()
+        } else {
+            format!(", {}", r.sweep)
+        }
+    )
+}
+
+/// The report's entry for a chosen match: its heading, why it is shown, and its viewer
+/// (`fragment`, trusted HTML made from the replay by the viewer).
+pub fn embed(
+    h: &Highlight,
+    key: &str,
+    faults: &[FaultRecord],
+    replay_file: String,
+    warnings: Vec<String>,
+    fragment: String,
+) -> crate::html::ReplayEmbed {
+    let labels: Vec<&str> = h.why.iter().map(Why::label).collect();
+    crate::html::ReplayEmbed {
+        match_id: h.row.match_id.clone(),
+        anchor: format!("replay-{}-{key}", labels.join("-")),
+        title: format!(
+            "{} — {}",
+            capitalised(&labels.join(" + ")),
+            viewer_title(&h.row)
+        ),
+        why: why_text(h, faults),
+        warnings,
+        replay_file,
+        fragment,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::schema::{Colour, FaultRecord, Manifest};
+    use arena_results::{Colour, FaultRecord, Manifest};
 
     fn row(id: &str, winner: &str, steps: u32, blue: u32, red: u32, faults: u32) -> MatchRow {
         MatchRow {

@@ -22,10 +22,11 @@ use crate::{
     data::{self, Tournament},
     plots,
     report::fmt_time,
-    schema::files,
     sprt::SprtSpec,
     tables::{self, BT_PRIOR_DRAWS},
 };
+
+use arena_results::files;
 
 /// One embedded replay viewer.
 #[derive(Clone, Debug, PartialEq)]
@@ -608,7 +609,7 @@ pub fn render(
         o,
         "<h2 id=\"files\">Files</h2>\n<ul>\n<li><code>{}</code>: one row per match (schema {}), <code>{}</code>: fault records, <code>{}</code>: how this ran.</li>\n<li><code>{}/</code>: tidy CSVs (table1, table1_by_sweep, pairwise, by_scale, by_sweep, ratings, sprt, faults, team_results, matches_sorted).</li>\n<li><code>{}/</code>: PNG and SVG plots; <code>{}/</code>: the replays embedded above (JSON Lines, <code>arena replay FILE</code> opens one on its own).</li>\n<li><code>{}</code>: the same report in Markdown.</li>\n</ul>",
         files::MATCHES,
-        crate::schema::MATCH_CSV_SCHEMA,
+        arena_results::MATCH_CSV_SCHEMA,
         files::FAULTS,
         files::MANIFEST,
         files::TABLES_DIR,

@@ -1,11 +1,10 @@
 //! # reports: tables, statistics and plots from Swarm Arena tournaments
 //!
-//! The arena writes a tournament directory (see [`schema::files`]); this crate reads it and
-//! writes the report: `report.md`, tidy CSV tables and PNG/SVG plots, and on request
-//! `report.html`. It does not depend on the
-//! arena: the files are the interface, and their schema is defined here once.
+//! The arena writes a tournament directory (see [`arena_results::files`]); this crate reads it
+//! and writes the report: `report.md`, tidy CSV tables and PNG/SVG plots, and on request
+//! `report.html`. It is analysis and rendering only: it depends on the file formats
+//! ([`arena_results`]), never on the simulation, the host or the tournament runner.
 //!
-//! - [`schema`]: the per-match CSV row, fault records and the manifest.
 //! - [`stats`]: Wilson intervals, mean and standard deviation.
 //! - [`bt`]: Bradley–Terry ratings on the Elo scale with confidence intervals.
 //! - [`sprt`]: a sequential probability ratio test for "is A better than B".
@@ -26,10 +25,9 @@ pub mod html;
 pub mod plots;
 pub mod report;
 pub mod reproduction;
-pub mod schema;
 pub mod sprt;
 pub mod stats;
 pub mod tables;
 
+pub use arena_results::MATCH_CSV_SCHEMA;
 pub use report::{ReportError, ReportOptions, ReportSummary, write_report, write_report_with};
-pub use schema::MATCH_CSV_SCHEMA;

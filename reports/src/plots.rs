@@ -20,7 +20,7 @@ use crate::{
 };
 
 /// The bundled font (DejaVu Sans; licence in `reports/assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+pub static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
 
 /// The font family name the plots use.
 pub(crate) const FAMILY: &str = "sans-serif";

@@ -11,10 +11,11 @@ use serde::Serialize;
 use crate::{
     data::{self, DataError, Tournament},
     plots,
-    schema::files,
     sprt::SprtSpec,
     tables::{self, BT_PRIOR_DRAWS},
 };
+
+use arena_results::files;
 
 /// A report that could not be written.
 #[derive(Debug, thiserror::Error)]
@@ -482,7 +483,7 @@ fn markdown(t: &Tournament, s: &Sections<'_>) -> String {
         o,
         "\n## Files\n\n- `{}`: one row per match (schema {}), `{}`: fault records, `{}`: how this ran.\n- `{}/`: tidy CSVs (table1, table1_by_sweep, pairwise, by_scale, by_sweep, ratings, sprt, faults, team_results, matches_sorted).\n- `{}/`: PNG and SVG plots.",
         files::MATCHES,
-        crate::schema::MATCH_CSV_SCHEMA,
+        arena_results::MATCH_CSV_SCHEMA,
         files::FAULTS,
         files::MANIFEST,
         files::TABLES_DIR,

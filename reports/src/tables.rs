@@ -12,10 +12,11 @@ use serde::Serialize;
 use crate::{
     bt,
     data::{Tournament, pairs, sweep_order},
-    schema::{MatchRow, Outcome, TeamMetrics},
     sprt::{SprtSpec, sprt},
     stats::{Z95, mean_sd, wilson},
 };
+
+use arena_results::{MatchRow, Outcome, TeamMetrics};
 
 /// Observations added as drawn pairs between every two entrants that met, in the ratings.
 pub const BT_PRIOR_DRAWS: f64 = 1.0;
@@ -174,7 +175,7 @@ pub fn table1(t: &Tournament, per_sweep: bool) -> Vec<Table1Row> {
     let pooled_label = if sweep_points(t).len() > 1 {
         ALL_SWEEP.to_owned()
     } else {
-        crate::schema::BASE_SWEEP.to_owned()
+        arena_results::BASE_SWEEP.to_owned()
     };
     let sweeps = sweep_points(t);
     let sweep_idx = |s: &str| sweeps.iter().position(|x| x == s).unwrap_or(usize::MAX);

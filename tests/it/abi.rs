@@ -1,6 +1,6 @@
 //! The host refuses plugins it cannot drive safely: built against an SDK whose type layouts
 //! differ from the arena's, against an SDK version abi_stable does not accept, or with
-//! `panic = "abort"`. Tests of what `arena::plugin::load_path` accepts or refuses belong here.
+//! `panic = "abort"`. Tests of what `arena_host::plugin::load_path` accepts or refuses belong here.
 //!
 //! Each test writes a throwaway plugin crate (its own cargo workspace, with the main workspace's
 //! `Cargo.lock` so that `cargo build --offline` resolves the crates already downloaded), builds
@@ -15,7 +15,7 @@ use std::{
     process,
 };
 
-use arena::plugin::{PluginError, load_path};
+use arena_host::plugin::{PluginError, load_path};
 use plugins_sdk::SDK_VERSION;
 
 /// The most lines a refusal may have: short enough to read, never abi_stable's full dump.
@@ -214,14 +214,14 @@ plugins_sdk::export_strategy!(Probe);
 /// of its library inside `dir`, so that a concurrent build cannot replace it before it is loaded.
 fn build_plugin(dir: &Path, lib_name: &str, target: &Path) -> PathBuf {
     let mut cmd = process::Command::new(cargo());
-    cmd.current_dir(dir)
-        .args(["build", "--offline", "--quiet"])
-        .env("CARGO_TARGET_DIR", target);
+    cmd.current_dir(dir).args(["build", "--offline", "--quiet"]);
     for (key, _) in std::env::vars_os() {
         if key.to_str().is_some_and(confuses_inner_build) {
             cmd.env_remove(&key);
         }
     }
+    // After the removals: an outer CARGO_TARGET_DIR is one of them.
+    cmd.env("CARGO_TARGET_DIR", target);
     let out = cmd
         .output()
         .unwrap_or_else(|e| panic!("cannot run {:?}: {e}", cargo()));

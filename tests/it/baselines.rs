@@ -3,11 +3,10 @@
 //! loss, sensor noise, local intel), are reproducible from the seed, and beat the naive
 //! baselines on a few instances (their measured strength is in docs/baselines.md).
 
-use arena::{
-    game::{MatchResult, MatchSpec, play},
-    sim::combat::Winner,
-};
+use arena_host::game::{MatchResult, MatchSpec, play};
+
 use arena_tests::plugin;
+use arena_world::combat::Winner;
 use plugins_sdk::{IntelMode, Params, Side};
 
 /// Every variation of SPEC §3 on its own, then all at once.

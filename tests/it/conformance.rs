@@ -3,10 +3,9 @@
 
 use std::sync::Arc;
 
-use arena::{
-    conformance::{CheckConfig, ConformanceReport, Opponent, Status, check},
-    plugin::{StrategySource, load_path},
-};
+use arena_host::conformance::{CheckConfig, ConformanceReport, Opponent, Status, check};
+
+use arena_host::plugin::{StrategySource, load_path};
 use arena_tests::{host, library_path};
 
 fn opponents() -> Vec<Opponent> {
@@ -37,7 +36,7 @@ fn check_faulty(cfg: &CheckConfig) -> ConformanceReport {
 }
 
 /// The match rows (not determinism or timing).
-fn match_rows(r: &ConformanceReport) -> Vec<&arena::conformance::Check> {
+fn match_rows(r: &ConformanceReport) -> Vec<&arena_host::conformance::Check> {
     r.checks
         .iter()
         .filter(|c| c.name.contains(" vs ") && !c.name.contains("determinism"))

@@ -1,10 +1,9 @@
 //! Determinism: the same seed gives an identical replay; results do not depend on how many
 //! matches run in parallel; the replay reader reads what the writer wrote.
 
-use arena::{
-    game::{MatchResult, MatchSpec, play},
-    replay::read_replay,
-};
+use arena_host::game::{MatchResult, MatchSpec, play};
+
+use arena_host::replay::read_replay;
 use arena_tests::plugin;
 
 /// A result with the wall-clock fields zeroed, for comparison.

@@ -3,11 +3,10 @@
 
 use std::time::{Duration, Instant};
 
-use arena::{
-    game::{FaultKind, MatchResult, MatchSpec, play, play_guarded},
-    sim::combat::{EndReason, Winner},
-};
+use arena_host::game::{FaultKind, MatchResult, MatchSpec, play, play_guarded};
+
 use arena_tests::{faulty, plugin};
+use arena_world::combat::{EndReason, Winner};
 use plugins_sdk::Side;
 
 fn spec(seed: u64) -> MatchSpec {

@@ -5,6 +5,7 @@ mod baselines;
 mod conformance;
 mod determinism;
 mod faults;
+mod golden;
 mod physics;
 mod planner;
 mod rules;

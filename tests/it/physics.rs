@@ -1,7 +1,7 @@
 //! Physics invariants over many random seeds (proptest): agents never inside an obstacle or
 //! outside the field; dead agents never act or appear in any observation.
 
-use arena::sim::{Params, StepEvents, World, world::CommandFault};
+use arena_world::{Params, StepEvents, World, world::CommandFault};
 use plugins_sdk::{Command, Side, Task, TeamView, Vec2f};
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};

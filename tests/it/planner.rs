@@ -2,10 +2,9 @@
 //! own kinematics: an agent it drives reaches goals across the obstacle belt without one cut
 //! move or covering-circle contact (the arena cuts a move at contact, with no sliding).
 
-use arena::{
-    math::to_sdk,
-    sim::{StepEvents, World},
-};
+use arena_world::math::to_sdk;
+
+use arena_world::{StepEvents, World};
 use glam::Vec2;
 use plugins_sdk::{Command, Params, Side, Task};
 use toolkit::planner::Planner;

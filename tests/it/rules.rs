@@ -2,7 +2,7 @@
 //! attack sectors, hit rate ≈ ε (a statistical bound that can fail), simultaneous kills, the
 //! outcome rules and the Re. accounting.
 
-use arena::sim::{
+use arena_world::{
     Params, Scenario, StepEvents, World,
     combat::{EndReason, Outcome, Winner},
     scenario::{Spawn, covering_circles},

@@ -2,9 +2,9 @@
 //! played and recorded exactly once, each fault becomes a record in `faults.jsonl` tied to its
 //! match, and the report's fault table and win rates follow from them.
 
-use arena::tournament::{config, manifest, runner, schedule, store::Store};
+use arena_results::{FaultRecord, files};
 use arena_tests::{faulty, plugin};
-use reports::schema::{FaultRecord, files};
+use arena_tournament::{config, manifest, runner, schedule, store::Store};
 
 const CONFIG: &str = r#"
 name = "faults"

@@ -3,10 +3,9 @@
 
 use std::{path::PathBuf, sync::Arc};
 
-use arena::{
-    game::Entrant,
-    plugin::{PluginHost, StrategySource, load_path},
-};
+use arena_host::game::Entrant;
+
+use arena_host::plugin::{PluginHost, StrategySource, load_path};
 
 /// The directory holding the test executable (`target/<profile>/deps`), where cargo put the
 /// cdylibs of the plugin dev-dependencies.

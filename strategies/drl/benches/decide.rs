@@ -9,11 +9,11 @@ use strategy_drl::Drl;
 
 fn view_after(scale: u32, steps: u32) -> (MatchInfo, TeamView) {
     let params = plugins_sdk::Params::default();
-    let mut world = arena::sim::World::new(1, scale, params).expect("instance");
+    let mut world = arena_world::World::new(1, scale, params).expect("instance");
     let map = world.scenario.map_info(&params);
     let mut views: [TeamView; 2] = Default::default();
     let mut out: [RVec<Command>; 2] = [RVec::new(), RVec::new()];
-    let mut ev = arena::sim::StepEvents::default();
+    let mut ev = arena_world::StepEvents::default();
     for _ in 0..steps {
         for s in [Side::Blue, Side::Red] {
             world.observe(s, &mut views[s as usize]);

@@ -3,8 +3,8 @@
 
 use std::sync::Arc;
 
-use arena::game::{Entrant, MatchSpec, play};
-use arena::plugin::InProcess;
+use arena_host::game::{Entrant, MatchSpec, play};
+use arena_host::plugin::InProcess;
 use learning::maddpg::Actor;
 use learning::mlp::HIDDEN;
 use learning::obs::{OBS_DIM, OBS_LAYOUT_VERSION};

@@ -4,8 +4,8 @@
 
 use std::sync::Arc;
 
-use arena::game::{Entrant, MatchSpec, play};
-use arena::plugin::InProcess;
+use arena_host::game::{Entrant, MatchSpec, play};
+use arena_host::plugin::InProcess;
 use strategy_hrl::Hrl;
 
 fn hrl(config: &str) -> Entrant {

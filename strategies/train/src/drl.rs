@@ -26,7 +26,8 @@ use std::{
 };
 
 use anyhow::{Context, Result, bail};
-use arena::{env::TrainEnv, game::Entrant};
+use arena_host::env::TrainEnv;
+use arena_host::game::Entrant;
 use learning::{
     drl::{DrlCodec, EXTRA_DIM},
     maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
@@ -744,7 +745,7 @@ impl plugins_sdk::Strategy for Idle {
 /// The opponents of a comma-separated mix (`expert,heuristic`), each with `config` (which only
 /// a single opponent may have: configurations are per plugin).
 pub fn opponents(
-    host: &arena::plugin::PluginHost,
+    host: &arena_host::plugin::PluginHost,
     mix: &str,
     config: String,
 ) -> Result<Vec<Opponent>> {
@@ -772,10 +773,14 @@ pub fn opponents(
 }
 
 /// An opponent from a name: `idle` and `rush` in-process, anything else a plugin from `host`.
-pub fn opponent(host: &arena::plugin::PluginHost, name: &str, config: String) -> Result<Entrant> {
-    let source: Arc<dyn arena::plugin::StrategySource> = match name {
-        "idle" => Arc::new(arena::plugin::InProcess::new::<Idle>()),
-        "rush" => Arc::new(arena::plugin::InProcess::new::<strategy_rush::Rush>()),
+pub fn opponent(
+    host: &arena_host::plugin::PluginHost,
+    name: &str,
+    config: String,
+) -> Result<Entrant> {
+    let source: Arc<dyn arena_host::plugin::StrategySource> = match name {
+        "idle" => Arc::new(arena_host::plugin::InProcess::new::<Idle>()),
+        "rush" => Arc::new(arena_host::plugin::InProcess::new::<strategy_rush::Rush>()),
         other => host
             .load(other)
             .with_context(|| format!("loading the opponent plugin {other:?} (build it with `cargo build --release -p strategy-{other}`, or pass --plugin-dir)"))?,

@@ -28,7 +28,8 @@ use std::{
 };
 
 use anyhow::{Context, Result, bail};
-use arena::{env::TrainEnv, game::Entrant};
+use arena_host::env::TrainEnv;
+use arena_host::game::Entrant;
 use learning::{
     dqn::{Dqn, DqnConfig, DqnTransition},
     drl::EXTRA_DIM,

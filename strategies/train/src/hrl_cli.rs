@@ -8,15 +8,15 @@ use arena_train::hrl::{HrlTrainConfig, evaluate_detailed, load_learners, train};
 /// Opponents from a comma-separated list of names (the DRL trainer's parser: no empty or
 /// repeated names).
 fn opponents(
-    host: &arena::plugin::PluginHost,
+    host: &arena_host::plugin::PluginHost,
     names: &str,
-) -> Result<(Vec<String>, Vec<arena::game::Entrant>)> {
+) -> Result<(Vec<String>, Vec<arena_host::game::Entrant>)> {
     let opps = arena_train::drl::opponents(host, names, String::new())?;
     Ok(opps.into_iter().map(|o| (o.name, o.entrant)).unzip())
 }
 
-fn host(dir: Option<PathBuf>) -> arena::plugin::PluginHost {
-    let mut host = arena::plugin::PluginHost::default();
+fn host(dir: Option<PathBuf>) -> arena_host::plugin::PluginHost {
+    let mut host = arena_host::plugin::PluginHost::default();
     if let Some(d) = dir {
         host.prepend(d);
     }

@@ -1,7 +1,7 @@
 //! # arena-train: training the learned strategies
 //!
 //! The library behind the `arena-train` binary: [`drl`] trains the single-layer DRL strategy
-//! (shared MADDPG actor) in the arena's [`arena::env::TrainEnv`] against any opponent strategy,
+//! (shared MADDPG actor) in the arena's [`arena_host::env::TrainEnv`] against any opponent strategy,
 //! with periodic validation, a learning-curve CSV, checkpoints and resume; [`hrl`] cross-trains
 //! HRL and HRL/FB (paper Algorithm 1). See
 //! `docs/learning.md` and the README's "Retraining" section.

@@ -69,7 +69,7 @@ fn eval(a: EvalArgs) -> Result<()> {
         man.output_dim,
         &learning::burn::tensor::Device::flex(),
     )?;
-    let mut host = arena::plugin::PluginHost::default();
+    let mut host = arena_host::plugin::PluginHost::default();
     if let Some(d) = a.plugin_dir {
         host.prepend(d);
     }
@@ -177,7 +177,7 @@ fn run() -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", a.scale)));
     let mut cfg = TrainConfig::new(a.scale, out);
     if let Some(p) = &a.params {
-        cfg.params = arena::sim::load_params(p)
+        cfg.params = arena_world::load_params(p)
             .with_context(|| format!("loading parameters from {}", p.display()))?;
     }
     cfg.episodes = a.episodes;
@@ -202,9 +202,9 @@ fn run() -> Result<()> {
     cfg.opponent_name = if config.is_empty() {
         a.vs.clone()
     } else {
-        format!("{} ({})", a.vs, arena::game::config_hash(&config))
+        format!("{} ({})", a.vs, arena_host::game::config_hash(&config))
     };
-    let mut host = arena::plugin::PluginHost::default();
+    let mut host = arena_host::plugin::PluginHost::default();
     if let Some(d) = a.plugin_dir {
         host.prepend(d);
     }

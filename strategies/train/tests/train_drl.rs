@@ -18,8 +18,13 @@ fn short(dir: &std::path::Path, seed: u64) -> TrainConfig {
     cfg
 }
 
-fn rush() -> arena::game::Entrant {
-    opponent(&arena::plugin::PluginHost::default(), "rush", String::new()).expect("rush")
+fn rush() -> arena_host::game::Entrant {
+    opponent(
+        &arena_host::plugin::PluginHost::default(),
+        "rush",
+        String::new(),
+    )
+    .expect("rush")
 }
 
 #[test]
@@ -119,7 +124,7 @@ fn the_mix_schedule_plays_every_instance_in_both_colours_against_every_opponent(
 fn a_mix_validates_against_each_opponent_and_records_the_mix() {
     use arena_train::drl::{opponents, train_mix};
     let dir = tempfile::tempdir().expect("dir");
-    let host = arena::plugin::PluginHost::default();
+    let host = arena_host::plugin::PluginHost::default();
     let mix = opponents(&host, "rush, idle", String::new()).expect("mix");
     assert_eq!(
         mix.iter().map(|o| o.name.as_str()).collect::<Vec<_>>(),

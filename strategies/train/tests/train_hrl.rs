@@ -22,8 +22,13 @@ fn short(dir: &std::path::Path, seed: u64) -> HrlTrainConfig {
     cfg
 }
 
-fn named(name: &str) -> arena::game::Entrant {
-    opponent(&arena::plugin::PluginHost::default(), name, String::new()).expect("opponent")
+fn named(name: &str) -> arena_host::game::Entrant {
+    opponent(
+        &arena_host::plugin::PluginHost::default(),
+        name,
+        String::new(),
+    )
+    .expect("opponent")
 }
 
 #[test]

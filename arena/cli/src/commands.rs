@@ -1,0 +1,67 @@
+//! The subcommands of `arena`.
+
+use std::{path::PathBuf, process::ExitCode};
+
+use anyhow::Result;
+
+use crate::{
+    check_plugin_cmd, match_cmd, new_plugin_cmd, plugins_cmd, replay_cmd, report_cmd, results_cmd,
+    tournament_cmd,
+};
+use clap::{Parser, Subcommand};
+
+/// Swarm Arena: red-vs-blue swarm confrontation between strategy plugins.
+#[derive(Parser, Debug)]
+#[command(name = "arena", version, about, long_about = None)]
+struct Cli {
+    /// Extra directory to search for plugins first (before the executable's directory and
+    /// ARENA_PLUGIN_PATH).
+    #[arg(long, global = true, value_name = "DIR")]
+    plugin_dir: Option<PathBuf>,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Play one match between two strategies and print the outcome and per-team metrics.
+    Match(match_cmd::MatchArgs),
+    /// List the strategy plugins found in the search path.
+    Plugins,
+    /// Write a replay as a self-contained HTML viewer, or snapshots of chosen steps (PNG/SVG).
+    Replay(replay_cmd::ReplayArgs),
+    /// Scaffold a new strategy plugin crate that builds as it is (see docs/authoring-plugins.md).
+    NewPlugin(new_plugin_cmd::NewPluginArgs),
+    /// Conformance run of a plugin: matches at V3, V9, V20 vs rush and idle, faults,
+    /// determinism, decision time; exit code 0 when nothing failed, 1 otherwise.
+    CheckPlugin(check_plugin_cmd::CheckPluginArgs),
+    /// Play a tournament (every pairing × scale × instance × colour) in parallel into a
+    /// directory, resumable after an interruption, and write its report.
+    Tournament(tournament_cmd::TournamentArgs),
+    /// Write the report (report.md, tidy CSVs, plots; with --html also report.html with replay
+    /// viewers) of a tournament directory.
+    Report(report_cmd::ReportArgs),
+    /// Write the paper-reproduction page (Table I beside the paper's numbers, Fig. 5, Fig. 5_0)
+    /// from finished table1 / generalization / robustness runs.
+    Results(results_cmd::ResultsArgs),
+}
+
+/// Parses the command line and runs the subcommand.
+pub fn run() -> Result<ExitCode> {
+    let cli = Cli::parse();
+    let mut host = arena_host::plugin::PluginHost::default();
+    if let Some(dir) = cli.plugin_dir {
+        host.prepend(dir);
+    }
+    match cli.command {
+        Command::Match(args) => match_cmd::run(&host, args),
+        Command::Plugins => plugins_cmd::run(&host),
+        Command::Replay(args) => replay_cmd::run(args),
+        Command::NewPlugin(args) => new_plugin_cmd::run(args),
+        Command::CheckPlugin(args) => check_plugin_cmd::run(&host, args),
+        Command::Tournament(args) => tournament_cmd::run(&host, args),
+        Command::Report(args) => report_cmd::run(&host, args),
+        Command::Results(args) => results_cmd::run(args),
+    }
+}

@@ -1,0 +1,10 @@
+//! End-to-end tests of the `arena` binary, one test binary (`cargo test -p arena-cli`), one
+//! module per concern; helpers in [`common`].
+
+mod browser;
+mod cli;
+mod common;
+mod newcomer;
+mod replay_cli;
+mod report_html;
+mod tournament;

@@ -1,0 +1,400 @@
+//! Playing one match between two strategies: the match loop, fault handling (SPEC §7),
+//! decision-time metrics (SPEC §6) and a watchdog for calls that never return.
+
+use std::{
+    path::PathBuf,
+    sync::{Arc, Mutex, mpsc},
+    time::{Duration, Instant},
+};
+
+use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, StrategyBox, TeamView};
+
+pub use crate::result::{
+    DecisionTime, Fault, FaultKind, MatchResult, StrategyId, TeamReport, config_hash,
+};
+use crate::{
+    plugin::StrategySource,
+    replay::{Frame, Header, Record, ReplayError, ReplayWriter},
+};
+use arena_world::{
+    ScenarioError, StepEvents, World,
+    combat::{EndReason, Outcome, Winner},
+    rng::strategy_seed,
+};
+
+/// One side's strategy for a match: where it comes from and its configuration.
+#[derive(Clone)]
+pub struct Entrant {
+    /// Creates the strategy.
+    pub source: Arc<dyn StrategySource>,
+    /// Its configuration (TOML text, may be empty), handed to the plugin in [`MatchInfo`].
+    pub config: String,
+}
+
+impl Entrant {
+    /// An entrant with an empty configuration.
+    pub fn new(source: Arc<dyn StrategySource>) -> Entrant {
+        Entrant {
+            source,
+            config: String::new(),
+        }
+    }
+
+    /// The identity recorded in results.
+    pub fn id(&self) -> StrategyId {
+        let info = self.source.info();
+        StrategyId {
+            name: info.name.to_string(),
+            version: info.version.to_string(),
+            config_hash: config_hash(&self.config),
+        }
+    }
+}
+
+/// A match that could not be played at all (not a strategy fault).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GameError {
+    /// The instance cannot be generated.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+    /// The replay could not be written.
+    #[error(transparent)]
+    Replay(#[from] ReplayError),
+    /// The match thread could not be started or died outside a strategy call.
+    #[error("match thread failed: {0}")]
+    Thread(String),
+}
+
+/// What to play.
+#[derive(Clone, Debug)]
+pub struct MatchSpec {
+    /// Match seed: fixes the instance, the hit rolls, message loss and sensor noise.
+    pub seed: u64,
+    /// Agents per team.
+    pub scale: u32,
+    /// Parameters.
+    pub params: Params,
+    /// Write a replay here.
+    pub replay: Option<PathBuf>,
+}
+
+impl MatchSpec {
+    /// SPEC's parameters, no replay.
+    pub fn new(seed: u64, scale: u32) -> MatchSpec {
+        MatchSpec {
+            seed,
+            scale,
+            params: Params::default(),
+            replay: None,
+        }
+    }
+}
+
+/// Progress shared with the watchdog.
+#[derive(Clone, Debug, Default)]
+struct Snapshot {
+    step: u32,
+    alive: [u32; 2],
+    eliminations: [u32; 2],
+    re: [f64; 2],
+    collisions: [u64; 2],
+    time_sum: [f64; 2],
+    time_max: [f64; 2],
+    calls: [u32; 2],
+    /// The side inside a call and when it started.
+    in_call: Option<(Side, Instant)>,
+}
+
+fn decision_from_snapshot(s: &Snapshot, side: usize, extra: Option<f64>) -> DecisionTime {
+    let calls = s.calls[side] + u32::from(extra.is_some());
+    let sum = s.time_sum[side] + extra.unwrap_or(0.0);
+    let max = s.time_max[side].max(extra.unwrap_or(0.0));
+    DecisionTime {
+        calls,
+        mean_s: if calls > 0 { sum / calls as f64 } else { 0.0 },
+        p99_s: max,
+        max_s: max,
+    }
+}
+
+fn fault_kind(message: &str) -> FaultKind {
+    if message.starts_with("panicked") {
+        FaultKind::Panic
+    } else {
+        FaultKind::Error
+    }
+}
+
+/// Plays one match in the calling thread. A call that never returns blocks it: use
+/// [`play_guarded`] where that matters.
+pub fn play(spec: &MatchSpec, blue: &Entrant, red: &Entrant) -> Result<MatchResult, GameError> {
+    play_inner(spec, [blue, red], None)
+}
+
+/// Plays one match on its own thread under a watchdog: if one decide call runs longer than the
+/// hang limit, the match is recorded as a forfeit for that side at once and the stuck thread is
+/// abandoned (an in-process call cannot be interrupted; it goes on until it returns or the
+/// process exits).
+pub fn play_guarded(
+    spec: &MatchSpec,
+    blue: &Entrant,
+    red: &Entrant,
+) -> Result<MatchResult, GameError> {
+    let shared = Arc::new(Mutex::new(Snapshot::default()));
+    let (tx, rx) = mpsc::channel();
+    let (spec2, b, r, sh) = (spec.clone(), blue.clone(), red.clone(), shared.clone());
+    std::thread::Builder::new()
+        .name(format!("match-{}", spec.seed))
+        .spawn(move || {
+            let _ = tx.send(play_inner(&spec2, [&b, &r], Some(&sh)));
+        })
+        .map_err(|e| GameError::Thread(e.to_string()))?;
+    let limit = Duration::from_secs_f32(spec.params.hang_limit);
+    let entrants = [blue, red];
+    loop {
+        match rx.recv_timeout(Duration::from_millis(20)) {
+            Ok(result) => return result,
+            Err(mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(GameError::Thread(
+                    "the match thread ended without a result".to_owned(),
+                ));
+            }
+            Err(mpsc::RecvTimeoutError::Timeout) => {}
+        }
+        let snap = shared.lock().map(|s| s.clone()).unwrap_or_default();
+        let Some((side, since)) = snap.in_call else {
+            continue;
+        };
+        let elapsed = since.elapsed();
+        if elapsed <= limit {
+            continue;
+        }
+        let s = side as usize;
+        let fault = Fault {
+            side,
+            strategy: entrants[s].id().name,
+            step: snap.step,
+            kind: FaultKind::Hang,
+            message: format!(
+                "decide did not return within the hang limit of {:.3} s (waited {:.3} s); its thread was abandoned",
+                limit.as_secs_f64(),
+                elapsed.as_secs_f64()
+            ),
+        };
+        let team = |t: usize| TeamReport {
+            strategy: entrants[t].id(),
+            survivors: snap.alive[t],
+            eliminations: snap.eliminations[t],
+            re: snap.re[t],
+            collisions: snap.collisions[t],
+            decision: decision_from_snapshot(&snap, t, (t == s).then_some(elapsed.as_secs_f64())),
+            real_time: true,
+        };
+        let (mut blue_r, mut red_r) = (team(0), team(1));
+        for r in [&mut blue_r, &mut red_r] {
+            r.real_time = r.decision.mean_s <= spec.params.dt as f64;
+        }
+        return Ok(MatchResult {
+            winner: Winner::from_side(Some(side.other())),
+            reason: EndReason::Forfeit,
+            seed: spec.seed,
+            scale: spec.scale,
+            steps: snap.step,
+            blue: blue_r,
+            red: red_r,
+            faults: vec![fault],
+        });
+    }
+}
+
+fn play_inner(
+    spec: &MatchSpec,
+    entrants: [&Entrant; 2],
+    shared: Option<&Mutex<Snapshot>>,
+) -> Result<MatchResult, GameError> {
+    let params = spec.params;
+    let mut world = World::new(spec.seed, spec.scale, params)?;
+    let ids = entrants.map(Entrant::id);
+    let mut replay = match &spec.replay {
+        Some(path) => {
+            let mut w = ReplayWriter::create(path)?;
+            w.write(&Record::Header(Header {
+                format: crate::replay::FORMAT_VERSION,
+                seed: spec.seed,
+                scale: spec.scale,
+                params,
+                rects: world.scenario.rects.clone(),
+                circles: world.scenario.circles.clone(),
+                blue: ids[0].clone(),
+                red: ids[1].clone(),
+            }))?;
+            w.write(&Record::Frame(Frame::of(&world, &StepEvents::default())))?;
+            Some(w)
+        }
+        None => None,
+    };
+    let map = world.scenario.map_info(&params);
+    let hang = params.hang_limit as f64;
+    let mut times: [Vec<f64>; 2] = [
+        Vec::with_capacity(params.max_steps as usize),
+        Vec::with_capacity(params.max_steps as usize),
+    ];
+    let mut faults: Vec<Fault> = Vec::new();
+    let enter = |side: Option<Side>| {
+        if let Some(sh) = shared
+            && let Ok(mut s) = sh.lock()
+        {
+            s.in_call = side.map(|sd| (sd, Instant::now()));
+        }
+    };
+
+    // Creation (a failure is a fault at step 0).
+    let mut strategies: [Option<StrategyBox>; 2] = [None, None];
+    for side in [Side::Blue, Side::Red] {
+        let s = side as usize;
+        let info = MatchInfo {
+            scale: spec.scale,
+            side,
+            seed: strategy_seed(spec.seed, side),
+            params,
+            map: map.clone(),
+            config: entrants[s].config.as_str().into(),
+        };
+        enter(Some(side));
+        let t0 = Instant::now();
+        let created = entrants[s].source.create(&info);
+        let dt = t0.elapsed().as_secs_f64();
+        enter(None);
+        match created {
+            Ok(b) if dt <= hang => strategies[s] = Some(b),
+            Ok(_) => faults.push(Fault {
+                side,
+                strategy: ids[s].name.clone(),
+                step: 0,
+                kind: FaultKind::Hang,
+                message: format!(
+                    "creating the strategy took {dt:.3} s, over the hang limit of {hang:.3} s"
+                ),
+            }),
+            Err(msg) => faults.push(Fault {
+                side,
+                strategy: ids[s].name.clone(),
+                step: 0,
+                kind: fault_kind(&msg),
+                message: format!("could not create the strategy: {msg}"),
+            }),
+        }
+    }
+
+    let mut views: [TeamView; 2] = Default::default();
+    let mut out: [RVec<Command>; 2] = [RVec::new(), RVec::new()];
+    let mut events = StepEvents::default();
+    let mut outcome: Option<Outcome> = None;
+    while faults.is_empty() && outcome.is_none() {
+        for side in [Side::Blue, Side::Red] {
+            world.observe(side, &mut views[side as usize]);
+        }
+        for side in [Side::Blue, Side::Red] {
+            let s = side as usize;
+            let Some(strategy) = strategies[s].as_mut() else {
+                continue;
+            };
+            out[s].clear();
+            enter(Some(side));
+            let t0 = Instant::now();
+            let r = strategy.decide(&views[s], &mut out[s]);
+            let dt = t0.elapsed().as_secs_f64();
+            enter(None);
+            times[s].push(dt);
+            let fault = |kind, message| Fault {
+                side,
+                strategy: ids[s].name.clone(),
+                step: world.step,
+                kind,
+                message,
+            };
+            if let abi_stable::std_types::RErr(msg) = r {
+                faults.push(fault(fault_kind(msg.as_str()), msg.into_string()));
+            } else if dt > hang {
+                faults.push(fault(
+                    FaultKind::Hang,
+                    format!("decide took {dt:.3} s, over the hang limit of {hang:.3} s"),
+                ));
+            } else if let Err(e) = world.check_commands(side, &out[s]) {
+                let kind = match e {
+                    arena_world::world::CommandFault::WrongCount { .. } => FaultKind::WrongCount,
+                    arena_world::world::CommandFault::NonFinite { .. } => FaultKind::NonFinite,
+                    _ => FaultKind::WrongIds,
+                };
+                faults.push(fault(kind, e.to_string()));
+            }
+        }
+        if !faults.is_empty() {
+            break;
+        }
+        outcome = world.step([&out[0], &out[1]], &mut events);
+        if let Some(w) = replay.as_mut() {
+            w.write(&Record::Frame(Frame::of(&world, &events)))?;
+        }
+        if let Some(sh) = shared
+            && let Ok(mut snap) = sh.lock()
+        {
+            snap.step = world.step;
+            for s in 0..2 {
+                snap.alive[s] = world.agents[s].iter().filter(|a| a.alive).count() as u32;
+                snap.eliminations[s] = world.eliminations[s];
+                snap.re[s] = world.rewards[s].re;
+                snap.collisions[s] = world.collisions[s];
+                snap.calls[s] = times[s].len() as u32;
+                snap.time_sum[s] = times[s].iter().sum();
+                snap.time_max[s] = times[s].iter().copied().fold(0.0, f64::max);
+            }
+        }
+    }
+    let outcome = if faults.is_empty() {
+        outcome.unwrap_or(Outcome {
+            winner: Winner::Draw,
+            reason: EndReason::StepLimit,
+        })
+    } else {
+        let blue_fault = faults.iter().any(|f| f.side == Side::Blue);
+        let red_fault = faults.iter().any(|f| f.side == Side::Red);
+        let winner = match (blue_fault, red_fault) {
+            (true, true) => Winner::Draw,
+            (true, false) => Winner::Red,
+            _ => Winner::Blue,
+        };
+        Outcome {
+            winner,
+            reason: EndReason::Forfeit,
+        }
+    };
+    let team = |s: usize| {
+        let decision = DecisionTime::of(&times[s]);
+        TeamReport {
+            strategy: ids[s].clone(),
+            survivors: world.agents[s].iter().filter(|a| a.alive).count() as u32,
+            eliminations: world.eliminations[s],
+            re: world.rewards[s].re,
+            collisions: world.collisions[s],
+            real_time: decision.mean_s <= params.dt as f64,
+            decision,
+        }
+    };
+    let result = MatchResult {
+        winner: outcome.winner,
+        reason: outcome.reason,
+        seed: spec.seed,
+        scale: spec.scale,
+        steps: world.step,
+        blue: team(0),
+        red: team(1),
+        faults,
+    };
+    if let Some(mut w) = replay {
+        w.write(&Record::End(result.clone()))?;
+        w.finish()?;
+    }
+    Ok(result)
+}

@@ -1,0 +1,21 @@
+//! # arena-host: strategies meet the world
+//!
+//! - [`plugin`]: finding and loading strategy plugins (cdylib, abi_stable), and in-process
+//!   strategies.
+//! - [`game`]: the match stepper: playing one match between two strategies, with fault handling
+//!   and a watchdog (`play`, `play_guarded`).
+//! - [`result`]: what a match produced (winner, per-team metrics, decision times, faults).
+//! - [`replay`]: the JSONL replay format, writer and reader.
+//! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
+//! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
+//!
+//! It depends on the rules ([`arena_world`]) and the SDK; nothing of the command line,
+//! tournaments or reports.
+#![deny(missing_docs)]
+
+pub mod conformance;
+pub mod env;
+pub mod game;
+pub mod plugin;
+pub mod replay;
+pub mod result;

@@ -1,0 +1,24 @@
+//! # arena-tournament: many matches, resumably
+//!
+//! Tournaments: many matches between named entrants over scales, instances and scenario
+//! sweeps, played in parallel and recorded so that an interrupted run can be resumed.
+//!
+//! - [`config`]: the TOML configuration, validated and resolved.
+//! - [`schedule`]: every match of a tournament, with its key and seed.
+//! - [`runner`]: playing matches on a rayon pool, results independent of the thread count.
+//! - [`store`]: the append-only `matches.csv` and `faults.jsonl`, and their repair on resume.
+//! - [`manifest`]: `manifest.json` (versions, commit, machine, sessions).
+//! - [`rerun`]: playing recorded matches again with a replay, for the HTML report's viewers.
+//!
+//! The file formats are defined once in [`arena_results`].
+#![deny(missing_docs)]
+
+pub mod config;
+pub mod manifest;
+pub mod rerun;
+pub mod runner;
+pub mod schedule;
+pub mod store;
+
+pub use config::{ConfigError, Tournament, TournamentConfig};
+pub use schedule::{ScheduledMatch, schedule};
