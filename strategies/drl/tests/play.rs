@@ -1,15 +1,18 @@
 //! The `drl` plugin plays whole matches in-process: no faults, reproducible, and its
-//! configuration can point it at other weights.
+//! configuration points it at other weights: the same weights from a file play the same match,
+//! other weights other commands.
 
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use arena_host::game::{Entrant, MatchSpec, play};
+use arena_host::game::{Entrant, MatchResult, MatchSpec, play};
 use arena_host::plugin::InProcess;
+use arena_host::replay::{Frame, FrameAgent, read_replay};
 use learning::maddpg::Actor;
 use learning::mlp::HIDDEN;
 use learning::obs::{OBS_DIM, OBS_LAYOUT_VERSION};
 use learning::store::{Manifest, manifest_path, save_weights};
-use plugins_sdk::{Command, MatchInfo, RVec, Strategy, Task, TeamView};
+use plugins_sdk::{Command, MatchInfo, RVec, Side, Strategy, Task, TeamView};
 use strategy_drl::Drl;
 
 /// Heads for the nearest intel enemy (rush's rule; a second plugin rlib cannot be linked here).
@@ -63,10 +66,24 @@ fn plays_without_faults_and_reproducibly() {
     }
 }
 
-#[test]
-fn configured_model_is_used_and_bad_configuration_is_refused() {
-    let dir = tempfile::tempdir().expect("dir");
-    let path = dir.path().join("other.safetensors");
+/// Where the shipped models live (the plugin embeds them at build time).
+fn shipped(file: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models/drl")
+        .join(file)
+}
+
+/// Copies a shipped model and its manifest into `dir` as `name.safetensors`/`name.json`.
+fn copy_shipped(stem: &str, dir: &Path, name: &str) -> PathBuf {
+    let to = dir.join(format!("{name}.safetensors"));
+    std::fs::copy(shipped(&format!("{stem}.safetensors")), &to).expect("copy weights");
+    std::fs::copy(shipped(&format!("{stem}.json")), manifest_path(&to)).expect("copy manifest");
+    to
+}
+
+/// An untrained actor (seed 77) with a manifest that passes the layout check.
+fn write_random(dir: &Path) -> PathBuf {
+    let path = dir.join("random.safetensors");
     let actor = Actor::seeded(OBS_DIM, &HIDDEN, 77);
     save_weights(&actor.net, &path).expect("save");
     Manifest {
@@ -91,11 +108,82 @@ fn configured_model_is_used_and_bad_configuration_is_refused() {
     }
     .write(&manifest_path(&path))
     .expect("manifest");
-    let cfg = format!("model = {:?}", path.display().to_string());
-    let spec = MatchSpec::new(4, 5);
-    let custom = play(&spec, &drl(&cfg), &toward()).expect("match");
-    assert!(custom.faults.is_empty(), "{:?}", custom.faults);
+    path
+}
 
+fn model_config(path: &Path) -> String {
+    format!("model = {:?}", path.display().to_string())
+}
+
+/// Plays drl (blue, configured with `config`) against `toward` at V5, seed 4, with a replay,
+/// and returns the result and every frame: each agent's position, heading, commanded speed,
+/// task and subgoal at every step, i.e. what drl's commands did.
+fn match_frames(config: &str, replay: &Path) -> (MatchResult, Vec<Frame>) {
+    let mut spec = MatchSpec::new(4, 5);
+    spec.replay = Some(replay.to_owned());
+    let result = play(&spec, &drl(config), &toward()).expect("match");
+    assert!(result.faults.is_empty(), "{config}: {:?}", result.faults);
+    let frames = read_replay(replay).expect("replay").frames;
+    assert_eq!(frames.len(), result.steps as usize + 1, "{config}");
+    (result, frames)
+}
+
+/// Blue's agents (drl's) in a frame.
+fn blue(frame: &Frame) -> Vec<FrameAgent> {
+    frame
+        .agents
+        .iter()
+        .copied()
+        .filter(|a| a.side == Side::Blue)
+        .collect()
+}
+
+#[test]
+fn configured_model_is_used() {
+    let dir = tempfile::tempdir().expect("dir");
+    let replay = |name: &str| dir.path().join(format!("{name}.jsonl"));
+    let (shipped_v5, shipped_frames) = match_frames("", &replay("shipped"));
+
+    // A copy of the shipped V5 model, configured by path, plays exactly like the embedded one,
+    // and the same configured model plays the same match twice.
+    let same = model_config(&copy_shipped("v5", dir.path(), "same"));
+    let (copy, copy_frames) = match_frames(&same, &replay("copy"));
+    assert_eq!(
+        copy_frames, shipped_frames,
+        "the shipped V5 weights from a file"
+    );
+    assert_eq!(
+        (copy.winner, copy.steps, copy.blue.re),
+        (shipped_v5.winner, shipped_v5.steps, shipped_v5.blue.re)
+    );
+    let (_, again) = match_frames(&same, &replay("again"));
+    assert_eq!(again, copy_frames, "same model, same match");
+
+    // Other weights change drl's very first commands (the frame after step 1 holds the
+    // commanded speed and heading of every agent), so the configuration is what plays.
+    let others = [
+        ("the V9 model", copy_shipped("v9", dir.path(), "v9")),
+        ("an untrained actor", write_random(dir.path())),
+    ];
+    let mut seen = vec![blue(&shipped_frames[1])];
+    for (what, path) in others {
+        let (_, frames) = match_frames(&model_config(&path), &replay("other"));
+        assert_ne!(
+            frames, shipped_frames,
+            "{what}: the same match as the shipped V5"
+        );
+        let first = blue(&frames[1]);
+        assert!(
+            !seen.contains(&first),
+            "{what} commanded what another model did at step 1: {first:?}"
+        );
+        seen.push(first);
+    }
+}
+
+#[test]
+fn bad_configuration_is_refused() {
+    let spec = MatchSpec::new(4, 5);
     let bad = play(&spec, &drl("modle = \"x\""), &toward()).expect("match");
     assert_eq!(bad.faults.len(), 1);
     assert!(
