@@ -9,6 +9,8 @@ use arena_host::plugin::{PluginError, PluginHost, StrategySource};
 use arena_world::{Params, load_params};
 use clap::Args;
 
+use crate::commands::{outln, unless_stdout_closed};
+
 #[derive(Args, Debug)]
 pub struct CheckPluginArgs {
     /// The plugin: a name (`my-swarm`) or the path of its library
@@ -85,14 +87,17 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
         | Err(e @ PluginError::Incompatible { .. })
         | Err(e @ PluginError::PanicAbort { .. }) => {
             let check = conformance::load_failure(&path, &e.to_string());
-            if args.json {
+            let printed = if args.json {
                 let v = serde_json::json!({ "passed": false, "plugin": null, "checks": [check] });
-                println!("{}", serde_json::to_string_pretty(&v)?);
+                outln!("{}", serde_json::to_string_pretty(&v)?)
             } else {
-                println!("check  result  detail");
-                println!("load   FAIL    {}", check.detail);
-                println!("\nFAIL: the plugin cannot be loaded, nothing else was checked");
-            }
+                outln!(
+                    "check  result  detail\nload   FAIL    {}\n\nFAIL: the plugin cannot be loaded, nothing else was checked",
+                    check.detail
+                )
+            };
+            // The exit code says the outcome even when the reader of stdout has gone.
+            unless_stdout_closed(printed)?;
             return Ok(ExitCode::from(1));
         }
         Err(e) => return Err(e.into()),
@@ -110,9 +115,9 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
         if let Some(obj) = v.as_object_mut() {
             obj.insert("passed".to_owned(), report.passed().into());
         }
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        unless_stdout_closed(outln!("{}", serde_json::to_string_pretty(&v)?))?;
     } else {
-        println!("{report}");
+        unless_stdout_closed(outln!("{report}"))?;
     }
     // Exit at once: a strategy thread abandoned by the watchdog must not keep the process alive.
     std::process::exit(if report.passed() { 0 } else { 1 })

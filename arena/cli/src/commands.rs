@@ -1,6 +1,11 @@
 //! The subcommands of `arena`.
 
-use std::{path::PathBuf, process::ExitCode};
+use std::{
+    fmt,
+    io::{self, Write as _},
+    path::PathBuf,
+    process::ExitCode,
+};
 
 use anyhow::Result;
 
@@ -65,3 +70,53 @@ pub fn run() -> Result<ExitCode> {
         Command::Results(args) => results_cmd::run(args),
     }
 }
+
+/// Standard output was closed by its reader (`arena match … | head`): the command stops printing
+/// and `arena` exits quietly with success, as other Unix tools do.
+#[derive(Debug)]
+pub struct StdoutClosed;
+
+impl fmt::Display for StdoutClosed {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("standard output was closed")
+    }
+}
+
+impl std::error::Error for StdoutClosed {}
+
+/// Whether `err` is (or was caused by) [`StdoutClosed`].
+pub fn is_stdout_closed(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| e.is::<StdoutClosed>())
+}
+
+/// `Ok` where `printed` failed only because stdout's reader has gone: for commands whose result
+/// is more than what they print (a tournament's files, check-plugin's exit code).
+pub fn unless_stdout_closed(printed: Result<()>) -> Result<()> {
+    match printed {
+        Err(e) if is_stdout_closed(&e) => Ok(()),
+        r => r,
+    }
+}
+
+/// Writes to standard output and flushes; a closed pipe is [`StdoutClosed`] rather than the
+/// panic of `println!`.
+pub fn write_out(args: fmt::Arguments<'_>) -> Result<()> {
+    let mut out = io::stdout().lock();
+    out.write_fmt(args)
+        .and_then(|()| out.flush())
+        .map_err(|e| match e.kind() {
+            io::ErrorKind::BrokenPipe => anyhow::Error::new(StdoutClosed),
+            _ => anyhow::Error::new(e).context("cannot write to standard output"),
+        })
+}
+
+/// `println!` that returns a `Result` (see [`write_out`]) instead of panicking on a closed pipe.
+macro_rules! outln {
+    () => {
+        $crate::commands::write_out(format_args!("\n"))
+    };
+    ($($arg:tt)*) => {
+        $crate::commands::write_out(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+pub(crate) use outln;

@@ -15,6 +15,8 @@ use std::process::ExitCode;
 fn main() -> ExitCode {
     match commands::run() {
         Ok(code) => code,
+        // The reader of stdout has gone (`arena match … | head`): nothing more to say.
+        Err(err) if commands::is_stdout_closed(&err) => ExitCode::SUCCESS,
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::from(2)

@@ -8,6 +8,8 @@ use arena_host::plugin::{PluginHost, StrategySource};
 use arena_world::{Params, load_params};
 use clap::Args;
 
+use crate::commands::outln;
+
 #[derive(Args, Debug)]
 pub struct MatchArgs {
     /// Blue strategy: a plugin name (`idle`, `rush`, …) or a path to a plugin library.
@@ -77,89 +79,78 @@ pub fn run(host: &PluginHost, args: MatchArgs) -> Result<ExitCode> {
     };
     let result = play_guarded(&spec, &blue, &red)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&result)?);
+        outln!("{}", serde_json::to_string_pretty(&result)?)?;
     } else {
-        print_table(&result, &params);
+        print_table(&result, &params)?;
         if let Some(p) = &args.replay {
-            println!("replay written to {}", p.display());
+            outln!("replay written to {}", p.display())?;
         }
     }
     // Exit at once: a strategy thread abandoned by the watchdog must not keep the process alive.
     std::process::exit(0)
 }
 
-fn print_table(r: &MatchResult, params: &Params) {
-    let outcome = match r.winner {
-        arena_world::combat::Winner::Draw => "draw".to_owned(),
-        w => format!(
-            "{} ({}) wins",
-            w.as_str(),
-            r.team(if w.as_str() == "blue" {
-                plugins_sdk::Side::Blue
-            } else {
-                plugins_sdk::Side::Red
-            })
-            .strategy
-            .name
-        ),
+fn print_table(r: &MatchResult, params: &Params) -> Result<()> {
+    let outcome = match r.winner.side() {
+        None => "draw".to_owned(),
+        Some(side) => format!("{} ({}) wins", side.as_str(), r.team(side).strategy.name),
     };
-    println!(
+    outln!(
         "V{} seed {}: {} by {} after {} of {} steps",
         r.scale,
         r.seed,
         outcome,
-        serde_json::to_value(r.reason)
-            .ok()
-            .and_then(|v| v.as_str().map(str::to_owned))
-            .unwrap_or_default(),
+        r.reason,
         r.steps,
         params.max_steps
-    );
-    println!();
-    println!(
-        "{:<5} {:<12} {:>9} {:>10} {:>9} {:>10} {:>11} {:>11} {:>11}",
+    )?;
+    outln!()?;
+    // `kills`: enemy agents the team's shots eliminated; survivors show the team's own losses.
+    outln!(
+        "{:<5} {:<12} {:>9} {:>5} {:>9} {:>10} {:>11} {:>11} {:>11}",
         "team",
         "strategy",
         "survivors",
-        "eliminated",
+        "kills",
         "Re.",
         "collisions",
         "Ti. mean",
         "Ti. p99",
         "Ti. max"
-    );
+    )?;
     for (side, t) in [("blue", &r.blue), ("red", &r.red)] {
-        row(side, t, r.scale);
+        row(side, t, r.scale)?;
     }
     if r.faults.is_empty() {
-        println!("\nfaults: none");
+        outln!("\nfaults: none")?;
     } else {
-        println!("\nfaults:");
+        outln!("\nfaults:")?;
         for f in &r.faults {
-            println!(
+            outln!(
                 "  {} ({}) at step {}: {:?}: {}",
                 f.side.as_str(),
                 f.strategy,
                 f.step,
                 f.kind,
                 f.message
-            );
+            )?;
         }
     }
     for (side, t) in [("blue", &r.blue), ("red", &r.red)] {
         if !t.real_time {
-            println!(
+            outln!(
                 "note: {side} is not real time (mean decision time over δt = {} s)",
                 params.dt
-            );
+            )?;
         }
     }
+    Ok(())
 }
 
-fn row(side: &str, t: &TeamReport, n: u32) {
+fn row(side: &str, t: &TeamReport, n: u32) -> Result<()> {
     let us = |s: f64| format!("{:.1} µs", s * 1e6);
-    println!(
-        "{:<5} {:<12} {:>9} {:>10} {:>9.2} {:>10} {:>11} {:>11} {:>11}",
+    outln!(
+        "{:<5} {:<12} {:>9} {:>5} {:>9.2} {:>10} {:>11} {:>11} {:>11}",
         side,
         t.strategy.name,
         format!("{}/{}", t.survivors, n),
@@ -169,5 +160,5 @@ fn row(side: &str, t: &TeamReport, n: u32) {
         us(t.decision.mean_s),
         us(t.decision.p99_s),
         us(t.decision.max_s)
-    );
+    )
 }

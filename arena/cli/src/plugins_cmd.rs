@@ -5,39 +5,44 @@ use std::process::ExitCode;
 use anyhow::Result;
 use arena_host::plugin::PluginHost;
 
+use crate::commands::outln;
+
 pub fn run(host: &PluginHost) -> Result<ExitCode> {
     let found = host.discover();
-    println!("search path:");
+    outln!("search path:")?;
     for d in host.search_path() {
-        println!("  {}", d.display());
+        outln!("  {}", d.display())?;
     }
     if found.is_empty() {
-        println!(
+        outln!(
             "no plugins found (files named {} ...)",
             arena_host::plugin::file_name("NAME")
-        );
-        println!("hint: build the workspace's plugins with `cargo build --release`");
+        )?;
+        outln!("hint: build the workspace's plugins with `cargo build --release`")?;
         return Ok(ExitCode::SUCCESS);
     }
-    println!();
-    println!(
+    outln!()?;
+    outln!(
         "{:<12} {:<9} {:<9} {:<60} path",
-        "name", "version", "sdk", "description"
-    );
+        "name",
+        "version",
+        "sdk",
+        "description"
+    )?;
     let mut bad = 0;
     for (name, path, info) in found {
         match info {
-            Ok(i) => println!(
+            Ok(i) => outln!(
                 "{:<12} {:<9} {:<9} {:<60} {}",
                 i.name.as_str(),
                 i.version.as_str(),
                 i.sdk_version.as_str(),
                 i.description.as_str(),
                 path.display()
-            ),
+            )?,
             Err(e) => {
                 bad += 1;
-                println!("{name:<12} REFUSED: {e}");
+                outln!("{name:<12} REFUSED: {e}")?;
             }
         }
     }

@@ -9,6 +9,7 @@
 //! - [`store`]: the append-only `matches.csv` and `faults.jsonl`, and their repair on resume.
 //! - [`manifest`]: `manifest.json` (versions, commit, machine, sessions).
 //! - [`rerun`]: playing recorded matches again with a replay, for the HTML report's viewers.
+//! - [`session`]: starting or resuming a tournament directory and playing it, with progress.
 //!
 //! The file formats are defined once in [`arena_results`].
 #![deny(missing_docs)]
@@ -18,7 +19,9 @@ pub mod manifest;
 pub mod rerun;
 pub mod runner;
 pub mod schedule;
+pub mod session;
 pub mod store;
 
 pub use config::{ConfigError, Tournament, TournamentConfig};
 pub use schedule::{ScheduledMatch, schedule};
+pub use session::{SessionError, SessionSummary};

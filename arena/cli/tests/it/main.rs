@@ -5,6 +5,7 @@ mod browser;
 mod cli;
 mod common;
 mod newcomer;
+mod printing;
 mod replay_cli;
 mod report_html;
 mod tournament;
