@@ -784,9 +784,30 @@ mod tests {
             );
             assert!(t.decision.max_s >= t.decision.mean_s);
         }
+        // The decision-time rows may warn on a slow or busy machine (a mean over δt, a call
+        // over half the hang limit): that depends on the machine, not on the strategy. Every
+        // other row must pass outright, and the summary must count what the rows say.
+        for c in &r.checks {
+            if c.name.ends_with(" decision time") {
+                assert!(
+                    c.status == Status::Pass
+                        || (c.status == Status::Warn
+                            && (c.detail.contains("not real time")
+                                || c.detail.contains("a slower machine may forfeit"))),
+                    "{c:?}"
+                );
+            } else {
+                assert_eq!(c.status, Status::Pass, "{c:?}");
+            }
+        }
         let text = r.to_string();
         assert!(text.starts_with("plugin   rush"), "{text}");
-        assert!(text.ends_with("0 failed, 0 warnings"), "{text}");
+        let summary = format!(
+            "PASS: {} checks, 0 failed, {} warning",
+            r.checks.len(),
+            r.count(Status::Warn)
+        );
+        assert!(text.contains(&summary), "{summary:?} not in {text}");
     }
 
     /// Stands still but turns by a process-wide counter: a different answer on every rerun.
