@@ -43,13 +43,32 @@ fn match_rows(r: &ConformanceReport) -> Vec<&arena_host::conformance::Check> {
         .collect()
 }
 
+/// Every row passes, except that a decision-time row may warn for a reason of speed (a mean
+/// over δt, a call over half the hang limit): that depends on how fast and how busy the machine
+/// is, not on the plugin.
+fn assert_clean_but_for_timing(r: &ConformanceReport) {
+    for c in &r.checks {
+        let timing_warning = c.name.ends_with(" decision time")
+            && c.status == Status::Warn
+            && (c.detail.contains("not real time")
+                || c.detail.contains("a slower machine may forfeit"));
+        assert!(
+            c.status == Status::Pass || timing_warning,
+            "{} {}: {}\n{r}",
+            c.name,
+            c.status.as_str(),
+            c.detail
+        );
+    }
+}
+
 #[test]
 fn the_baselines_pass_at_every_default_scale() {
     for name in ["rush", "idle"] {
         let subject = host().load(name).unwrap_or_else(|e| panic!("{e}"));
         let r = check(subject, &opponents(), &CheckConfig::default()).expect("runs");
         assert!(r.passed(), "{r}");
-        assert_eq!(r.count(Status::Warn), 0, "{r}");
+        assert_clean_but_for_timing(&r);
         assert_eq!(r.plugin.name, name);
         assert!(r.plugin.path.as_ref().is_some_and(|p| p.is_file()));
         assert_eq!(match_rows(&r).len(), 3 * 4 + 1, "{r}");
