@@ -8,4 +8,5 @@ mod newcomer;
 mod printing;
 mod replay_cli;
 mod report_html;
+mod results_cli;
 mod tournament;

@@ -1,5 +1,6 @@
 //! `arena tournament` and `arena report` end to end: identical results for any `--jobs`, a run
-//! killed with SIGKILL and resumed gives the same rows as an uninterrupted one, missing
+//! killed with SIGKILL (after its first row, against a plugin slowed on purpose so that the kill
+//! comes before the end) and resumed gives the same rows as an uninterrupted one, missing
 //! plugins are named (and `--skip-missing` plays the rest), and the report's numbers agree with
 //! the CSV. Tournaments are tiny (V3/V5, idle and rush) to keep CI fast.
 
@@ -9,7 +10,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use crate::common::{arena_cmd as arena, arena_output as run, assert_ok as ok};
+use crate::common::{arena_cmd as arena, arena_output as run, assert_ok as ok, faulty_plugin};
 use arena_results::{Manifest, MatchRow, Outcome, files};
 
 /// A round robin of rush and idle at the given scales over `seeds` instances.
@@ -91,19 +92,53 @@ fn jobs_one_and_two_give_identical_results() {
     assert_eq!(manifest(&d2).sessions[0].jobs, 2);
 }
 
-#[test]
-fn killed_run_resumes_to_the_same_rows() {
-    let tmp = tempfile::tempdir().expect("tempdir");
-    let seeds = 60;
-    let cfg = config(tmp.path(), "kill", "[3, 5]", seeds, "");
-    let total = 2 * seeds as usize * 2;
-    let killed = tmp.path().join("killed");
+/// A round robin at V3 (150 steps) of rush against `slow`, the test plugin `faulty` standing
+/// still and sleeping `sleep_ms` in every decide call: each match lasts at least its steps ×
+/// `sleep_ms` however fast the machine, so a run of `seeds` instances can be killed before it
+/// ends.
+fn slow_config(dir: &Path, name: &str, seeds: u32, sleep_ms: u32) -> PathBuf {
+    let text = format!(
+        r#"name = "{name}"
+format = "round-robin"
+scales = [3]
+[seeds.training]
+start = 0
+count = 100
+[seeds.evaluation]
+start = 5000
+count = {seeds}
+[params]
+max_steps = 150
+[[entrants]]
+name = "rush"
+plugin = "rush"
+[[entrants]]
+name = "slow"
+plugin = {plugin:?}
+config = {{ fault = "slow", sleep_ms = {sleep_ms} }}
+"#,
+        plugin = faulty_plugin().display().to_string()
+    );
+    let path = dir.join(format!("{name}.toml"));
+    std::fs::write(&path, text).expect("write config");
+    path
+}
+
+/// The rows of a matches.csv that may be cut short (a torn last line does not count).
+fn rows_on_disk(csv: &Path) -> usize {
+    std::fs::read_to_string(csv).map_or(0, |t| reports::data::parse_rows(&t).0.len())
+}
+
+/// Runs the tournament `cfg` into `out`, waits for its first row, then kills it with SIGKILL
+/// (`Child::kill`). Returns the rows on disk after the kill, or `None` when the run ended
+/// before it could be killed (the caller then tries a longer one).
+fn start_and_kill(cfg: &Path, out: &Path) -> Option<usize> {
     let mut child = arena()
         .args([
             "tournament",
             cfg.to_str().expect("utf8"),
             "--out",
-            killed.to_str().expect("utf8"),
+            out.to_str().expect("utf8"),
             "--jobs",
             "2",
             "--no-report",
@@ -112,32 +147,48 @@ fn killed_run_resumes_to_the_same_rows() {
         .stderr(Stdio::null())
         .spawn()
         .expect("spawn");
-    // Wait for some rows, then SIGKILL (Child::kill) in the middle of the run.
-    let csv = killed.join(files::MATCHES);
-    let deadline = Instant::now() + Duration::from_secs(60);
-    loop {
-        let lines = std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count());
-        if lines > 10 {
-            break;
+    let csv = out.join(files::MATCHES);
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while rows_on_disk(&csv) == 0 {
+        if let Some(status) = child.try_wait().expect("try_wait") {
+            assert!(status.success(), "the tournament failed: {status}");
+            return None;
         }
-        assert!(Instant::now() < deadline, "no progress");
-        assert!(
-            child.try_wait().expect("try_wait").is_none(),
-            "finished before it was killed"
-        );
+        assert!(Instant::now() < deadline, "no row within 120 s");
         std::thread::sleep(Duration::from_millis(2));
     }
     child.kill().expect("kill -9");
     child.wait().expect("reaped");
-    let at_kill = {
-        let text = std::fs::read_to_string(&csv).expect("csv");
-        reports::data::parse_rows(&text).0.len()
+    // It may have ended between the last look and the kill: then it recorded its end.
+    if manifest(out).sessions[0].finished.is_some() {
+        return None;
+    }
+    Some(rows_on_disk(&csv))
+}
+
+#[test]
+fn killed_run_resumes_to_the_same_rows() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    // 1 ms per call of `slow`: a match lasts ≥ 0.1 s (≥ 100 steps when measured, most the
+    // full 150, as rush must cross the field), so 12 matches on 2 jobs take ≥ 0.5 s after the
+    // first row. Should a run still end before the kill, the next try is twice as long.
+    let (mut seeds, mut tries) = (6, 0);
+    let (cfg, killed, total, at_kill) = loop {
+        let cfg = slow_config(tmp.path(), &format!("kill{tries}"), seeds, 1);
+        let killed = tmp.path().join(format!("killed{tries}"));
+        if let Some(at_kill) = start_and_kill(&cfg, &killed) {
+            eprintln!("try {tries}: killed after {at_kill} of {} rows", 2 * seeds);
+            break (cfg, killed, 2 * seeds as usize, at_kill);
+        }
+        tries += 1;
+        assert!(tries < 4, "every run ended before it could be killed");
+        seeds *= 2;
     };
-    assert!(at_kill < total, "killed mid-run: {at_kill} of {total} rows");
     assert!(
-        manifest(&killed).sessions[0].finished.is_none(),
-        "no end recorded after a kill"
+        at_kill >= 1 && at_kill < total,
+        "killed mid-run: {at_kill} of {total} rows"
     );
+    let csv = killed.join(files::MATCHES);
 
     let out = run(&[
         "tournament",
@@ -171,10 +222,18 @@ fn killed_run_resumes_to_the_same_rows() {
         "--out",
         full.to_str().expect("utf8"),
         "--jobs",
-        "1",
+        "2",
         "--no-report",
     ]));
-    assert_eq!(canonical(resumed), canonical(rows(&full)));
+    let full_rows = canonical(rows(&full));
+    assert_eq!(canonical(resumed), full_rows);
+    // The rows compared are real matches: rush wins some, so they are not all alike.
+    assert!(
+        full_rows
+            .iter()
+            .any(|r| r.winner != arena_results::Winner::Draw),
+        "{full_rows:?}"
+    );
     // Resuming a finished tournament plays nothing and changes nothing.
     let before = std::fs::read(&csv).expect("csv");
     ok(&run(&[
