@@ -3,6 +3,7 @@
 //! in the binary; the crate depends on the SDK of this checkout by absolute path.
 
 use std::{
+    collections::BTreeMap,
     path::{Path, PathBuf},
     process::ExitCode,
 };
@@ -191,29 +192,43 @@ struct Names {
 }
 
 impl Names {
-    fn render(&self, template: &str) -> String {
-        let lib = format!("strategy_{}", self.name.replace('-', "_"));
+    /// The templates' variables.
+    fn variables(&self) -> BTreeMap<&'static str, String> {
         let sdk_str = self.sdk.display().to_string();
-        let pairs = [
-            ("{{name}}", self.name.clone()),
-            ("{{crate}}", format!("strategy-{}", self.name)),
-            ("{{file}}", arena_host::plugin::file_name(&self.name)),
-            ("{{lib}}", lib),
-            ("{{type}}", type_name(&self.name)),
+        BTreeMap::from([
+            ("name", self.name.clone()),
+            ("crate", format!("strategy-{}", self.name)),
+            ("file", arena_host::plugin::file_name(&self.name)),
+            ("lib", format!("strategy_{}", self.name.replace('-', "_"))),
+            ("type", type_name(&self.name)),
             // A TOML string (quoted and escaped).
-            (
-                "{{sdk_path}}",
-                toml::Value::String(sdk_str.clone()).to_string(),
-            ),
-            ("{{sdk_dir}}", sdk_str),
-            ("{{arena}}", self.arena.clone()),
-            ("{{guide}}", self.guide.clone()),
-        ];
-        let mut out = template.to_owned();
-        for (key, value) in pairs {
-            out = out.replace(key, &value);
+            ("sdk_path", toml::Value::String(sdk_str.clone()).to_string()),
+            ("sdk_dir", sdk_str),
+            ("arena", self.arena.clone()),
+            ("guide", self.guide.clone()),
+        ])
+    }
+
+    /// Renders every template with the workspace's template engine (no escaping: none is an
+    /// HTML file; an unknown variable is an error), as (path in the crate, text).
+    fn render(&self) -> Result<Vec<(&'static str, String)>> {
+        let mut env = reports::templates::environment();
+        for t in &TEMPLATES {
+            env.add_template(t.path, t.text)
+                .with_context(|| format!("template of {} does not parse", t.path))?;
         }
-        out
+        let vars = minijinja::Value::from(self.variables());
+        TEMPLATES
+            .iter()
+            .map(|t| {
+                let text = env
+                    .get_template(t.path)
+                    .and_then(|tmpl| tmpl.render(&vars))
+                    .map_err(|e| anyhow::anyhow!("{e:#}"))
+                    .with_context(|| format!("cannot render the template of {}", t.path))?;
+                Ok((t.path, text))
+            })
+            .collect()
     }
 }
 
@@ -255,14 +270,13 @@ pub fn run(args: NewPluginArgs) -> Result<ExitCode> {
             .to_string(),
         sdk,
     };
-    for t in &TEMPLATES {
-        let path = dir.join(t.path);
+    for (file, text) in names.render()? {
+        let path = dir.join(file);
         if let Some(parent) = path.parent() {
             std::fs::create_dir_all(parent)
                 .with_context(|| format!("cannot create directory {}", parent.display()))?;
         }
-        std::fs::write(&path, names.render(t.text))
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
     // The checkout's lock file pins the dependency versions the arena itself was built and
     // tested with (abi_stable above all); cargo drops the entries the plugin does not use.
@@ -356,11 +370,13 @@ mod tests {
             arena: "/bin/arena".to_owned(),
             guide: "/x/docs/authoring-plugins.md".to_owned(),
         };
-        for t in &TEMPLATES {
-            let text = names.render(t.text);
-            assert!(!text.contains("{{"), "{} keeps a placeholder", t.path);
+        let files = names.render().expect("renders");
+        assert_eq!(files.len(), TEMPLATES.len());
+        for (path, text) in &files {
+            assert!(!text.contains("{{"), "{path} keeps a placeholder");
+            assert!(text.ends_with('\n'), "{path} lost its last newline");
         }
-        let cargo = names.render(TEMPLATES[0].text);
+        let cargo = &files[0].1;
         let table: toml::Table = cargo.parse().expect("valid TOML");
         assert_eq!(table["package"]["name"].as_str(), Some("strategy-my-swarm"));
         assert_eq!(table["lib"]["name"].as_str(), Some("strategy_my_swarm"));
@@ -376,9 +392,30 @@ mod tests {
                 "{profile}"
             );
         }
-        let lib = names.render(TEMPLATES[1].text);
+        let lib = &files[1].1;
         assert!(lib.contains("const NAME: &'static str = \"my-swarm\";"));
         assert!(lib.contains("export_strategy!(MySwarm);"));
+    }
+
+    /// The engine changes nothing but the `{{key}}` placeholders: the files are what plain
+    /// substitution gives, to the byte.
+    #[test]
+    fn rendering_is_plain_substitution() {
+        let names = Names {
+            name: "bot_2".to_owned(),
+            sdk: PathBuf::from("/sdk"),
+            arena: "arena".to_owned(),
+            guide: "/g.md".to_owned(),
+        };
+        let vars = names.variables();
+        let files = names.render().expect("renders");
+        for (t, (path, text)) in TEMPLATES.iter().zip(&files) {
+            let mut expected = t.text.to_owned();
+            for (key, value) in &vars {
+                expected = expected.replace(&format!("{{{{{key}}}}}"), value);
+            }
+            assert_eq!(text, &expected, "{path}");
+        }
     }
 
     #[test]

@@ -27,7 +27,7 @@ pub fn default_title(replay: &Replay) -> String {
 }
 
 /// The self-contained viewer page for a replay.
-pub fn viewer_html(replay: &Replay, title: &str) -> Result<String, serde_json::Error> {
+pub fn viewer_html(replay: &Replay, title: &str) -> Result<String, html::PageError> {
     html::page(&ViewerData::from_replay(replay), title)
 }
 
@@ -37,6 +37,6 @@ pub fn viewer_fragment(
     replay: &Replay,
     title: &str,
     height_px: u32,
-) -> Result<String, serde_json::Error> {
-    Ok(html::iframe(&viewer_html(replay, title)?, title, height_px))
+) -> Result<String, html::PageError> {
+    html::iframe(&viewer_html(replay, title)?, title, height_px)
 }
