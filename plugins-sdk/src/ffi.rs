@@ -8,17 +8,18 @@ use abi_stable::{
     library::RootModule,
     package_version_strings, sabi_trait,
     sabi_types::VersionStrings,
-    std_types::{RBox, RResult, RString, RVec},
+    std_types::{RBox, RResult, RVec},
 };
 
-use crate::{Command, MatchInfo, PluginInfo, TeamView};
+use crate::{Command, MatchInfo, PluginInfo, StrategyError, TeamView};
 
 /// The strategy object across the boundary: one instance per side and match.
 #[sabi_trait]
 pub trait FfiStrategy: Send {
     /// Fills `out` (cleared by the caller) with one command per living agent.
-    /// Returns an error message instead of unwinding when the strategy fails or panics.
-    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), RString>;
+    /// Returns a [`StrategyError`] (panic or error, and the message) instead of unwinding when
+    /// the strategy fails or panics.
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), StrategyError>;
 }
 
 /// An owned, type-erased strategy object.
@@ -32,9 +33,10 @@ pub type StrategyBox = FfiStrategy_TO<'static, RBox<()>>;
 pub struct StrategyMod {
     /// Who the plugin is; safe to call before anything else.
     pub info: extern "C" fn() -> PluginInfo,
-    /// Creates the strategy for one side of one match.
+    /// Creates the strategy for one side of one match; a [`StrategyError`] when `new` returned
+    /// an error or panicked.
     #[sabi(last_prefix_field)]
-    pub create: extern "C" fn(&MatchInfo) -> RResult<StrategyBox, RString>,
+    pub create: extern "C" fn(&MatchInfo) -> RResult<StrategyBox, StrategyError>,
 }
 
 impl RootModule for StrategyModRef {

@@ -136,6 +136,7 @@
 #[allow(non_local_definitions)] // emitted by #[sabi_trait]
 mod ffi;
 mod geometry;
+mod outcome;
 mod params;
 mod strategy;
 mod types;
@@ -147,11 +148,12 @@ pub use ffi::{
     StrategyModRef, root_symbol,
 };
 pub use geometry::{Circle, Rect, Vec2f};
+pub use outcome::{EndReason, FaultKind, Winner};
 pub use params::{IntelMode, Params};
 pub use strategy::{Strategy, create_boxed, plugin_info};
 pub use types::{
     AgentState, AgentView, AllyInfo, Command, EnemyInfo, MapInfo, MatchInfo, PluginInfo, Side,
-    Task, TeamView,
+    StrategyError, StrategyErrorKind, Task, TeamView,
 };
 
 /// The version of this SDK (its crate version). Plugins carry the one they were built against.

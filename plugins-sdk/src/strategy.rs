@@ -4,10 +4,13 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use abi_stable::{
     sabi_trait::TD_Opaque,
-    std_types::{RErr, ROk, RResult, RString, RVec},
+    std_types::{RErr, ROk, RResult, RVec},
 };
 
-use crate::{Command, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, StrategyBox, TeamView};
+use crate::{
+    Command, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, StrategyBox, StrategyError,
+    TeamView,
+};
 
 /// A swarm strategy: implement this, then call [`crate::export_strategy!`] on the type.
 ///
@@ -41,15 +44,17 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     }
 }
 
-/// Wraps a [`Strategy`] so that it can cross the boundary; every call catches panics.
+/// Wraps a [`Strategy`] so that it can cross the boundary; every call catches panics and
+/// reports them as [`StrategyErrorKind::Panic`](crate::StrategyErrorKind::Panic), an `Err` as
+/// [`StrategyErrorKind::Error`](crate::StrategyErrorKind::Error).
 struct Adapter<S>(S);
 
 impl<S: Strategy> FfiStrategy for Adapter<S> {
-    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), RString> {
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), StrategyError> {
         match catch_unwind(AssertUnwindSafe(|| self.0.decide(view, out))) {
             Ok(Ok(())) => ROk(()),
-            Ok(Err(msg)) => RErr(msg.into()),
-            Err(payload) => RErr(format!("panicked: {}", panic_message(&*payload)).into()),
+            Ok(Err(msg)) => RErr(StrategyError::error(msg)),
+            Err(payload) => RErr(StrategyError::panic(panic_message(&*payload))),
         }
     }
 }
@@ -57,12 +62,13 @@ impl<S: Strategy> FfiStrategy for Adapter<S> {
 /// Creates a boxed strategy object for `S`, catching panics in [`Strategy::new`].
 ///
 /// This is what an exported plugin's `create` does; the host also uses it to drive a strategy
-/// in-process (tests, training) without a dynamic library.
-pub fn create_boxed<S: Strategy>(info: &MatchInfo) -> RResult<StrategyBox, RString> {
+/// in-process (tests, training) without a dynamic library. The error's kind says whether `new`
+/// returned `Err` or panicked.
+pub fn create_boxed<S: Strategy>(info: &MatchInfo) -> RResult<StrategyBox, StrategyError> {
     match catch_unwind(AssertUnwindSafe(|| S::new(info))) {
         Ok(Ok(s)) => ROk(FfiStrategy_TO::from_value(Adapter(s), TD_Opaque)),
-        Ok(Err(msg)) => RErr(msg.into()),
-        Err(payload) => RErr(format!("panicked in new: {}", panic_message(&*payload)).into()),
+        Ok(Err(msg)) => RErr(StrategyError::error(msg)),
+        Err(payload) => RErr(StrategyError::panic(panic_message(&*payload))),
     }
 }
 
@@ -99,10 +105,8 @@ macro_rules! export_strategy {
             }
             extern "C" fn create(
                 match_info: &$crate::MatchInfo,
-            ) -> $crate::abi_stable::std_types::RResult<
-                $crate::StrategyBox,
-                $crate::abi_stable::std_types::RString,
-            > {
+            ) -> $crate::abi_stable::std_types::RResult<$crate::StrategyBox, $crate::StrategyError>
+            {
                 $crate::create_boxed::<$ty>(match_info)
             }
             fn root_module() -> $crate::StrategyModRef {
@@ -120,4 +124,97 @@ macro_rules! export_strategy {
             }
         };
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use abi_stable::std_types::RVec;
+
+    use super::*;
+    use crate::{MapInfo, Params, Side, StrategyErrorKind};
+
+    fn info(config: &str) -> MatchInfo {
+        let params = Params::default();
+        MatchInfo {
+            scale: 1,
+            side: Side::Blue,
+            seed: 1,
+            params,
+            map: MapInfo {
+                width: params.field_width,
+                height: params.field_height,
+                rects: RVec::new(),
+                circles: RVec::new(),
+            },
+            config: config.into(),
+        }
+    }
+
+    /// Fails as its configuration says: in `new` or `decide`, by panicking or returning `Err`.
+    struct Failing(String);
+
+    impl Strategy for Failing {
+        const NAME: &'static str = "failing";
+        const VERSION: &'static str = "0.0.0";
+        fn new(info: &MatchInfo) -> Result<Self, String> {
+            match info.config.as_str() {
+                "new-panic" => panic!("boom in new"),
+                // An error whose text looks like a panic is still an error.
+                "new-err" => Err("panicked: no, just a bad configuration".to_owned()),
+                other => Ok(Failing(other.to_owned())),
+            }
+        }
+        fn decide(&mut self, _: &TeamView, _: &mut RVec<Command>) -> Result<(), String> {
+            match self.0.as_str() {
+                "decide-panic" => panic!("boom in decide"),
+                _ => Err("gave up".to_owned()),
+            }
+        }
+    }
+
+    fn create_error(config: &str) -> StrategyError {
+        match create_boxed::<Failing>(&info(config)) {
+            RErr(e) => e,
+            ROk(_) => panic!("{config}: created"),
+        }
+    }
+
+    fn decide_error(config: &str) -> StrategyError {
+        let mut s = create_boxed::<Failing>(&info(config))
+            .into_result()
+            .expect("created");
+        let mut out = RVec::new();
+        s.decide(&TeamView::default(), &mut out)
+            .into_result()
+            .expect_err("decide fails")
+    }
+
+    #[test]
+    fn a_panic_in_new_is_a_typed_panic() {
+        let e = create_error("new-panic");
+        assert_eq!(e.kind, StrategyErrorKind::Panic);
+        assert_eq!(e.message.as_str(), "boom in new");
+        assert_eq!(e.to_string(), "panicked: boom in new");
+    }
+
+    #[test]
+    fn an_err_from_new_is_an_error_whatever_its_text() {
+        let e = create_error("new-err");
+        assert_eq!(e.kind, StrategyErrorKind::Error);
+        assert_eq!(e.to_string(), "panicked: no, just a bad configuration");
+    }
+
+    #[test]
+    fn decide_failures_carry_their_kind() {
+        let e = decide_error("decide-panic");
+        assert_eq!(
+            (e.kind, e.message.as_str()),
+            (StrategyErrorKind::Panic, "boom in decide")
+        );
+        let e = decide_error("decide-err");
+        assert_eq!(
+            (e.kind, e.message.as_str()),
+            (StrategyErrorKind::Error, "gave up")
+        );
+    }
 }

@@ -236,3 +236,55 @@ pub struct PluginInfo {
     /// there would kill the whole tournament).
     pub panic_unwind: bool,
 }
+
+/// How a strategy call failed, as the strategy side of the boundary reports it.
+#[repr(u8)]
+#[derive(StableAbi, Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum StrategyErrorKind {
+    /// It panicked; the SDK caught the panic at the boundary.
+    Panic,
+    /// It returned `Err`: from [`crate::Strategy::new`], it could not be created (e.g. an
+    /// invalid configuration); from [`crate::Strategy::decide`], it gave up on this step.
+    Error,
+}
+
+/// A failed call of `create` or `decide`: what kind of failure and its message. The host records
+/// it as a fault of that kind ([`crate::FaultKind`] converts from [`StrategyErrorKind`]).
+#[repr(C)]
+#[derive(StableAbi, Clone, Debug, PartialEq, Eq)]
+pub struct StrategyError {
+    /// Panic or error.
+    pub kind: StrategyErrorKind,
+    /// The panic's message, or the error the strategy returned.
+    pub message: RString,
+}
+
+impl StrategyError {
+    /// The strategy panicked with `message`.
+    pub fn panic(message: impl Into<RString>) -> StrategyError {
+        StrategyError {
+            kind: StrategyErrorKind::Panic,
+            message: message.into(),
+        }
+    }
+
+    /// The strategy returned the error `message`.
+    pub fn error(message: impl Into<RString>) -> StrategyError {
+        StrategyError {
+            kind: StrategyErrorKind::Error,
+            message: message.into(),
+        }
+    }
+}
+
+/// `panicked: <message>` for a panic, the bare message for an error.
+impl std::fmt::Display for StrategyError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.kind {
+            StrategyErrorKind::Panic => write!(f, "panicked: {}", self.message),
+            StrategyErrorKind::Error => f.write_str(&self.message),
+        }
+    }
+}
+
+impl std::error::Error for StrategyError {}

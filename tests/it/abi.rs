@@ -5,7 +5,7 @@
 //! Each test writes a throwaway plugin crate (its own cargo workspace, with the main workspace's
 //! `Cargo.lock` so that `cargo build --offline` resolves the crates already downloaded), builds
 //! it, and loads the library. The SDK variants are copies of `plugins-sdk` with one thing
-//! changed. Builds share target directories under the system temp dir, so abi_stable compiles
+//! changed, and the frozen sources of plugins-sdk 0.1 (`tests/fixtures/plugins-sdk-0.1`). Builds share target directories under the system temp dir, so abi_stable compiles
 //! once per panic strategy and later runs are incremental.
 
 use std::{
@@ -32,6 +32,11 @@ fn workspace_root() -> PathBuf {
 /// The real SDK crate.
 fn real_sdk() -> PathBuf {
     workspace_root().join("plugins-sdk")
+}
+
+/// The sources of plugins-sdk 0.1, frozen as released (see its README).
+fn sdk_0_1_sources() -> PathBuf {
+    workspace_root().join("tests/fixtures/plugins-sdk-0.1/src")
 }
 
 /// A cargo target directory kept between runs (under the system temp dir), one per build flavour.
@@ -94,10 +99,11 @@ fn write(path: &Path, text: &str) {
     fs::write(path, text).unwrap_or_else(|e| panic!("write {}: {e}", path.display()));
 }
 
-/// Copies plugins-sdk to `dest` with crate version `version`, its manifest rewritten without
-/// workspace inheritance (it mirrors plugins-sdk/Cargo.toml), and returns the copy's directory.
-fn copy_sdk(dest: &Path, version: &str) -> PathBuf {
-    copy_tree(&real_sdk().join("src"), &dest.join("src"));
+/// Copies the SDK sources `src` to `dest` with crate version `version`, its manifest written
+/// without workspace inheritance (it mirrors plugins-sdk/Cargo.toml), and returns the copy's
+/// directory.
+fn copy_sdk(src: &Path, dest: &Path, version: &str) -> PathBuf {
+    copy_tree(src, &dest.join("src"));
     write(
         &dest.join("Cargo.toml"),
         &format!(
@@ -259,16 +265,46 @@ fn refusal(lib: &Path) -> (PluginError, String) {
     }
 }
 
-/// Builds a plugin against a copy of the SDK with crate version `version`, changed by `patch`,
-/// into the shared unwind target dir, and returns the host's refusal.
-fn refusal_for_sdk_copy(lib_name: &str, version: &str, patch: fn(&Path)) -> (PluginError, String) {
+/// Builds a plugin against a copy of the SDK sources `src` with crate version `version`, changed
+/// by `patch`, into the shared unwind target dir, and returns the host's refusal.
+fn refusal_for_sdk_sources(
+    lib_name: &str,
+    src: &Path,
+    version: &str,
+    patch: fn(&Path),
+) -> (PluginError, String) {
     let tmp = tempfile::tempdir().expect("create a temp dir");
     let ws = tmp.path().join(lib_name);
-    let sdk = copy_sdk(&ws.join("plugins-sdk"), version);
+    let sdk = copy_sdk(src, &ws.join("plugins-sdk"), version);
     patch(&sdk);
     write_plugin(&ws, lib_name, &sdk, "");
     let lib = build_plugin(&ws, lib_name, &shared_target_dir("unwind"));
     refusal(&lib)
+}
+
+/// [`refusal_for_sdk_sources`] with the host's own SDK sources.
+fn refusal_for_sdk_copy(lib_name: &str, version: &str, patch: fn(&Path)) -> (PluginError, String) {
+    refusal_for_sdk_sources(lib_name, &real_sdk().join("src"), version, patch)
+}
+
+/// Checks that a refusal is an SDK incompatibility naming `plugin_sdk_version` and the host's.
+fn assert_incompatible_versions(err: PluginError, msg: &str, plugin_sdk_version: &str) {
+    match err {
+        PluginError::Incompatible {
+            plugin_sdk,
+            host_sdk,
+            ..
+        } => {
+            assert_eq!(plugin_sdk, plugin_sdk_version);
+            assert_eq!(host_sdk, SDK_VERSION);
+        }
+        other => panic!("expected Incompatible, got {other:?}"),
+    }
+    assert!(
+        msg.contains(&format!("built against plugins-sdk {plugin_sdk_version}"))
+            && msg.contains(&format!("uses plugins-sdk {SDK_VERSION}")),
+        "the refusal must name both SDK versions:\n{msg}"
+    );
 }
 
 #[test]
@@ -304,21 +340,31 @@ fn assert_refuses_sdk_version(lib_name: &str, plugin_sdk_version: &str) {
         "pick a version other than the host's"
     );
     let (err, msg) = refusal_for_sdk_copy(lib_name, plugin_sdk_version, |_| {});
-    match err {
-        PluginError::Incompatible {
-            plugin_sdk,
-            host_sdk,
-            ..
-        } => {
-            assert_eq!(plugin_sdk, plugin_sdk_version);
-            assert_eq!(host_sdk, SDK_VERSION);
-        }
-        other => panic!("expected Incompatible, got {other:?}"),
-    }
+    assert_incompatible_versions(err, &msg, plugin_sdk_version);
+}
+
+/// A plugin built against the real plugins-sdk 0.1 (frozen in `tests/fixtures/plugins-sdk-0.1`),
+/// whose root module sits under abi_stable's fixed symbol rather than a crate-named one: the host
+/// still finds it and refuses it by its version, naming both (an older 0.x minor fails
+/// abi_stable's library version check).
+#[test]
+fn refuses_plugin_built_against_sdk_0_1() {
+    let sources = sdk_0_1_sources();
+    let export = fs::read_to_string(sources.join("strategy.rs")).expect("SDK 0.1 strategy.rs");
     assert!(
-        msg.contains(&format!("built against plugins-sdk {plugin_sdk_version}"))
-            && msg.contains(&format!("uses plugins-sdk {SDK_VERSION}")),
-        "the refusal must name both SDK versions:\n{msg}"
+        export.contains(&format!(
+            "export_name = \"{}\"",
+            plugins_sdk::ROOT_MODULE_SYMBOL
+        )) && !export.contains(plugins_sdk::ROOT_SYMBOL_PREFIX),
+        "the SDK 0.1 fixture must export abi_stable's fixed root symbol, as SDK 0.1 did"
+    );
+    assert_ne!(SDK_VERSION, "0.1.0", "the host's SDK is newer than 0.1");
+    let (err, msg) = refusal_for_sdk_sources("strategy_abi_sdk01", &sources, "0.1.0", |_| {});
+    // Not `Open` ("not a Swarm Arena plugin"): the host found the old root module.
+    assert_incompatible_versions(err, &msg, "0.1.0");
+    assert!(
+        msg.contains("hint: rebuild the plugin against plugins-sdk"),
+        "the refusal must say how to fix it:\n{msg}"
     );
 }
 
@@ -326,7 +372,7 @@ fn assert_refuses_sdk_version(lib_name: &str, plugin_sdk_version: &str) {
 /// but not its layout check, which compares the types' package versions.
 #[test]
 fn refuses_plugin_built_against_sdk_with_another_minor_version() {
-    assert_refuses_sdk_version("strategy_abi_minor", "0.2.0");
+    assert_refuses_sdk_version("strategy_abi_minor", "0.3.0");
 }
 
 /// Another major version fails abi_stable's library version check itself.

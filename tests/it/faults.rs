@@ -1,25 +1,36 @@
 //! SPEC §7: every fault kind of a strategy becomes a recorded forfeit (which side, step,
 //! message), and the match and the process go on.
 
-use std::time::{Duration, Instant};
+use std::{
+    sync::Arc,
+    time::{Duration, Instant},
+};
 
-use arena_host::game::{FaultKind, MatchResult, MatchSpec, play, play_guarded};
+use arena_host::{
+    game::{Entrant, MatchResult, MatchSpec, play, play_guarded},
+    plugin::InProcess,
+};
 
 use arena_tests::{faulty, plugin};
-use arena_world::combat::{EndReason, Winner};
-use plugins_sdk::Side;
+use plugins_sdk::{
+    Command, EndReason, FaultKind, MatchInfo, RVec, Side, Strategy, TeamView, Winner,
+};
 
 fn spec(seed: u64) -> MatchSpec {
     MatchSpec::new(seed, 5)
 }
 
 fn assert_forfeit(r: &MatchResult, side: Side, kind: FaultKind, step: u32) {
+    assert_forfeit_by(r, side, kind, step, "faulty");
+}
+
+fn assert_forfeit_by(r: &MatchResult, side: Side, kind: FaultKind, step: u32, strategy: &str) {
     assert_eq!(r.reason, EndReason::Forfeit, "{r:?}");
     assert_eq!(r.winner, Winner::from_side(Some(side.other())));
     assert_eq!(r.faults.len(), 1, "{:?}", r.faults);
     let f = &r.faults[0];
     assert_eq!((f.side, f.kind, f.step), (side, kind, step), "{f:?}");
-    assert_eq!(f.strategy, "faulty");
+    assert_eq!(f.strategy, strategy);
     assert!(!f.message.is_empty());
 }
 
@@ -32,12 +43,9 @@ fn panic_is_a_forfeit_and_the_process_goes_on() {
     )
     .expect("match runs");
     assert_forfeit(&r, Side::Blue, FaultKind::Panic, 3);
-    assert!(
-        r.faults[0]
-            .message
-            .contains("faulty plugin panics at step 3"),
-        "{}",
-        r.faults[0].message
+    assert_eq!(
+        r.faults[0].message, "panicked: faulty plugin panics at step 3",
+        "the panic's own message, once"
     );
     assert_eq!(r.steps, 3);
     // The same plugin library keeps working in the same process.
@@ -139,4 +147,66 @@ fn a_hung_call_is_abandoned_by_the_watchdog() {
     // The next guarded match in this process is unaffected.
     let ok = play_guarded(&spec(9), &plugin("rush"), &plugin("idle")).expect("match runs");
     assert!(ok.faults.is_empty());
+}
+
+/// Fails on purpose, in-process, as its configuration says: `new_panics` panics in `new`,
+/// `lies` returns an error whose text looks like a panic on the first step.
+struct Pretender {
+    lies: bool,
+}
+
+impl Strategy for Pretender {
+    const NAME: &'static str = "pretender";
+    const VERSION: &'static str = "0.0.0";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        match info.config.as_str() {
+            "new_panics" => panic!("pretender cannot start"),
+            other => Ok(Pretender {
+                lies: other == "lies",
+            }),
+        }
+    }
+
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+        if self.lies {
+            return Err("panicked: not really, this is an ordinary error".to_owned());
+        }
+        out.extend(
+            view.agents
+                .iter()
+                .map(|a| Command::stand(a.me.id, a.me.pos, a.me.heading)),
+        );
+        Ok(())
+    }
+}
+
+fn pretender(config: &str) -> Entrant {
+    Entrant {
+        source: Arc::new(InProcess::new::<Pretender>()),
+        config: config.to_owned(),
+    }
+}
+
+/// The kind crosses the boundary as a value, not read back from the message: an error whose
+/// text starts like a panic is still an error.
+#[test]
+fn the_fault_kind_is_typed_not_read_from_the_message() {
+    let r = play(&spec(10), &plugin("idle"), &pretender("lies")).expect("match runs");
+    assert_forfeit_by(&r, Side::Red, FaultKind::Error, 0, "pretender");
+    assert_eq!(
+        r.faults[0].message,
+        "panicked: not really, this is an ordinary error"
+    );
+}
+
+#[test]
+fn a_panic_in_new_is_a_panic_at_creation() {
+    let r = play(&spec(11), &pretender("new_panics"), &plugin("idle")).expect("match runs");
+    assert_forfeit_by(&r, Side::Blue, FaultKind::Panic, 0, "pretender");
+    assert_eq!(
+        r.faults[0].message,
+        "could not create the strategy: panicked: pretender cannot start"
+    );
+    assert_eq!(r.steps, 0);
 }

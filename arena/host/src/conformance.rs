@@ -20,11 +20,11 @@ use std::{
 
 use abi_stable::{
     sabi_trait::TD_Opaque,
-    std_types::{RResult, RString, RVec},
+    std_types::{RResult, RVec},
 };
 use plugins_sdk::{
     Command, FfiStrategy, FfiStrategy_TO, IntelMode, MatchInfo, Params, PluginInfo, Side,
-    StrategyBox, TeamView,
+    StrategyBox, StrategyError, TeamView, Winner,
 };
 use serde::Serialize;
 
@@ -33,11 +33,7 @@ use crate::{
     plugin::{StrategySource, name_of_file},
 };
 
-use arena_world::{
-    ParamsError,
-    combat::{EndReason, Winner},
-    validate_params,
-};
+use arena_world::{ParamsError, validate_params};
 
 /// The scales a conformance run plays by default (the paper's smallest, middle and largest).
 pub const DEFAULT_SCALES: [u32; 3] = [3, 9, 20];
@@ -295,7 +291,7 @@ impl StrategySource for Recorder {
     fn info(&self) -> &PluginInfo {
         self.inner.info()
     }
-    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, String> {
+    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, StrategyError> {
         let inner = self.inner.create(info)?;
         Ok(FfiStrategy_TO::from_value(
             Recording {
@@ -317,7 +313,7 @@ struct Recording {
 }
 
 impl FfiStrategy for Recording {
-    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), RString> {
+    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), StrategyError> {
         let t0 = Instant::now();
         let r = self.inner.decide(view, out);
         let seconds = t0.elapsed().as_secs_f64();
@@ -370,15 +366,6 @@ fn play_recorded(
     Ok(Played { result, calls })
 }
 
-fn reason_str(r: EndReason) -> &'static str {
-    match r {
-        EndReason::Elimination => "elimination",
-        EndReason::MutualElimination => "mutual elimination",
-        EndReason::StepLimit => "step limit",
-        EndReason::Forfeit => "forfeit",
-    }
-}
-
 /// The check row of one match, judged from the subject's side.
 fn match_check(name: String, side: Side, opponent: &str, r: &MatchResult) -> Check {
     let mine: Vec<_> = r.faults.iter().filter(|f| f.side == side).collect();
@@ -415,7 +402,7 @@ fn match_check(name: String, side: Side, opponent: &str, r: &MatchResult) -> Che
         status: Status::Pass,
         detail: format!(
             "no fault; {verdict} by {} after {} steps ({}/{} alive vs {}/{})",
-            reason_str(r.reason),
+            r.reason.as_str().replace('_', " "),
             r.steps,
             us.survivors,
             r.scale,
@@ -693,55 +680,10 @@ mod tests {
     use super::*;
     use crate::plugin::InProcess;
 
-    // The baseline plugins' own types cannot be linked here together (each rlib exports the
-    // plugin root-module symbol), so the unit tests use look-alikes; tests/it/conformance.rs
-    // checks real plugin libraries.
-
-    /// Heads for the nearest enemy of the team intel at full speed, like `rush`.
-    struct Rush(f32);
-
-    impl Strategy for Rush {
-        const NAME: &'static str = "rush";
-        const VERSION: &'static str = "0.0.0";
-        const DESCRIPTION: &'static str = "rush look-alike";
-        fn new(info: &MatchInfo) -> Result<Self, String> {
-            Ok(Rush(info.params.max_speed))
-        }
-        fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-            for a in view.agents.iter() {
-                let me = a.me.pos;
-                let target = view
-                    .intel
-                    .iter()
-                    .chain(a.enemies.iter())
-                    .map(|e| e.pos)
-                    .min_by(|x, y| me.distance(*x).total_cmp(&me.distance(*y)))
-                    .unwrap_or(me);
-                out.push(Command::toward(a.me.id, me, target, self.0, Task::Chase));
-            }
-            Ok(())
-        }
-    }
-
-    /// Stands still, like `idle`.
-    struct Idle;
-
-    impl Strategy for Idle {
-        const NAME: &'static str = "idle";
-        const VERSION: &'static str = "0.0.0";
-        const DESCRIPTION: &'static str = "idle look-alike";
-        fn new(_: &MatchInfo) -> Result<Self, String> {
-            Ok(Idle)
-        }
-        fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-            out.extend(
-                view.agents
-                    .iter()
-                    .map(|a| Command::stand(a.me.id, a.me.pos, a.me.heading)),
-            );
-            Ok(())
-        }
-    }
+    // The real baselines, linked in-process: their root-module symbols are named after their
+    // crates, so their rlibs link together.
+    use strategy_idle::Idle;
+    use strategy_rush::Rush;
 
     fn opponents() -> Vec<Opponent> {
         vec![

@@ -10,15 +10,12 @@
 
 use std::sync::Arc;
 
-use plugins_sdk::{Command, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox, TeamView};
+use plugins_sdk::{Command, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox, TeamView, Winner};
 
 use crate::{game::Entrant, plugin::StrategySource};
 
 use arena_world::{
-    ScenarioError, StepEvents, World,
-    combat::{Outcome, Winner},
-    reward::agent_rl,
-    rng::strategy_seed,
+    ScenarioError, StepEvents, World, combat::Outcome, reward::agent_rl, rng::strategy_seed,
     world::CommandFault,
 };
 
@@ -201,9 +198,9 @@ impl TrainEnv {
             .opponent
             .source
             .create(&info)
-            .map_err(|message| EnvError::Opponent {
+            .map_err(|e| EnvError::Opponent {
                 name: self.opponent.id().name,
-                message,
+                message: e.to_string(),
             })?;
         self.opp = Some(opp);
         self.world = Some(world);
@@ -242,11 +239,11 @@ impl TrainEnv {
             name: self.opponent.id().name,
             message,
         };
-        if let abi_stable::std_types::RErr(msg) =
+        if let abi_stable::std_types::RErr(e) =
             opp.decide(&self.views[other as usize], &mut self.opp_out)
         {
             self.running = false;
-            return Err(opp_err(msg.into_string()));
+            return Err(opp_err(e.to_string()));
         }
         if let Err(e) = world.check_commands(other, &self.opp_out) {
             self.running = false;

@@ -7,7 +7,9 @@ use std::{
     time::{Duration, Instant},
 };
 
-use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, StrategyBox, TeamView};
+use plugins_sdk::{
+    Command, EndReason, MatchInfo, Params, RVec, Side, StrategyBox, TeamView, Winner,
+};
 
 pub use crate::result::{
     DecisionTime, Fault, FaultKind, MatchResult, StrategyId, TeamReport, config_hash,
@@ -16,11 +18,7 @@ use crate::{
     plugin::StrategySource,
     replay::{Frame, Header, Record, ReplayError, ReplayWriter},
 };
-use arena_world::{
-    ScenarioError, StepEvents, World,
-    combat::{EndReason, Outcome, Winner},
-    rng::strategy_seed,
-};
+use arena_world::{ScenarioError, StepEvents, World, combat::Outcome, rng::strategy_seed};
 
 /// One side's strategy for a match: where it comes from and its configuration.
 #[derive(Clone)]
@@ -115,14 +113,6 @@ fn decision_from_snapshot(s: &Snapshot, side: usize, extra: Option<f64>) -> Deci
         mean_s: if calls > 0 { sum / calls as f64 } else { 0.0 },
         p99_s: max,
         max_s: max,
-    }
-}
-
-fn fault_kind(message: &str) -> FaultKind {
-    if message.starts_with("panicked") {
-        FaultKind::Panic
-    } else {
-        FaultKind::Error
     }
 }
 
@@ -277,12 +267,12 @@ fn play_inner(
                     "creating the strategy took {dt:.3} s, over the hang limit of {hang:.3} s"
                 ),
             }),
-            Err(msg) => faults.push(Fault {
+            Err(e) => faults.push(Fault {
                 side,
                 strategy: ids[s].name.clone(),
                 step: 0,
-                kind: fault_kind(&msg),
-                message: format!("could not create the strategy: {msg}"),
+                kind: e.kind.into(),
+                message: format!("could not create the strategy: {e}"),
             }),
         }
     }
@@ -314,8 +304,8 @@ fn play_inner(
                 kind,
                 message,
             };
-            if let abi_stable::std_types::RErr(msg) = r {
-                faults.push(fault(fault_kind(msg.as_str()), msg.into_string()));
+            if let abi_stable::std_types::RErr(e) = r {
+                faults.push(fault(e.kind.into(), e.to_string()));
             } else if dt > hang {
                 faults.push(fault(
                     FaultKind::Hang,

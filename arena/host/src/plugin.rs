@@ -19,9 +19,10 @@ use std::{
 };
 
 use abi_stable::library::{AbiHeaderRef, LibHeader, LibraryError, RawLibrary};
+use abi_stable::std_types::RResult;
 use plugins_sdk::{
     MatchInfo, PluginInfo, ROOT_MODULE_SYMBOL, ROOT_SYMBOL_PREFIX, SDK_VERSION, Strategy,
-    StrategyBox, StrategyModRef, root_symbol,
+    StrategyBox, StrategyError, StrategyModRef, root_symbol,
 };
 
 /// File-name stem shared by all strategy plugins: `{DLL_PREFIX}strategy_{name}{DLL_SUFFIX}`.
@@ -91,8 +92,9 @@ pub enum PluginError {
 pub trait StrategySource: Send + Sync {
     /// Who it is.
     fn info(&self) -> &PluginInfo;
-    /// Creates the strategy for one side of one match.
-    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, String>;
+    /// Creates the strategy for one side of one match; the error says whether the strategy
+    /// refused (e.g. its configuration) or panicked, and why.
+    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, StrategyError>;
     /// Where it was loaded from (`None` in-process).
     fn path(&self) -> Option<&Path> {
         None
@@ -110,10 +112,8 @@ impl StrategySource for LoadedPlugin {
     fn info(&self) -> &PluginInfo {
         &self.info
     }
-    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, String> {
-        self.module.create()(info)
-            .into_result()
-            .map_err(|e| e.into_string())
+    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, StrategyError> {
+        self.module.create()(info).into_result()
     }
     fn path(&self) -> Option<&Path> {
         Some(&self.path)
@@ -123,9 +123,7 @@ impl StrategySource for LoadedPlugin {
 /// A strategy driven in-process, without a dynamic library (unit tests, training).
 pub struct InProcess {
     info: PluginInfo,
-    create: fn(
-        &MatchInfo,
-    ) -> abi_stable::std_types::RResult<StrategyBox, abi_stable::std_types::RString>,
+    create: fn(&MatchInfo) -> RResult<StrategyBox, StrategyError>,
 }
 
 impl InProcess {
@@ -142,10 +140,8 @@ impl StrategySource for InProcess {
     fn info(&self) -> &PluginInfo {
         &self.info
     }
-    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, String> {
-        (self.create)(info)
-            .into_result()
-            .map_err(|e| e.into_string())
+    fn create(&self, info: &MatchInfo) -> Result<StrategyBox, StrategyError> {
+        (self.create)(info).into_result()
     }
 }
 

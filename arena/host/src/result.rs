@@ -2,8 +2,7 @@
 //! per-team metrics. The match stepper ([`crate::game`]) fills it; replays ([`crate::replay`])
 //! and tournaments record it.
 
-use arena_world::combat::{EndReason, Winner};
-use plugins_sdk::Side;
+use plugins_sdk::{EndReason, Side, Winner};
 use serde::{Deserialize, Serialize};
 
 /// Who played: name, version and a hash of the configuration.
@@ -27,23 +26,9 @@ pub fn config_hash(config: &str) -> String {
     format!("{h:016x}")
 }
 
-/// What kind of fault a strategy committed (SPEC §7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum FaultKind {
-    /// It panicked (caught at the boundary).
-    Panic,
-    /// It returned an error (or could not be created, e.g. bad configuration).
-    Error,
-    /// Not one command per living agent.
-    WrongCount,
-    /// A command for an unknown, dead or repeated agent id.
-    WrongIds,
-    /// A NaN or infinite value.
-    NonFinite,
-    /// One call took longer than the hang limit.
-    Hang,
-}
+/// What kind of fault a strategy committed (SPEC §7); defined in the SDK, shared with the
+/// results files.
+pub use plugins_sdk::FaultKind;
 
 /// A recorded fault: the match is a forfeit for that side.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -113,7 +98,7 @@ pub struct TeamReport {
 /// The result of one match.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MatchResult {
-    /// `"blue"`, `"red"` or `"draw"`.
+    /// Who won (`"blue"`, `"red"` or `"draw"` in JSON).
     pub winner: Winner,
     /// Why it ended.
     pub reason: EndReason,

@@ -35,51 +35,9 @@ pub struct Shot {
     pub hit: bool,
 }
 
-/// Who won a match.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Winner {
-    /// Blue won.
-    Blue,
-    /// Red won.
-    Red,
-    /// Nobody won.
-    Draw,
-}
-
-impl Winner {
-    /// The winner for a side, `Draw` for none.
-    pub fn from_side(side: Option<Side>) -> Winner {
-        match side {
-            Some(Side::Blue) => Winner::Blue,
-            Some(Side::Red) => Winner::Red,
-            None => Winner::Draw,
-        }
-    }
-
-    /// `"blue"`, `"red"` or `"draw"`.
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Winner::Blue => "blue",
-            Winner::Red => "red",
-            Winner::Draw => "draw",
-        }
-    }
-}
-
-/// Why a match ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum EndReason {
-    /// One team eliminated the other.
-    Elimination,
-    /// Both teams were wiped out in the same step.
-    MutualElimination,
-    /// The step limit was reached (more survivors wins, equal is a draw).
-    StepLimit,
-    /// A strategy faulted (SPEC §7) and forfeited.
-    Forfeit,
-}
+/// Who won and why a match ended: one definition in the SDK, shared with the host and the
+/// results files.
+pub use plugins_sdk::{EndReason, Winner};
 
 /// A decided outcome.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
