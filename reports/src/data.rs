@@ -164,8 +164,9 @@ pub fn sweep_order(a: &str, b: &str) -> std::cmp::Ordering {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use arena_results::Winner;
 
-    fn row(instance: u64, colour: Colour, winner: &str) -> MatchRow {
+    fn row(instance: u64, colour: Colour, winner: Winner) -> MatchRow {
         MatchRow {
             match_id: arena_results::match_id("a", "b", 3, "base", instance, colour),
             entrant_a: "a".into(),
@@ -174,7 +175,7 @@ mod tests {
             sweep: "base".into(),
             instance,
             colour,
-            winner: winner.into(),
+            winner,
             ..MatchRow::default()
         }
     }
@@ -183,13 +184,13 @@ mod tests {
     fn pairs_join_both_colours_of_an_instance() {
         let rows = vec![
             // Instance 1: A wins as blue, draws as red → 0.75.
-            row(1, Colour::ABlue, "blue"),
-            row(1, Colour::BBlue, "draw"),
+            row(1, Colour::ABlue, Winner::Blue),
+            row(1, Colour::BBlue, Winner::Draw),
             // Instance 2: blue wins both times, i.e. one win each → 0.5.
-            row(2, Colour::BBlue, "blue"),
-            row(2, Colour::ABlue, "blue"),
+            row(2, Colour::BBlue, Winner::Blue),
+            row(2, Colour::ABlue, Winner::Blue),
             // Instance 3: only one colour finished → left out.
-            row(3, Colour::ABlue, "red"),
+            row(3, Colour::ABlue, Winner::Red),
         ];
         let p = pairs(&rows);
         assert_eq!(p.len(), 2);

@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 
 use crate::data::Tournament;
 
-use arena_results::{FaultRecord, MatchRow};
+use arena_results::{EndReason, FaultKind, FaultRecord, MatchRow, Winner};
 
 /// The default cap on embedded replays.
 pub const DEFAULT_MAX_REPLAYS: usize = 8;
@@ -62,7 +62,7 @@ pub struct Highlights {
 }
 
 fn faulted(r: &MatchRow) -> bool {
-    r.blue_faults + r.red_faults > 0 || r.reason == "forfeit"
+    r.blue_faults + r.red_faults > 0 || r.reason == EndReason::Forfeit
 }
 
 /// Chooses at most `cap` matches: the closest decisive match (smallest survivor difference among
@@ -86,7 +86,7 @@ pub fn choose(t: &Tournament, cap: usize) -> Highlights {
     let closest = t
         .rows
         .iter()
-        .filter(|r| r.winner != "draw" && !faulted(r))
+        .filter(|r| r.winner != Winner::Draw && !faulted(r))
         .min_by(|a, b| {
             margin(a)
                 .cmp(&margin(b))
@@ -107,10 +107,10 @@ pub fn choose(t: &Tournament, cap: usize) -> Highlights {
 
     // Faulted matches: first examples of each (entrant, kind), then the rest, each by key.
     let mut faulted_rows: Vec<&MatchRow> = t.rows.iter().filter(|r| faulted(r)).collect();
-    let mut seen: Vec<(&str, &str)> = Vec::new();
+    let mut seen: Vec<(&str, FaultKind)> = Vec::new();
     let mut first_of_kind: Vec<&str> = Vec::new();
     for f in &t.faults {
-        let k = (f.entrant.as_str(), f.kind.as_str());
+        let k = (f.entrant.as_str(), f.kind);
         if !seen.contains(&k) {
             seen.push(k);
             first_of_kind.push(&f.match_id);
@@ -170,14 +170,14 @@ fn plural(n: u32, one: &str) -> String {
 /// The result of a row in words: "blue (rush) won by elimination after 120 steps, 2 vs 0
 /// survivors".
 pub fn result_text(r: &MatchRow) -> String {
-    let who = match r.winner.as_str() {
-        "blue" => format!("blue ({}) won", r.blue),
-        "red" => format!("red ({}) won", r.red),
-        _ => "draw".to_owned(),
+    let who = match r.winner {
+        Winner::Blue => format!("blue ({}) won", r.blue),
+        Winner::Red => format!("red ({}) won", r.red),
+        Winner::Draw => "draw".to_owned(),
     };
     format!(
         "{who} by {} after {}, {} vs {} survivors",
-        r.reason.replace('_', " "),
+        r.reason.as_str().replace('_', " "),
         plural(r.steps, "step"),
         r.blue_survivors,
         r.red_survivors
@@ -272,11 +272,15 @@ mod tests {
     use super::*;
     use arena_results::{Colour, FaultRecord, Manifest};
 
-    fn row(id: &str, winner: &str, steps: u32, blue: u32, red: u32, faults: u32) -> MatchRow {
+    fn row(id: &str, winner: Winner, steps: u32, blue: u32, red: u32, faults: u32) -> MatchRow {
         MatchRow {
             match_id: id.to_owned(),
-            winner: winner.to_owned(),
-            reason: if faults > 0 { "forfeit" } else { "elimination" }.to_owned(),
+            winner,
+            reason: if faults > 0 {
+                EndReason::Forfeit
+            } else {
+                EndReason::Elimination
+            },
             steps,
             blue_survivors: blue,
             red_survivors: red,
@@ -307,14 +311,14 @@ mod tests {
         }
     }
 
-    fn fault(id: &str, kind: &str) -> FaultRecord {
+    fn fault(id: &str, kind: FaultKind) -> FaultRecord {
         FaultRecord {
             match_id: id.into(),
             side: "red".into(),
             entrant: "bad".into(),
             plugin: "faulty".into(),
             step: 3,
-            kind: kind.into(),
+            kind,
             message: "boom".into(),
         }
     }
@@ -323,15 +327,15 @@ mod tests {
     fn closest_longest_and_faults_in_order() {
         let t = tournament(
             vec![
-                row("a", "blue", 100, 3, 0, 0),
+                row("a", Winner::Blue, 100, 3, 0, 0),
                 // Margin 1, the closest; a draw with margin 0 does not count.
-                row("b", "red", 120, 1, 2, 0),
-                row("c", "draw", 300, 2, 2, 0),
+                row("b", Winner::Red, 120, 1, 2, 0),
+                row("c", Winner::Draw, 300, 2, 2, 0),
                 // A forfeit with margin 0 is not "close".
-                row("d", "blue", 4, 3, 3, 1),
-                row("e", "blue", 4, 3, 3, 1),
+                row("d", Winner::Blue, 4, 3, 3, 1),
+                row("e", Winner::Blue, 4, 3, 3, 1),
             ],
-            vec![fault("d", "error"), fault("e", "error")],
+            vec![fault("d", FaultKind::Error), fault("e", FaultKind::Error)],
         );
         let h = choose(&t, 8);
         let ids: Vec<&str> = h.chosen.iter().map(|c| c.row.match_id.as_str()).collect();
@@ -345,8 +349,8 @@ mod tests {
     fn one_match_can_be_closest_and_longest() {
         let t = tournament(
             vec![
-                row("a", "blue", 100, 3, 0, 0),
-                row("b", "red", 200, 1, 2, 0),
+                row("a", Winner::Blue, 100, 3, 0, 0),
+                row("b", Winner::Red, 200, 1, 2, 0),
             ],
             Vec::new(),
         );
@@ -362,15 +366,15 @@ mod tests {
     fn the_cap_keeps_one_match_per_fault_kind_first() {
         let t = tournament(
             vec![
-                row("a", "blue", 100, 3, 0, 0),
-                row("f1", "blue", 4, 3, 3, 1),
-                row("f2", "blue", 4, 3, 3, 1),
-                row("f3", "blue", 4, 3, 3, 1),
+                row("a", Winner::Blue, 100, 3, 0, 0),
+                row("f1", Winner::Blue, 4, 3, 3, 1),
+                row("f2", Winner::Blue, 4, 3, 3, 1),
+                row("f3", Winner::Blue, 4, 3, 3, 1),
             ],
             vec![
-                fault("f1", "error"),
-                fault("f2", "error"),
-                fault("f3", "panic"),
+                fault("f1", FaultKind::Error),
+                fault("f2", FaultKind::Error),
+                fault("f3", FaultKind::Panic),
             ],
         );
         let h = choose(&t, 3);
@@ -386,7 +390,7 @@ mod tests {
         let pair = |id: &str, a: &str, b: &str| MatchRow {
             entrant_a: a.into(),
             entrant_b: b.into(),
-            ..row(id, "blue", 4, 3, 3, 1)
+            ..row(id, Winner::Blue, 4, 3, 3, 1)
         };
         let t = tournament(
             vec![
@@ -398,7 +402,7 @@ mod tests {
             ],
             ["a1", "a2", "a3", "b1", "b2"]
                 .iter()
-                .map(|id| fault(id, "error"))
+                .map(|id| fault(id, FaultKind::Error))
                 .collect(),
         );
         let h = choose(&t, 4);

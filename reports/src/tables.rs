@@ -527,10 +527,10 @@ pub struct FaultRow {
 pub fn faults(t: &Tournament) -> Vec<FaultRow> {
     let mut by: BTreeMap<(String, String), FaultRow> = BTreeMap::new();
     for f in &t.faults {
-        by.entry((f.entrant.clone(), f.kind.clone()))
+        by.entry((f.entrant.clone(), f.kind.as_str().to_owned()))
             .or_insert_with(|| FaultRow {
                 entrant: f.entrant.clone(),
-                kind: f.kind.clone(),
+                kind: f.kind.as_str().to_owned(),
                 count: 0,
                 example_match: f.match_id.clone(),
                 example_message: f.message.clone(),

@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use arena_results::{FaultRecord, Manifest, MatchRow, files};
+use arena_results::{EndReason, FaultKind, FaultRecord, Manifest, MatchRow, Winner, files};
 use arena_tests::{faulty, plugin};
 use arena_tournament::{
     SessionError, config, manifest, runner, schedule,
@@ -62,9 +62,16 @@ fn faults_are_recorded_per_match_and_reported() {
     want.sort_unstable();
     assert_eq!(ids, want, "every scheduled match exactly once");
     for r in &rows {
-        assert_eq!(r.reason, "forfeit", "{}", r.match_id);
+        assert_eq!(r.reason, EndReason::Forfeit, "{}", r.match_id);
         let faulty_blue = r.blue == "faulty";
-        assert_eq!(r.winner, if faulty_blue { "red" } else { "blue" });
+        assert_eq!(
+            r.winner,
+            if faulty_blue {
+                Winner::Red
+            } else {
+                Winner::Blue
+            }
+        );
         assert_eq!(
             (r.blue_faults, r.red_faults),
             if faulty_blue { (1, 0) } else { (0, 1) }
@@ -80,8 +87,8 @@ fn faults_are_recorded_per_match_and_reported() {
     for f in &faults {
         assert!(ids.contains(&f.match_id.as_str()));
         assert_eq!(
-            (f.entrant.as_str(), f.kind.as_str(), f.step),
-            ("faulty", "error", 2)
+            (f.entrant.as_str(), f.kind, f.step),
+            ("faulty", FaultKind::Error, 2)
         );
     }
 

@@ -3,9 +3,14 @@
 //! What a tournament writes into its directory and the reports read: the per-match CSV row
 //! ([`MatchRow`]), the fault records ([`FaultRecord`], JSON Lines) and the manifest
 //! ([`Manifest`], JSON). Used by the tournament store, the trainer and `reports`.
+//!
+//! The outcome columns are typed with the SDK's enums ([`Winner`], [`EndReason`], [`FaultKind`],
+//! re-exported here), which serialise as the snake_case strings the files hold.
 #![deny(missing_docs)]
 
 use serde::{Deserialize, Serialize};
+
+pub use plugins_sdk::{EndReason, FaultKind, Winner};
 
 /// Version of the per-match CSV schema ([`MatchRow`]); bump it when a column changes.
 pub const MATCH_CSV_SCHEMA: u32 = 2;
@@ -87,10 +92,10 @@ pub struct MatchRow {
     pub blue: String,
     /// Display name of the red entrant.
     pub red: String,
-    /// `blue`, `red` or `draw`.
-    pub winner: String,
-    /// Why the match ended (`elimination`, `mutual_elimination`, `step_limit`, `forfeit`).
-    pub reason: String,
+    /// Who won: `blue`, `red` or `draw`.
+    pub winner: Winner,
+    /// Why the match ended: `elimination`, `mutual_elimination`, `step_limit` or `forfeit`.
+    pub reason: EndReason,
     /// Completed steps.
     pub steps: u32,
     /// Blue agents alive at the end.
@@ -192,10 +197,10 @@ impl MatchRow {
 
     /// The outcome for entrant A.
     pub fn outcome_a(&self) -> Outcome {
-        match (self.winner.as_str(), self.a_is_blue()) {
-            ("blue", true) | ("red", false) => Outcome::Win,
-            ("blue", false) | ("red", true) => Outcome::Loss,
-            _ => Outcome::Draw,
+        match (self.winner, self.a_is_blue()) {
+            (Winner::Blue, true) | (Winner::Red, false) => Outcome::Win,
+            (Winner::Blue, false) | (Winner::Red, true) => Outcome::Loss,
+            (Winner::Draw, _) => Outcome::Draw,
         }
     }
 
@@ -271,8 +276,8 @@ pub struct FaultRecord {
     pub plugin: String,
     /// Step of the faulty call.
     pub step: u32,
-    /// Fault kind (`panic`, `error`, `wrong_count`, `wrong_ids`, `non_finite`, `hang`).
-    pub kind: String,
+    /// Fault kind: `panic`, `error`, `wrong_count`, `wrong_ids`, `non_finite` or `hang`.
+    pub kind: FaultKind,
     /// What happened.
     pub message: String,
 }
@@ -369,12 +374,89 @@ mod tests {
     #[test]
     fn outcomes_follow_colour() {
         let mut r = MatchRow::default();
-        r.winner = "blue".into();
+        r.winner = Winner::Blue;
         assert_eq!(r.outcome_a(), Outcome::Win);
         r.colour = Colour::BBlue;
         assert_eq!(r.outcome_a(), Outcome::Loss);
         assert_eq!(r.outcome_b(), Outcome::Win);
-        r.winner = "draw".into();
+        r.winner = Winner::Draw;
         assert_eq!(r.outcome_b(), Outcome::Draw);
+    }
+
+    /// The CSV cells of a row's winner and reason, and the row read back.
+    fn csv_round_trip(winner: Winner, reason: EndReason) -> (String, String, MatchRow) {
+        let row = MatchRow {
+            winner,
+            reason,
+            ..MatchRow::default()
+        };
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.serialize(&row).expect("serialise");
+        let text = String::from_utf8(w.into_inner().expect("csv")).expect("utf-8");
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let header = r.headers().expect("header").clone();
+        let rec = r.records().next().expect("one row").expect("record");
+        let cell = |name: &str| {
+            let i = header.iter().position(|h| h == name).expect(name);
+            rec[i].to_owned()
+        };
+        let back: MatchRow = rec.deserialize(Some(&header)).expect("deserialise");
+        (cell("winner"), cell("reason"), back)
+    }
+
+    /// The typed columns write exactly the strings the files held when they were strings.
+    #[test]
+    fn outcome_columns_are_the_old_strings() {
+        let winners = [
+            (Winner::Blue, "blue"),
+            (Winner::Red, "red"),
+            (Winner::Draw, "draw"),
+        ];
+        let reasons = [
+            (EndReason::Elimination, "elimination"),
+            (EndReason::MutualElimination, "mutual_elimination"),
+            (EndReason::StepLimit, "step_limit"),
+            (EndReason::Forfeit, "forfeit"),
+        ];
+        for (w, name) in winners {
+            let (cell, _, back) = csv_round_trip(w, EndReason::Forfeit);
+            assert_eq!((cell.as_str(), back.winner), (name, w));
+            assert_eq!(w.as_str(), name);
+        }
+        for (e, name) in reasons {
+            let (_, cell, back) = csv_round_trip(Winner::Draw, e);
+            assert_eq!((cell.as_str(), back.reason), (name, e));
+            assert_eq!(e.as_str(), name);
+        }
+    }
+
+    #[test]
+    fn fault_kinds_are_the_old_strings() {
+        let names = [
+            "panic",
+            "error",
+            "wrong_count",
+            "wrong_ids",
+            "non_finite",
+            "hang",
+        ];
+        for (kind, name) in FaultKind::ALL.into_iter().zip(names) {
+            let rec = FaultRecord {
+                match_id: "m".into(),
+                side: "blue".into(),
+                entrant: "e".into(),
+                plugin: "p".into(),
+                step: 0,
+                kind,
+                message: String::new(),
+            };
+            let line = serde_json::to_string(&rec).expect("json");
+            assert!(line.contains(&format!("\"kind\":\"{name}\"")), "{line}");
+            assert_eq!(kind.as_str(), name);
+            let back: FaultRecord = serde_json::from_str(&line).expect("read back");
+            assert_eq!(back.kind, kind);
+        }
+        let unknown = r#"{"match_id":"m","side":"red","entrant":"e","plugin":"p","step":1,"kind":"meltdown","message":""}"#;
+        assert!(serde_json::from_str::<FaultRecord>(unknown).is_err());
     }
 }

@@ -315,7 +315,7 @@ mod tests {
         b.red_ti_max_s = 1.0;
         assert!(differences(&a, &b).is_empty());
         b.steps = 118;
-        b.winner = "red".into();
+        b.winner = arena_results::Winner::Red;
         let d = differences(&a, &b);
         assert_eq!(d.len(), 2, "{d:?}");
         assert!(d.iter().any(|s| s == "steps: recorded 120, re-played 118"));

@@ -40,7 +40,6 @@ pub fn row_of(t: &Tournament, m: &ScheduledMatch, r: &MatchResult) -> MatchRow {
     let (blue, red) = m.sides();
     let faults =
         |side: plugins_sdk::Side| r.faults.iter().filter(|f| f.side == side).count() as u32;
-    let str_of = |v: serde_json::Value| v.as_str().map(str::to_owned).unwrap_or_default();
     MatchRow {
         match_id: m.id.clone(),
         entrant_a: names[m.a].to_owned(),
@@ -52,8 +51,8 @@ pub fn row_of(t: &Tournament, m: &ScheduledMatch, r: &MatchResult) -> MatchRow {
         seed: m.seed,
         blue: names[blue].to_owned(),
         red: names[red].to_owned(),
-        winner: r.winner.as_str().to_owned(),
-        reason: str_of(serde_json::to_value(r.reason).unwrap_or_default()),
+        winner: r.winner,
+        reason: r.reason,
         steps: r.steps,
         blue_survivors: r.blue.survivors,
         red_survivors: r.red.survivors,
@@ -91,10 +90,7 @@ pub fn faults_of(t: &Tournament, m: &ScheduledMatch, r: &MatchResult) -> Vec<Fau
                 entrant: t.config.entrants[e].name.clone(),
                 plugin: f.strategy.clone(),
                 step: f.step,
-                kind: serde_json::to_value(f.kind)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default(),
+                kind: f.kind,
                 message: f.message.clone(),
             }
         })

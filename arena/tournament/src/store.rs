@@ -261,7 +261,7 @@ mod tests {
             entrant: "b".into(),
             plugin: "b".into(),
             step: 0,
-            kind: "error".into(),
+            kind: arena_results::FaultKind::Error,
             message: "boom".into(),
         }
     }

@@ -13,7 +13,7 @@ use std::{
 use arena_host::replay::read_replay;
 
 use crate::common::{arena_output as run, assert_ok, faulty_plugin};
-use arena_results::{MatchRow, Outcome, files};
+use arena_results::{EndReason, MatchRow, Outcome, Winner, files};
 use arena_tournament::rerun::safe_key;
 
 /// Asserts that `out` is a success and returns its stdout.
@@ -143,7 +143,7 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
         .collect();
     let margin = clean
         .iter()
-        .filter(|r| r.winner != "draw")
+        .filter(|r| r.winner != Winner::Draw)
         .map(|r| r.blue_survivors.abs_diff(r.red_survivors))
         .min()
         .expect("rush beats idle at least once");
@@ -169,7 +169,7 @@ fn html_report_is_self_contained_with_the_csv_numbers_and_replays() {
             .join(format!("{}.jsonl", safe_key(&r.match_id)));
         let replay = read_replay(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let end = replay.end.expect("an end record");
-        assert_eq!(end.winner.as_str(), r.winner, "{}", r.match_id);
+        assert_eq!(end.winner, r.winner, "{}", r.match_id);
         assert_eq!(end.steps, r.steps, "{}", r.match_id);
         assert_eq!(end.faults.len() as u32, r.blue_faults + r.red_faults);
         assert!(html.contains(&format!("replays/{}.jsonl", safe_key(&r.match_id))));
@@ -314,7 +314,7 @@ config = {{ fault = "hang", at_step = 3 }}
     assert!(!html.contains("could not"), "a replay was not shown");
     assert!(!html.contains("differs from the recorded one"));
     for r in rows(&dir) {
-        assert_eq!(r.reason, "forfeit");
+        assert_eq!(r.reason, EndReason::Forfeit);
         assert!(html.contains(&format!("faulted at step {}: hang", r.steps)));
         let path = dir
             .join(files::REPLAYS_DIR)
