@@ -1,11 +1,11 @@
 //! Learning curves of the trainers (the paper's Fig. 4 style).
 //!
-//! The trainers (`arena-train drl`, and the HRL trainers) write one CSV row per validation
-//! point with at least the columns `episode, env_steps, win_rate, return_mean, return_sd`
-//! (the DRL trainer also writes `updates, wall_s, noise` and, against a mix, one
-//! `win_rate_<opponent>` per opponent; columns are found by name and any others are ignored).
-//! [`plot_curves`] draws, per labelled curve, the mean validation return with a ± sd band
-//! against the episode, and below it the validation win rate (draws ½).
+//! The trainers (`arena-train drl`, `arena-train hrl`) write one CSV row per validation point,
+//! in the format of [`arena_results::curve`]: the [`CurvePoint`] columns (`episode, env_steps,
+//! updates, wall_s, win_rate, return_mean, return_sd, noise`) and, against a mix, one
+//! `win_rate_<opponent>` per opponent. [`read_curve`] finds the point's columns by name, in any
+//! order, and ignores any others. [`plot_curves`] draws, per labelled curve, the mean validation
+//! return with a ± sd band against the episode, and below it the validation win rate (draws ½).
 
 use std::{
     error::Error,
@@ -13,33 +13,11 @@ use std::{
     path::{Path, PathBuf},
 };
 
+pub use arena_results::curve::CurvePoint;
+use csv::{DeserializeErrorKind, ErrorKind};
 use plotters::{coord::Shift, prelude::*};
 
 use crate::plots::{FAMILY, PALETTE, PlotResult, register};
-
-/// The columns a curve CSV must have.
-pub const REQUIRED_COLUMNS: [&str; 5] = [
-    "episode",
-    "env_steps",
-    "win_rate",
-    "return_mean",
-    "return_sd",
-];
-
-/// One validation point of a learning curve.
-#[derive(Clone, Debug, PartialEq)]
-pub struct CurveRow {
-    /// Training episodes before this point.
-    pub episode: u64,
-    /// Environment (team) steps before this point.
-    pub env_steps: u64,
-    /// Validation win rate, draws ½, in [0, 1].
-    pub win_rate: f64,
-    /// Mean learner return across the validation matches.
-    pub return_mean: f64,
-    /// Its standard deviation across those matches.
-    pub return_sd: f64,
-}
 
 /// A labelled learning curve.
 #[derive(Clone, Debug, PartialEq)]
@@ -47,7 +25,7 @@ pub struct Curve {
     /// Legend label (e.g. `DRL V9`).
     pub label: String,
     /// Its points, in file order.
-    pub points: Vec<CurveRow>,
+    pub points: Vec<CurvePoint>,
 }
 
 /// Why a curve CSV could not be read.
@@ -70,20 +48,20 @@ pub enum CurveError {
         /// What the CSV reader said.
         error: csv::Error,
     },
-    /// A required column is missing from the header.
+    /// A column of [`CurvePoint`] is missing from the header.
     #[error(
         "{source_name}: no `{column}` column (a learning curve needs {}; found: {found})",
-        REQUIRED_COLUMNS.join(", ")
+        arena_results::curve::columns().join(", ")
     )]
     MissingColumn {
         /// The file.
         source_name: String,
         /// The missing column.
-        column: &'static str,
+        column: String,
         /// The header it has.
         found: String,
     },
-    /// A field is not a number of the expected kind.
+    /// A field is not a value of the expected kind.
     #[error("{source_name}, line {line}: `{column}` = {value:?} is not {expected}")]
     BadValue {
         /// The file.
@@ -91,7 +69,7 @@ pub enum CurveError {
         /// 1-based line number (the header is line 1).
         line: u64,
         /// The column.
-        column: &'static str,
+        column: String,
         /// The text found.
         value: String,
         /// What was expected.
@@ -106,7 +84,7 @@ pub enum CurveError {
 }
 
 /// Reads a curve CSV file.
-pub fn read_curve(path: &Path) -> Result<Vec<CurveRow>, CurveError> {
+pub fn read_curve(path: &Path) -> Result<Vec<CurvePoint>, CurveError> {
     let name = path.display().to_string();
     let f = std::fs::File::open(path).map_err(|error| CurveError::Io {
         source_name: name.clone(),
@@ -116,7 +94,7 @@ pub fn read_curve(path: &Path) -> Result<Vec<CurveRow>, CurveError> {
 }
 
 /// Parses curve CSV text from `reader`; `source_name` names it in errors.
-pub fn parse_curve<R: Read>(reader: R, source_name: &str) -> Result<Vec<CurveRow>, CurveError> {
+pub fn parse_curve<R: Read>(reader: R, source_name: &str) -> Result<Vec<CurvePoint>, CurveError> {
     let csv_err = |error| CurveError::Csv {
         source_name: source_name.to_owned(),
         error,
@@ -125,52 +103,50 @@ pub fn parse_curve<R: Read>(reader: R, source_name: &str) -> Result<Vec<CurveRow
         .trim(csv::Trim::All)
         .from_reader(reader);
     let header = rdr.headers().map_err(csv_err)?.clone();
-    let mut idx = [0usize; REQUIRED_COLUMNS.len()];
-    for (k, col) in REQUIRED_COLUMNS.iter().enumerate() {
-        idx[k] =
-            header
-                .iter()
-                .position(|h| h == *col)
-                .ok_or_else(|| CurveError::MissingColumn {
-                    source_name: source_name.to_owned(),
-                    column: col,
-                    found: header.iter().collect::<Vec<_>>().join(","),
-                })?;
+    if let Some(column) = arena_results::curve::columns()
+        .into_iter()
+        .find(|c| !header.iter().any(|h| h == c))
+    {
+        return Err(CurveError::MissingColumn {
+            source_name: source_name.to_owned(),
+            column,
+            found: header.iter().collect::<Vec<_>>().join(","),
+        });
     }
     let mut out = Vec::new();
     for rec in rdr.records() {
         let rec = rec.map_err(csv_err)?;
         let line = rec.position().map_or(0, |p| p.line());
-        let field = |k: usize| rec.get(idx[k]).unwrap_or("");
-        let bad = |k: usize, expected| CurveError::BadValue {
+        let bad = |column: &str, expected| CurveError::BadValue {
             source_name: source_name.to_owned(),
             line,
-            column: REQUIRED_COLUMNS[k],
-            value: field(k).to_owned(),
+            column: column.to_owned(),
+            value: header
+                .iter()
+                .position(|h| h == column)
+                .and_then(|i| rec.get(i))
+                .unwrap_or("")
+                .to_owned(),
             expected,
         };
-        let int = |k: usize| field(k).parse::<u64>().map_err(|_| bad(k, "an integer"));
-        let real = |k: usize| {
-            field(k)
-                .parse::<f64>()
-                .ok()
-                .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(k, "a finite number"))
-        };
-        let row = CurveRow {
-            episode: int(0)?,
-            env_steps: int(1)?,
-            win_rate: real(2)?,
-            return_mean: real(3)?,
-            return_sd: real(4)?,
-        };
-        if !(0.0..=1.0).contains(&row.win_rate) {
-            return Err(bad(2, "a win rate in [0, 1]"));
-        }
-        if row.return_sd < 0.0 {
-            return Err(bad(4, "a non-negative standard deviation"));
-        }
-        out.push(row);
+        let point: CurvePoint = rec.deserialize(Some(&header)).map_err(|error| {
+            let field = match error.kind() {
+                ErrorKind::Deserialize { err, .. } => err
+                    .field()
+                    .and_then(|i| header.get(i as usize))
+                    .map(|c| (c.to_owned(), err.kind())),
+                _ => None,
+            };
+            match field {
+                Some((column, DeserializeErrorKind::ParseInt(_))) => {
+                    bad(&column, "a non-negative integer")
+                }
+                Some((column, DeserializeErrorKind::ParseFloat(_))) => bad(&column, "a number"),
+                _ => csv_err(error),
+            }
+        })?;
+        point.check().map_err(|e| bad(e.column, e.expected))?;
+        out.push(point);
     }
     if out.is_empty() {
         return Err(CurveError::Empty {
@@ -347,76 +323,135 @@ mod tests {
 100,25579,12640,44.779,0.1875,-5.2122,5.3175,0.2361,0.1,0.275
 ";
 
+    /// The columns of a curve, then one data row of `fields`.
+    fn file(fields: &str) -> String {
+        format!("{}\n{fields}\n", arena_results::curve::columns().join(","))
+    }
+
     #[test]
     fn reads_the_trainer_format_and_ignores_extra_columns() {
         let rows = parse_curve(DRL.as_bytes(), "drl.csv").expect("parses");
         assert_eq!(rows.len(), 2);
         assert_eq!(
             rows[1],
-            CurveRow {
+            CurvePoint {
                 episode: 100,
                 env_steps: 25579,
+                updates: 12640,
+                wall_s: 44.779,
                 win_rate: 0.1875,
                 return_mean: -5.2122,
                 return_sd: 5.3175,
+                noise: 0.2361,
             }
         );
     }
 
     #[test]
-    fn columns_are_found_by_name_in_any_order() {
-        let text = "return_sd,win_rate,extra,episode,return_mean,env_steps\n1.5,0.5,x,20,3.0,400\n";
-        let rows = parse_curve(text.as_bytes(), "hrl.csv").expect("parses");
-        assert_eq!(
-            rows,
-            vec![CurveRow {
+    fn the_shipped_curves_read() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for stem in ["drl/v5", "drl/v7", "drl/v9", "hrl/v9", "hrl-fb/v9"] {
+            let path = root.join(format!("models/{stem}.curve.csv"));
+            let rows = read_curve(&path).unwrap_or_else(|e| panic!("{e}"));
+            assert!(rows.iter().all(|p| p.episode > 0), "{}", path.display());
+        }
+    }
+
+    #[test]
+    fn what_the_trainers_write_reads_back() {
+        let points = [
+            CurvePoint {
                 episode: 20,
                 env_steps: 400,
+                updates: 100,
+                wall_s: 1.234_56,
                 win_rate: 0.5,
                 return_mean: 3.0,
                 return_sd: 1.5,
+                noise: 0.25,
+            },
+            CurvePoint {
+                episode: 40,
+                ..CurvePoint::default()
+            },
+        ];
+        let mut text = Vec::new();
+        arena_results::curve::write(&mut text, &points, &["a".into(), "b".into()], &[])
+            .expect("written");
+        let rows = parse_curve(text.as_slice(), "mix.csv").expect("parses");
+        assert_eq!(rows, points.map(|p| p.rounded()));
+    }
+
+    #[test]
+    fn columns_are_found_by_name_in_any_order() {
+        let text = "noise,return_sd,win_rate,extra,episode,updates,return_mean,wall_s,env_steps\n0.1,1.5,0.5,x,20,7,3.0,2.5,400\n";
+        let rows = parse_curve(text.as_bytes(), "hrl.csv").expect("parses");
+        assert_eq!(
+            rows,
+            vec![CurvePoint {
+                episode: 20,
+                env_steps: 400,
+                updates: 7,
+                wall_s: 2.5,
+                win_rate: 0.5,
+                return_mean: 3.0,
+                return_sd: 1.5,
+                noise: 0.1,
             }]
         );
     }
 
     #[test]
     fn malformed_files_give_clear_errors() {
-        let missing = parse_curve("episode,env_steps,win_rate\n1,2,0.5\n".as_bytes(), "a.csv")
-            .expect_err("no return columns");
+        let missing = parse_curve(
+            "episode,env_steps,updates,wall_s,win_rate,return_sd,noise\n1,2,3,4,0.5,1,0\n"
+                .as_bytes(),
+            "a.csv",
+        )
+        .expect_err("no return_mean column");
         let msg = missing.to_string();
         assert!(
-            msg.contains("a.csv") && msg.contains("`return_mean`"),
+            msg.contains("a.csv") && msg.contains("no `return_mean` column"),
             "{msg}"
         );
 
-        let bad = parse_curve(
-            "episode,env_steps,win_rate,return_mean,return_sd\n10,100,0.5,1.0,0.5\n20,200,0.5,abc,0.5\n"
-                .as_bytes(),
-            "b.csv",
-        )
-        .expect_err("not a number");
+        let text = format!(
+            "{}20,200,7,1.0,0.5,abc,0.5,0.1\n",
+            file("10,100,7,1.0,0.5,1.0,0.5,0.1")
+        );
+        let bad = parse_curve(text.as_bytes(), "b.csv").expect_err("not a number");
         let msg = bad.to_string();
         assert!(
-            msg.contains("b.csv, line 3") && msg.contains("`return_mean` = \"abc\""),
+            msg.contains("b.csv, line 3")
+                && msg.contains("`return_mean` = \"abc\" is not a number"),
             "{msg}"
         );
 
-        let ragged = parse_curve(
-            "episode,env_steps,win_rate,return_mean,return_sd\n10,100,0.5\n".as_bytes(),
-            "c.csv",
-        )
-        .expect_err("short row");
+        let bad = parse_curve(file("-10,100,7,1.0,0.5,1.0,0.5,0.1").as_bytes(), "f.csv")
+            .expect_err("negative episode");
+        let msg = bad.to_string();
+        assert!(
+            msg.contains("f.csv, line 2") && msg.contains("`episode` = \"-10\""),
+            "{msg}"
+        );
+
+        let ragged = parse_curve(file("10,100,7").as_bytes(), "c.csv").expect_err("short row");
         assert!(matches!(ragged, CurveError::Csv { .. }), "{ragged}");
 
-        let range = parse_curve(
-            "episode,env_steps,win_rate,return_mean,return_sd\n10,100,1.5,1.0,0.5\n".as_bytes(),
-            "d.csv",
-        )
-        .expect_err("win rate above 1");
+        let range = parse_curve(file("10,100,7,1.0,1.5,1.0,0.5,0.1").as_bytes(), "d.csv")
+            .expect_err("win rate above 1");
         assert!(range.to_string().contains("[0, 1]"), "{range}");
 
+        let inf = parse_curve(file("10,100,7,1.0,0.5,inf,0.5,0.1").as_bytes(), "g.csv")
+            .expect_err("infinite return");
+        assert!(
+            inf.to_string()
+                .contains("`return_mean` = \"inf\" is not a finite number"),
+            "{inf}"
+        );
+
         let empty = parse_curve(
-            "episode,env_steps,win_rate,return_mean,return_sd\n".as_bytes(),
+            format!("{}\n", arena_results::curve::columns().join(",")).as_bytes(),
             "e.csv",
         )
         .expect_err("no rows");
@@ -433,13 +468,7 @@ mod tests {
     fn plots_are_written() {
         let dir = tempfile::tempdir().expect("tempdir");
         let a = parse_curve(DRL.as_bytes(), "drl.csv").expect("parses");
-        let one = vec![CurveRow {
-            episode: 0,
-            env_steps: 0,
-            win_rate: 0.0,
-            return_mean: 0.0,
-            return_sd: 0.0,
-        }];
+        let one = vec![CurvePoint::default()];
         let curves = vec![
             Curve {
                 label: "DRL V9".into(),

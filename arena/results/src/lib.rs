@@ -8,6 +8,8 @@
 //! re-exported here), which serialise as the snake_case strings the files hold.
 #![deny(missing_docs)]
 
+pub mod curve;
+
 use serde::{Deserialize, Serialize};
 
 pub use plugins_sdk::{EndReason, FaultKind, Winner};
