@@ -1,22 +1,23 @@
 //! Criterion benchmarks of the simulation core, the plugin boundary and whole matches.
 //!
-//! Run with `cargo bench -p arena --bench sim` (results and the machine they came from are in
+//! Run with `cargo bench -p arena-host --bench sim` (results and the machine they came from are in
 //! `docs/performance.md`). Every instance uses seed [`SEED`] and SPEC's default parameters
 //! unless a name says otherwise. Groups:
 //!
-//! - `world_step/V5`, `/V9`, `/V20`: one [`World::step`] with idle commands (every living
-//!   agent: speed 0, its own heading). Nobody moves, so this is the fixed cost of a step:
-//!   command application, collision events, sector tests, rewards and the outcome.
-//! - `world_step_moving/V9`, `/V20`: one [`World::step`] with rush-like commands (every living
-//!   agent at full speed toward the nearest living enemy), so motion, obstacle shape casts,
-//!   line-of-sight tests and shots are exercised. Rush has no obstacle avoidance, so most of
-//!   its agents end up pressed against an obstacle and shape-cast into it every step (the share
-//!   of cut moves is printed once per bench): close to the worst case for motion.
+//! - `world_step/V5`, `/V9`, `/V20`: one [`World::step`] with the idle strategy's commands
+//!   (every living agent: speed 0, its own heading). Nobody moves, so this is the fixed cost of
+//!   a step: command application, collision events, sector tests, rewards and the outcome.
+//! - `world_step_moving/V9`, `/V20`: one [`World::step`] with the rush strategy's commands
+//!   (every living agent at full speed toward the nearest enemy of the team intel, every living
+//!   enemy under SPEC's global intel), so motion, obstacle shape casts, line-of-sight tests and
+//!   shots are exercised. Rush has no obstacle avoidance, so most of its agents end up pressed
+//!   against an obstacle and shape-cast into it every step (the share of cut moves is printed
+//!   once per bench): close to the worst case for motion.
 //! - `world_step_moving_open/V9`, `/V20`: the same on an instance without obstacles
 //!   (`obstacles_min = obstacles_max = 0`): motion, wall cuts, contacts and combat without
 //!   shape casts; agents meet in the middle, fight and are eliminated.
-//! - `check_commands/V9`, `/V20`: [`World::check_commands`] of one side's rush-like commands
-//!   (the host runs it once per side and step).
+//! - `check_commands/V9`, `/V20`: [`World::check_commands`] of blue's rush commands on the
+//!   first step (the host runs it once per side and step).
 //! - `observe/V9`, `/V20`: [`World::observe`] for blue into a reused [`TeamView`], over the
 //!   states of the `world_step_moving` matches (views hold allies and, once they meet, enemies).
 //! - `boundary/*`: one `decide` call. `decide_idle_dylib` goes through the idle plugin loaded
@@ -32,15 +33,17 @@
 //!   use SPEC's parameters and end at an elimination or the step limit (steps and outcome are
 //!   printed once).
 //!
-//! Live steps only: the step and observe benches first record one match (its start, the
-//! commands of every step and the state before every step) up to its outcome, then replay it
+//! Live steps only: the step and observe benches first record one match of the strategy
+//! against itself (its start, the commands of every step and the state before every step; the
+//! strategies are the `strategy-idle` and `strategy-rush` crates, in-process) up to its
+//! outcome, then replay it
 //! from a clone of the start, starting over (untimed) when the recording ends, so no sample
 //! is taken on a finished match. A run of consecutive steps (or observes) is timed as a whole,
 //! so neither the timer, the command generation nor the restart is in the measurement.
 //!
-//! The plugins are the `strategy-idle` and `strategy-rush` dev-dependencies, whose cdylibs
-//! cargo builds into `target/<profile>/deps` next to this executable; they are looked up in the
-//! executable's directory, then its parent.
+//! The plugins of `boundary/*_dylib` and `match/*` are the `strategy-idle` and `strategy-rush`
+//! dev-dependencies' cdylibs, which cargo builds into `target/<profile>/deps` next to this
+//! executable; they are looked up in the executable's directory, then its parent.
 
 use std::{
     hint::black_box,
@@ -54,11 +57,9 @@ use arena_host::{
     plugin::{InProcess, LoadedPlugin, StrategySource, file_name, load_path},
 };
 
-use arena_world::math::to_sdk;
-
 use arena_world::{StepEvents, World, rng::strategy_seed};
 use criterion::{BenchmarkId, Criterion, SamplingMode, criterion_group, criterion_main};
-use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, Strategy, Task, TeamView};
+use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, Strategy, StrategyBox, TeamView};
 
 /// Seed of every instance.
 const SEED: u64 = 1;
@@ -102,43 +103,37 @@ fn match_info(world: &World, side: Side) -> MatchInfo {
     }
 }
 
-/// How the agents of a recorded match are commanded.
+/// Which strategy commands both teams of a recorded match.
 #[derive(Clone, Copy)]
 enum Policy {
-    /// Speed 0, own heading (like the idle plugin).
+    /// [`strategy_idle::Idle`]: speed 0, own heading.
     Idle,
-    /// Full speed toward the nearest living enemy's true position (like the rush plugin under
-    /// global intel without sensor noise).
+    /// [`strategy_rush::Rush`]: full speed toward the nearest enemy of the team intel.
     Rush,
 }
 
-/// One command per living agent of `side`.
-fn commands(world: &World, side: Side, policy: Policy) -> Vec<Command> {
-    let (own, enemies) = (
-        &world.agents[side as usize],
-        &world.agents[side.other() as usize],
-    );
-    own.iter()
-        .filter(|a| a.alive)
-        .map(|a| {
-            let pos = to_sdk(a.pos);
-            match policy {
-                Policy::Idle => Command::stand(a.id, pos, a.heading),
-                Policy::Rush => {
-                    let target = enemies
-                        .iter()
-                        .filter(|b| b.alive)
-                        .map(|b| b.pos)
-                        .min_by(|x, y| {
-                            x.distance_squared(a.pos)
-                                .total_cmp(&y.distance_squared(a.pos))
-                        })
-                        .map_or(pos, to_sdk);
-                    Command::toward(a.id, pos, target, world.params.max_speed, Task::Chase)
-                }
-            }
-        })
-        .collect()
+/// Both teams of a match on `world`, each strategy created in-process with its side's
+/// [`MatchInfo`] as the host creates it.
+fn teams(world: &World, policy: Policy) -> [StrategyBox; 2] {
+    let source = match policy {
+        Policy::Idle => InProcess::new::<strategy_idle::Idle>(),
+        Policy::Rush => InProcess::new::<strategy_rush::Rush>(),
+    };
+    [Side::Blue, Side::Red].map(|side| {
+        source
+            .create(&match_info(world, side))
+            .expect("strategy creates")
+    })
+}
+
+/// The commands of `side`'s strategy on the current state of `world`.
+fn commands(world: &mut World, side: Side, team: &mut StrategyBox) -> Vec<Command> {
+    let mut view = TeamView::default();
+    world.observe(side, &mut view);
+    let mut out = RVec::new();
+    let r = team.decide(&view, &mut out);
+    assert!(r.is_ok(), "{side:?} decides");
+    out.to_vec()
 }
 
 /// One match from its start up to its outcome.
@@ -157,10 +152,12 @@ impl Recording {
     fn new(scale: u32, params: Params, policy: Policy) -> Recording {
         let start = new_world(scale, params);
         let mut world = start.clone();
+        let mut teams = teams(&world, policy);
         let (mut cmds, mut states) = (Vec::new(), Vec::new());
         let mut events = StepEvents::default();
         while world.outcome.is_none() {
-            let c = [Side::Blue, Side::Red].map(|s| commands(&world, s, policy));
+            let c =
+                [Side::Blue, Side::Red].map(|s| commands(&mut world, s, &mut teams[s as usize]));
             for s in [Side::Blue, Side::Red] {
                 world
                     .check_commands(s, &c[s as usize])
@@ -268,8 +265,9 @@ fn world_step(c: &mut Criterion) {
 fn check_commands(c: &mut Criterion) {
     let mut g = c.benchmark_group("check_commands");
     for scale in [9, 20] {
-        let world = new_world(scale, Params::default());
-        let cmds = commands(&world, Side::Blue, Policy::Rush);
+        let mut world = new_world(scale, Params::default());
+        let [mut blue, _] = teams(&world, Policy::Rush);
+        let cmds = commands(&mut world, Side::Blue, &mut blue);
         assert_eq!(cmds.len(), scale as usize);
         g.bench_function(BenchmarkId::from_parameter(format!("V{scale}")), |b| {
             b.iter(|| world.check_commands(Side::Blue, black_box(&cmds)));

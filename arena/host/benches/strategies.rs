@@ -1,12 +1,11 @@
 //! Criterion benchmarks of the baseline strategies' decide call (SPEC §8; the paper's Python
 //! took 37 ms for Expert and 61 ms for Heuristic per team-step at V9).
 //!
-//! Run with `cargo bench -p arena --bench strategies` (results in `docs/performance.md` and
-//! `docs/baselines.md`). Each bench plays live V9 matches on SPEC's parameters, seeds from
+//! Run with `cargo bench -p arena-host --bench strategies` (results in `docs/performance.md`
+//! and `docs/baselines.md`). Each bench plays live V9 matches on SPEC's parameters, seeds from
 //! [`SEED`] on: the measured strategy plays blue against the other baseline as red (Expert
 //! against Heuristic and the reverse), both loaded from their cdylibs as the arena plays them
-//! (the plugin boundary adds a few nanoseconds per call, `boundary/*` in `sim.rs`; two plugin rlibs
-//! cannot be linked into one executable, each exports the same root-module symbol). One
+//! (the plugin boundary adds a few nanoseconds per call, `boundary/*` in `sim.rs`). One
 //! criterion iteration is one blue `decide` of a whole team-step on the current state; only that
 //! call is timed, while observing, the red decision and the world step run untimed between
 //! iterations, and a finished match restarts on the next seed (untimed). The samples thus cover

@@ -2,9 +2,9 @@
 //! on 1 and 2 worker threads, through the same path `arena tournament` uses
 //! ([`runner::play_all`]: rayon pool, watchdog thread per match, CSV row per result).
 //!
-//! Run with `cargo bench -p arena --bench tournament` (numbers in `docs/performance.md`). One
-//! iteration plays [`INSTANCES`] instances × 2 colours = 16 matches on SPEC's parameters; the
-//! throughput is reported in matches (elements) per second.
+//! Run with `cargo bench -p arena-tournament --bench tournament` (numbers in
+//! `docs/performance.md`). One iteration plays [`INSTANCES`] instances × 2 colours = 16 matches
+//! on SPEC's parameters; the throughput is reported in matches (elements) per second.
 
 use std::{path::PathBuf, sync::Arc};
 

@@ -3,52 +3,46 @@
 //! runs the upper layer for every agent and refreshes the trajectory prediction (eq. 14–19),
 //! the others run the lower layer only — the mean is the per-team-step cost of a match.
 //! Instances: seed 1, SPEC parameters, the view of the first step (`first`) and of a mid-match
-//! step where agents see each other (`engaged`, after 60 steps of both teams rushing).
+//! step (`engaged`, after 60 steps of both teams played by the rush strategy, `strategy-rush`
+//! in-process: the teams have met and the first agents have fallen; the counts are printed
+//! once).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use plugins_sdk::{Command, MatchInfo, RVec, Side, Strategy, TeamView};
 use strategy_hrl::Hrl;
+use strategy_rush::Rush;
 
+/// Blue's view after `steps` steps of rush against rush, and blue's match information.
 fn view_after(scale: u32, steps: u32) -> (MatchInfo, TeamView) {
     let params = plugins_sdk::Params::default();
     let mut world = arena_world::World::new(1, scale, params).expect("instance");
     let map = world.scenario.map_info(&params);
+    let mut rush = [Side::Blue, Side::Red].map(|s| Rush::new(&info(scale, s, &map)).expect("rush"));
     let mut views: [TeamView; 2] = Default::default();
     let mut out: [RVec<Command>; 2] = [RVec::new(), RVec::new()];
     let mut ev = arena_world::StepEvents::default();
     for _ in 0..steps {
         for s in [Side::Blue, Side::Red] {
-            world.observe(s, &mut views[s as usize]);
-            out[s as usize].clear();
-            toward_nearest(&views[s as usize], &mut out[s as usize]);
+            let i = s as usize;
+            world.observe(s, &mut views[i]);
+            out[i].clear();
+            rush[i]
+                .decide(&views[i], &mut out[i])
+                .expect("rush decides");
         }
         world.step([&out[0], &out[1]], &mut ev);
     }
     world.observe(Side::Blue, &mut views[0]);
-    (info(scale, Side::Blue, &map), views[0].clone())
-}
-
-/// Every agent heads for the nearest intel enemy at full speed (rush's rule, inline: a second
-/// plugin rlib cannot be linked next to strategy-hrl).
-fn toward_nearest(view: &TeamView, out: &mut RVec<Command>) {
-    for a in view.agents.iter() {
-        let target = view
-            .intel
-            .iter()
-            .min_by(|x, y| {
-                x.pos
-                    .distance(a.me.pos)
-                    .total_cmp(&y.pos.distance(a.me.pos))
-            })
-            .map_or(a.me.pos, |e| e.pos);
-        out.push(Command::toward(
-            a.me.id,
-            a.me.pos,
-            target,
-            2.0,
-            plugins_sdk::Task::Chase,
-        ));
+    let view = views[0].clone();
+    if steps > 0 {
+        let seen: usize = view.agents.iter().map(|a| a.enemies.len()).sum();
+        eprintln!(
+            "V{scale} after {steps} steps: {} blue and {} red agents alive, {seen} enemies in blue's windows",
+            view.agents.len(),
+            view.enemies_alive
+        );
     }
+    (info(scale, Side::Blue, &map), view)
 }
 
 fn info(scale: u32, side: Side, map: &plugins_sdk::MapInfo) -> MatchInfo {
