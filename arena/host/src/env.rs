@@ -1,7 +1,7 @@
 //! A gym-like training environment over the simulation, for learned strategies.
 //!
 //! The learner plays one side; the opponent is any [`StrategySource`] (a loaded plugin or an
-//! in-process strategy) driven exactly as in a match. [`TrainEnv::reset`] starts the instance of
+//! in-process strategy) driven by the same [`Stepper`] as a match. [`TrainEnv::reset`] starts the instance of
 //! a seed and returns the learner's [`TeamView`] (the same SDK view a plugin gets);
 //! [`TrainEnv::step`] takes the learner's commands, lets the opponent decide, advances the world
 //! and returns per-agent reward terms of SPEC §5 (collision event, R_l from the declared
@@ -12,10 +12,10 @@ use std::sync::Arc;
 
 use plugins_sdk::{Command, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox, TeamView, Winner};
 
-use crate::{game::Entrant, plugin::StrategySource};
+use crate::{game::Entrant, plugin::StrategySource, stepper::Stepper};
 
 use arena_world::{
-    ScenarioError, StepEvents, World, combat::Outcome, reward::agent_rl, rng::strategy_seed,
+    ScenarioError, World, combat::Outcome, reward::agent_rl, rng::strategy_seed,
     world::CommandFault,
 };
 
@@ -82,19 +82,20 @@ impl StepOutcome {
     }
 }
 
-/// The training environment: one match at a time between the learner and an opponent.
+/// The training environment: one match at a time between the learner and an opponent, on the
+/// same [`Stepper`] a match uses. The opponent's decide calls are not timed against the hang
+/// limit (training must not depend on the machine's speed); its errors and malformed answers
+/// end the episode with [`EnvError::Opponent`].
 pub struct TrainEnv {
     scale: u32,
     params: Params,
     side: Side,
     opponent: Entrant,
-    world: Option<World>,
+    stepper: Option<Stepper>,
     opp: Option<StrategyBox>,
     map: MapInfo,
     seed: u64,
-    views: [TeamView; 2],
-    opp_out: RVec<Command>,
-    events: StepEvents,
+    empty: TeamView,
     running: bool,
 }
 
@@ -117,7 +118,7 @@ impl TrainEnv {
             params,
             side,
             opponent,
-            world: None,
+            stepper: None,
             opp: None,
             map: MapInfo {
                 width: params.field_width,
@@ -126,9 +127,7 @@ impl TrainEnv {
                 circles: RVec::new(),
             },
             seed: 0,
-            views: Default::default(),
-            opp_out: RVec::new(),
-            events: StepEvents::default(),
+            empty: TeamView::default(),
             running: false,
         }
     }
@@ -165,7 +164,7 @@ impl TrainEnv {
 
     /// The world (read-only), once reset.
     pub fn world(&self) -> Option<&World> {
-        self.world.as_ref()
+        self.stepper.as_ref().map(Stepper::world)
     }
 
     /// What the learner would get as its [`MatchInfo`] in a real match of this seed.
@@ -182,44 +181,27 @@ impl TrainEnv {
 
     /// Starts the instance of `seed` and returns the learner's first view.
     pub fn reset(&mut self, seed: u64) -> Result<&TeamView, EnvError> {
-        let world = World::new(seed, self.scale, self.params)?;
-        self.map = world.scenario.map_info(&self.params);
+        let mut stepper = Stepper::new(seed, self.scale, self.params)?;
+        self.map = stepper.map().clone();
         self.seed = seed;
-        let other = self.side.other();
-        let info = MatchInfo {
-            scale: self.scale,
-            side: other,
-            seed: strategy_seed(seed, other),
-            params: self.params,
-            map: self.map.clone(),
-            config: self.opponent.config.as_str().into(),
-        };
-        let opp = self
-            .opponent
-            .source
-            .create(&info)
-            .map_err(|e| EnvError::Opponent {
-                name: self.opponent.id().name,
-                message: e.to_string(),
-            })?;
+        let (created, _) = stepper.create(self.side.other(), &self.opponent);
+        let opp = created.map_err(|e| EnvError::Opponent {
+            name: self.opponent.id().name,
+            message: e.to_string(),
+        })?;
+        stepper.observe();
         self.opp = Some(opp);
-        self.world = Some(world);
+        self.stepper = Some(stepper);
         self.running = true;
-        self.observe();
-        Ok(&self.views[self.side as usize])
+        Ok(self.view())
     }
 
     /// The learner's current view (refreshed by `reset` and by every `step` that did not end
     /// the match).
     pub fn view(&self) -> &TeamView {
-        &self.views[self.side as usize]
-    }
-
-    fn observe(&mut self) {
-        if let Some(w) = self.world.as_mut() {
-            for side in [Side::Blue, Side::Red] {
-                w.observe(side, &mut self.views[side as usize]);
-            }
+        match &self.stepper {
+            Some(s) => s.view(self.side),
+            None => &self.empty,
         }
     }
 
@@ -228,41 +210,29 @@ impl TrainEnv {
         if !self.running {
             return Err(EnvError::NotRunning);
         }
-        let (Some(world), Some(opp)) = (self.world.as_mut(), self.opp.as_mut()) else {
+        let (Some(stepper), Some(opp)) = (self.stepper.as_mut(), self.opp.as_mut()) else {
             return Err(EnvError::NotRunning);
         };
         let me = self.side;
         let other = me.other();
-        world.check_commands(me, commands)?;
-        self.opp_out.clear();
-        let opp_err = |message: String| EnvError::Opponent {
-            name: self.opponent.id().name,
-            message,
-        };
-        if let abi_stable::std_types::RErr(e) =
-            opp.decide(&self.views[other as usize], &mut self.opp_out)
-        {
+        stepper.set_commands(me, commands)?;
+        let d = stepper.decide(other, opp, f64::INFINITY, |_| {});
+        if let Some(f) = d.fault {
             self.running = false;
-            return Err(opp_err(e.to_string()));
+            return Err(EnvError::Opponent {
+                name: self.opponent.id().name,
+                message: f.message,
+            });
         }
-        if let Err(e) = world.check_commands(other, &self.opp_out) {
-            self.running = false;
-            return Err(opp_err(e.to_string()));
-        }
-        let opp_cmds: Vec<Command> = self.opp_out.iter().copied().collect();
-        let cmds: [&[Command]; 2] = match me {
-            Side::Blue => [commands, &opp_cmds],
-            Side::Red => [&opp_cmds, commands],
-        };
-        let outcome = world.step(cmds, &mut self.events);
+        let outcome = stepper.advance();
+        let (world, events) = (stepper.world(), stepper.events());
         let s = me as usize;
         let p = world.params;
         let mut agents: Vec<AgentStep> = commands
             .iter()
             .map(|c| {
                 let a = &world.agents[s][c.id as usize];
-                let collided = self
-                    .events
+                let collided = events
                     .collisions
                     .iter()
                     .any(|&(sd, id)| sd == me && id == c.id);
@@ -284,25 +254,14 @@ impl TrainEnv {
             })
             .collect();
         agents.sort_by_key(|a| a.id);
-        // Credit each elimination to the first shot that hit that target (as World::step does).
-        let mut credited: Vec<u32> = Vec::new();
-        for shot in self.events.shots.iter().filter(|s| s.side == me && s.hit) {
-            if credited.contains(&shot.target) {
-                continue;
-            }
-            credited.push(shot.target);
+        // Each elimination is credited to the shot the world credits it to.
+        for shot in events.kills().filter(|s| s.side == me) {
             if let Some(a) = agents.iter_mut().find(|a| a.id == shot.shooter) {
                 a.kills += 1;
             }
         }
-        let lost = self
-            .events
-            .eliminated
-            .iter()
-            .filter(|(sd, _)| *sd == me)
-            .count() as f64;
-        let won = self
-            .events
+        let lost = events.eliminated.iter().filter(|(sd, _)| *sd == me).count() as f64;
+        let won = events
             .eliminated
             .iter()
             .filter(|(sd, _)| *sd == other)
@@ -311,7 +270,7 @@ impl TrainEnv {
         if done {
             self.running = false;
         } else {
-            self.observe();
+            stepper.observe();
         }
         Ok(StepOutcome {
             agents,
@@ -417,6 +376,41 @@ mod tests {
             .count();
         let r_env: f64 = outs.iter().map(|o| o.r_env).sum();
         assert_eq!(r_env, kills as f64 - deaths as f64);
+    }
+
+    /// The environment is the match loop: a learner that plays a strategy's own commands gets
+    /// exactly the match `game::play` plays between the same strategies.
+    #[test]
+    fn a_learner_playing_a_strategy_replays_the_match() {
+        use crate::game::{MatchSpec, play};
+        let source: Arc<dyn StrategySource> = Arc::new(InProcess::new::<East>());
+        for (seed, side) in [(11, Side::Blue), (12, Side::Red)] {
+            let mut env = TrainEnv::against(4, Params::default(), side, source.clone());
+            env.reset(seed).expect("reset");
+            let mut learner = source.create(&env.match_info()).expect("create");
+            let mut out = RVec::new();
+            loop {
+                out.clear();
+                learner
+                    .decide(env.view(), &mut out)
+                    .into_result()
+                    .expect("decides");
+                if env.step(&out).expect("step").done {
+                    break;
+                }
+            }
+            let world = env.world().expect("world");
+            let e = Entrant::new(source.clone());
+            let r = play(&MatchSpec::new(seed, 4), &e, &e).expect("plays");
+            assert_eq!(world.step, r.steps, "seed {seed}");
+            assert_eq!(world.rewards[0].re, r.blue.re, "seed {seed}");
+            assert_eq!(world.rewards[1].re, r.red.re, "seed {seed}");
+            assert_eq!(
+                world.eliminations,
+                [r.blue.eliminations, r.red.eliminations]
+            );
+            assert_eq!(world.outcome.map(|o| o.winner), Some(r.winner));
+        }
     }
 
     #[test]

@@ -1,5 +1,6 @@
-//! Playing one match between two strategies: the match loop, fault handling (SPEC §7),
-//! decision-time metrics (SPEC §6) and a watchdog for calls that never return.
+//! Playing one match between two strategies on the [`crate::stepper::Stepper`]: fault handling
+//! (SPEC §7), decision-time metrics (SPEC §6), replays, and a watchdog for calls that never
+//! return.
 
 use std::{
     path::PathBuf,
@@ -7,9 +8,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use plugins_sdk::{
-    Command, EndReason, MatchInfo, Params, RVec, Side, StrategyBox, TeamView, Winner,
-};
+use plugins_sdk::{EndReason, Params, Side, StrategyBox, Winner};
 
 pub use crate::result::{
     DecisionTime, Fault, FaultKind, MatchResult, StrategyId, TeamReport, config_hash,
@@ -17,8 +16,9 @@ pub use crate::result::{
 use crate::{
     plugin::StrategySource,
     replay::{Frame, Header, Record, ReplayError, ReplayWriter},
+    stepper::Stepper,
 };
-use arena_world::{ScenarioError, StepEvents, World, combat::Outcome, rng::strategy_seed};
+use arena_world::{ScenarioError, StepEvents, combat::Outcome};
 
 /// One side's strategy for a match: where it comes from and its configuration.
 #[derive(Clone)]
@@ -204,10 +204,11 @@ fn play_inner(
     shared: Option<&Mutex<Snapshot>>,
 ) -> Result<MatchResult, GameError> {
     let params = spec.params;
-    let mut world = World::new(spec.seed, spec.scale, params)?;
+    let mut stepper = Stepper::new(spec.seed, spec.scale, params)?;
     let ids = entrants.map(Entrant::id);
     let mut replay = match &spec.replay {
         Some(path) => {
+            let world = stepper.world();
             let mut w = ReplayWriter::create(path)?;
             w.write(&Record::Header(Header {
                 format: crate::replay::FORMAT_VERSION,
@@ -219,12 +220,11 @@ fn play_inner(
                 blue: ids[0].clone(),
                 red: ids[1].clone(),
             }))?;
-            w.write(&Record::Frame(Frame::of(&world, &StepEvents::default())))?;
+            w.write(&Record::Frame(Frame::of(world, &StepEvents::default())))?;
             Some(w)
         }
         None => None,
     };
-    let map = world.scenario.map_info(&params);
     let hang = params.hang_limit as f64;
     let mut times: [Vec<f64>; 2] = [
         Vec::with_capacity(params.max_steps as usize),
@@ -243,18 +243,8 @@ fn play_inner(
     let mut strategies: [Option<StrategyBox>; 2] = [None, None];
     for side in [Side::Blue, Side::Red] {
         let s = side as usize;
-        let info = MatchInfo {
-            scale: spec.scale,
-            side,
-            seed: strategy_seed(spec.seed, side),
-            params,
-            map: map.clone(),
-            config: entrants[s].config.as_str().into(),
-        };
         enter(Some(side));
-        let t0 = Instant::now();
-        let created = entrants[s].source.create(&info);
-        let dt = t0.elapsed().as_secs_f64();
+        let (created, dt) = stepper.create(side, entrants[s]);
         enter(None);
         match created {
             Ok(b) if dt <= hang => strategies[s] = Some(b),
@@ -277,55 +267,33 @@ fn play_inner(
         }
     }
 
-    let mut views: [TeamView; 2] = Default::default();
-    let mut out: [RVec<Command>; 2] = [RVec::new(), RVec::new()];
-    let mut events = StepEvents::default();
     let mut outcome: Option<Outcome> = None;
     while faults.is_empty() && outcome.is_none() {
-        for side in [Side::Blue, Side::Red] {
-            world.observe(side, &mut views[side as usize]);
-        }
+        stepper.observe();
         for side in [Side::Blue, Side::Red] {
             let s = side as usize;
             let Some(strategy) = strategies[s].as_mut() else {
                 continue;
             };
-            out[s].clear();
-            enter(Some(side));
-            let t0 = Instant::now();
-            let r = strategy.decide(&views[s], &mut out[s]);
-            let dt = t0.elapsed().as_secs_f64();
-            enter(None);
-            times[s].push(dt);
-            let fault = |kind, message| Fault {
-                side,
-                strategy: ids[s].name.clone(),
-                step: world.step,
-                kind,
-                message,
-            };
-            if let abi_stable::std_types::RErr(e) = r {
-                faults.push(fault(e.kind.into(), e.to_string()));
-            } else if dt > hang {
-                faults.push(fault(
-                    FaultKind::Hang,
-                    format!("decide took {dt:.3} s, over the hang limit of {hang:.3} s"),
-                ));
-            } else if let Err(e) = world.check_commands(side, &out[s]) {
-                let kind = match e {
-                    arena_world::world::CommandFault::WrongCount { .. } => FaultKind::WrongCount,
-                    arena_world::world::CommandFault::NonFinite { .. } => FaultKind::NonFinite,
-                    _ => FaultKind::WrongIds,
-                };
-                faults.push(fault(kind, e.to_string()));
+            let d = stepper.decide(side, strategy, hang, |start| enter(start.then_some(side)));
+            times[s].push(d.seconds);
+            if let Some(f) = d.fault {
+                faults.push(Fault {
+                    side,
+                    strategy: ids[s].name.clone(),
+                    step: stepper.world().step,
+                    kind: f.kind,
+                    message: f.message,
+                });
             }
         }
         if !faults.is_empty() {
             break;
         }
-        outcome = world.step([&out[0], &out[1]], &mut events);
+        outcome = stepper.advance();
+        let world = stepper.world();
         if let Some(w) = replay.as_mut() {
-            w.write(&Record::Frame(Frame::of(&world, &events)))?;
+            w.write(&Record::Frame(Frame::of(world, stepper.events())))?;
         }
         if let Some(sh) = shared
             && let Ok(mut snap) = sh.lock()
@@ -342,6 +310,7 @@ fn play_inner(
             }
         }
     }
+    let world = stepper.world();
     let outcome = if faults.is_empty() {
         outcome.unwrap_or(Outcome {
             winner: Winner::Draw,

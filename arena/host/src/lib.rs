@@ -4,6 +4,7 @@
 //!   strategies.
 //! - [`game`]: the match stepper: playing one match between two strategies, with fault handling
 //!   and a watchdog (`play`, `play_guarded`).
+//! - [`stepper`]: one match in progress, stepped a decision round at a time (the one match loop).
 //! - [`result`]: what a match produced (winner, per-team metrics, decision times, faults).
 //! - [`replay`]: the JSONL replay format, writer and reader.
 //! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
@@ -19,3 +20,4 @@ pub mod game;
 pub mod plugin;
 pub mod replay;
 pub mod result;
+pub mod stepper;

@@ -90,6 +90,24 @@ pub struct StepEvents {
 }
 
 impl StepEvents {
+    /// Whether shot `i` of [`StepEvents::shots`] eliminated its target: it hit, and no earlier
+    /// shot of this step hit the same target (shots resolve simultaneously; the first hit in
+    /// shot order is credited, SPEC §4).
+    pub fn is_kill(&self, i: usize) -> bool {
+        let shot = &self.shots[i];
+        shot.hit
+            && !self.shots[..i]
+                .iter()
+                .any(|s| s.hit && s.side == shot.side && s.target == shot.target)
+    }
+
+    /// The shots that eliminated their targets (see [`StepEvents::is_kill`]).
+    pub fn kills(&self) -> impl Iterator<Item = &Shot> {
+        (0..self.shots.len())
+            .filter(|&i| self.is_kill(i))
+            .map(|i| &self.shots[i])
+    }
+
     fn clear(&mut self) {
         self.shots.clear();
         self.eliminated.clear();
@@ -309,18 +327,17 @@ impl World {
                 }
             }
         }
-        for shot in &events.shots {
-            if !shot.hit {
+        for i in 0..events.shots.len() {
+            if !events.is_kill(i) {
                 continue;
             }
+            let shot = events.shots[i];
             let e = 1 - shot.side as usize;
             let b = &mut self.agents[e][shot.target as usize];
-            if b.alive {
-                b.alive = false;
-                b.vel = Vec2::ZERO;
-                lost[e] += 1;
-                events.eliminated.push((side_of(e), b.id));
-            }
+            b.alive = false;
+            b.vel = Vec2::ZERO;
+            lost[e] += 1;
+            events.eliminated.push((side_of(e), b.id));
         }
         // Rewards (§5) over the agents that acted this step.
         for s in 0..2 {
