@@ -1,6 +1,7 @@
 //! All integration tests, built into one test binary. Each module says what belongs in it.
 
 mod abi;
+mod architecture;
 mod baselines;
 mod conformance;
 mod determinism;
