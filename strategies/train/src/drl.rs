@@ -18,12 +18,7 @@
 //! charging its own loss, w_k = [`TrainConfig::kill_weight`] (default [`KILL_WEIGHT`]; 0 gives
 //! the first shipped set's reward).
 
-use std::{
-    io::Write,
-    path::{Path, PathBuf},
-    sync::Arc,
-    time::Instant,
-};
+use std::{path::PathBuf, sync::Arc, time::Instant};
 
 use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
@@ -37,8 +32,10 @@ use learning::{
 use plugins_sdk::{Command, Params, Side, TeamView};
 use serde::{Deserialize, Serialize};
 
-/// First validation seed; validation seeds are `EVAL_SEED0 ..`, training seeds start at 0.
-pub const EVAL_SEED0: u64 = 1_000_000;
+pub use crate::common::{EVAL_SEED0, EvalCounts, schedule};
+use crate::common::{RunConfig, write_curve};
+/// One row of the learning curve (the curve file's format, [`arena_results::curve`]).
+pub use arena_results::curve::CurvePoint;
 /// Shaping weight κ per metre of approach to the nearest known enemy.
 pub const SHAPING: f32 = 0.1;
 /// Default weight of the per-agent kill/death term: +w per enemy the agent's own shots
@@ -48,38 +45,11 @@ pub const KILL_WEIGHT: f32 = 1.0;
 /// What to train.
 #[derive(Clone, Debug)]
 pub struct TrainConfig {
-    /// Agents per team.
-    pub scale: u32,
-    /// Scenario parameters.
-    pub params: Params,
-    /// Training episodes.
-    pub episodes: u64,
-    /// Distinct training instances (SPEC §8: 100).
-    pub instances: u64,
-    /// First training seed.
-    pub train_seed0: u64,
-    /// Validation instances per evaluation (each played in both colours).
-    pub eval_instances: u64,
-    /// Evaluate every this many episodes (0: only at the end).
-    pub eval_every: u64,
-    /// Learner seed (network initialisation, noise, sampling).
-    pub seed: u64,
-    /// Team steps between gradient updates.
-    pub update_every: u64,
-    /// Write a checkpoint every this many episodes (0: only at the end).
-    pub checkpoint_every: u64,
-    /// Output weights path, e.g. `models/drl/v9.safetensors` (manifest beside it, `.json`).
-    pub out: PathBuf,
-    /// Resume from the checkpoint next to `out`.
-    pub resume: bool,
+    /// What every run has (scale, instances, schedule, output …); `run.out` is the output
+    /// weights path, e.g. `models/drl/v9.safetensors` (manifest beside it, `.json`).
+    pub run: RunConfig,
     /// Opponent description for the manifest.
     pub opponent_name: String,
-    /// The command line, for the manifest.
-    pub command: String,
-    /// Show a progress bar.
-    pub progress: bool,
-    /// Ship the actor of the best validation point instead of the last one.
-    pub keep_best: bool,
     /// Weight w_k of the per-agent kill/death reward term (0: team-shared r_env only).
     pub kill_weight: f32,
     /// MADDPG hyper-parameters.
@@ -92,22 +62,8 @@ impl TrainConfig {
         let mut maddpg = MaddpgConfig::new(OBS_DIM, EXTRA_DIM, K_ALLIES);
         maddpg.warmup = 300;
         Self {
-            scale,
-            params: Params::default(),
-            episodes: 200,
-            instances: 100,
-            train_seed0: 0,
-            eval_instances: 20,
-            eval_every: 20,
-            seed: 1,
-            update_every: 2,
-            checkpoint_every: 20,
-            out,
-            resume: false,
+            run: RunConfig::new(scale, out),
             opponent_name: String::new(),
-            command: String::new(),
-            progress: false,
-            keep_best: true,
             kill_weight: KILL_WEIGHT,
             maddpg,
         }
@@ -115,34 +71,13 @@ impl TrainConfig {
 
     /// Directory of the checkpoint of this run.
     pub fn checkpoint_dir(&self) -> PathBuf {
-        self.out.with_extension("checkpoint")
+        self.run.out.with_extension("checkpoint")
     }
 
     /// Path of the learning-curve CSV.
     pub fn curve_path(&self) -> PathBuf {
-        self.out.with_extension("curve.csv")
+        self.run.out.with_extension("curve.csv")
     }
-}
-
-/// One row of the learning curve.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CurvePoint {
-    /// Episodes trained.
-    pub episode: u64,
-    /// Environment (team) steps so far.
-    pub env_steps: u64,
-    /// Gradient updates so far.
-    pub updates: u64,
-    /// Wall time so far, s.
-    pub wall_s: f64,
-    /// Validation win rate (draws ½).
-    pub win_rate: f64,
-    /// Mean learner return across validation matches.
-    pub return_mean: f64,
-    /// Its standard deviation across validation matches.
-    pub return_sd: f64,
-    /// Exploration σ.
-    pub noise: f32,
 }
 
 /// What a finished run reports.
@@ -417,36 +352,6 @@ pub fn evaluate_mix(
     })
 }
 
-/// Counts of a detailed evaluation.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct EvalCounts {
-    /// Matches played.
-    pub matches: u64,
-    /// Learner wins.
-    pub wins: u64,
-    /// Draws.
-    pub draws: u64,
-    /// Learner losses.
-    pub losses: u64,
-}
-
-impl std::fmt::Display for EvalCounts {
-    /// `N matches, W wins, D draws, L losses, win rate x% (draws ½: y%)`.
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        let n = self.matches.max(1) as f64;
-        write!(
-            f,
-            "{} matches, {} wins, {} draws, {} losses, win rate {:.1}% (draws ½: {:.1}%)",
-            self.matches,
-            self.wins,
-            self.draws,
-            self.losses,
-            100.0 * self.wins as f64 / n,
-            100.0 * (self.wins as f64 + 0.5 * self.draws as f64) / n
-        )
-    }
-}
-
 /// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,
@@ -462,73 +367,10 @@ pub fn evaluate_detailed(
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
             let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, 0.0, &mut dummy)?;
-            c.matches += 1;
-            match result {
-                r if r > 0.0 => c.wins += 1,
-                r if r < 0.0 => c.losses += 1,
-                _ => c.draws += 1,
-            }
+            c.add(result);
         }
     }
     Ok(c)
-}
-
-/// Writes the learning curve; with two or more opponents each row ends with one
-/// `win_rate_<name>` column per opponent.
-/// Writes the learning-curve CSV (with per-opponent win-rate columns when `names` holds more
-/// than one opponent); the HRL trainer writes the same format.
-pub(crate) fn write_curve(
-    path: &Path,
-    curve: &[CurvePoint],
-    names: &[String],
-    per_opponent: &[Vec<f64>],
-) -> Result<()> {
-    let mut f =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    write!(
-        f,
-        "episode,env_steps,updates,wall_s,win_rate,return_mean,return_sd,noise"
-    )?;
-    let split = names.len() > 1;
-    if split {
-        for n in names {
-            write!(f, ",win_rate_{n}")?;
-        }
-    }
-    writeln!(f)?;
-    for (i, p) in curve.iter().enumerate() {
-        write!(
-            f,
-            "{},{},{},{:.3},{:.4},{:.4},{:.4},{:.4}",
-            p.episode,
-            p.env_steps,
-            p.updates,
-            p.wall_s,
-            p.win_rate,
-            p.return_mean,
-            p.return_sd,
-            p.noise
-        )?;
-        if split {
-            let row = per_opponent.get(i);
-            for k in 0..names.len() {
-                match row.and_then(|r| r.get(k)) {
-                    Some(w) => write!(f, ",{w:.4}")?,
-                    None => write!(f, ",")?,
-                }
-            }
-        }
-        writeln!(f)?;
-    }
-    Ok(())
-}
-
-/// The training schedule: episode `ep` against a mix of `k` opponents over `instances`
-/// instances plays (opponent index, instance index) = (⌊ep/2⌋ mod k, ⌊ep/(2k)⌋ mod instances);
-/// the colour is blue on even episodes.
-pub fn schedule(ep: u64, k: u64, instances: u64) -> (usize, u64) {
-    let k = k.max(1);
-    (((ep / 2) % k) as usize, (ep / (2 * k)) % instances.max(1))
 }
 
 /// Trains against one opponent, writing checkpoints, the learning curve, the final weights
@@ -546,25 +388,19 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
 /// Trains against a mix of opponents (see the module docs for the schedule), writing
 /// checkpoints, the learning curve, the final weights and their manifest.
 pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainReport> {
-    if cfg.scale == 0 {
-        bail!("--scale must be at least 1");
-    }
+    let run = &cfg.run;
     if opponents.is_empty() {
         bail!("no opponent to train against");
     }
+    run.prepare()?;
     let k = opponents.len() as u64;
     let names: Vec<String> = opponents.iter().map(|o| o.name.clone()).collect();
-    if let Some(dir) = cfg.out.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
     // The commit of the tree the run starts from (the manifest records it).
     let commit = git_commit();
     let mut mcfg = cfg.maddpg.clone();
     // The buffer counts team steps: hold 1e5 agent transitions (SPEC §8).
-    mcfg.buffer = mcfg.buffer.div_ceil(cfg.scale as usize);
-    let mut m = Maddpg::new(mcfg, cfg.seed);
+    mcfg.buffer = mcfg.buffer.div_ceil(run.scale as usize);
+    let mut m = Maddpg::new(mcfg, run.seed);
     let mut state = RunState {
         episode: 0,
         env_steps: 0,
@@ -574,7 +410,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         per_opponent: Vec::new(),
     };
     let ck = cfg.checkpoint_dir();
-    if cfg.resume {
+    if run.resume {
         m.load_checkpoint(&ck)
             .with_context(|| format!("resuming from {}", ck.display()))?;
         let p = ck.join("run.json");
@@ -582,19 +418,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
     }
-    let bar = if cfg.progress {
-        let b = indicatif::ProgressBar::new(cfg.episodes);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} episodes {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_position(state.episode);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = run.progress_bar(state.episode, "");
     let save_checkpoint = |m: &Maddpg, state: &RunState| -> Result<()> {
         m.save_checkpoint(&ck)
             .with_context(|| format!("writing checkpoint {}", ck.display()))?;
@@ -603,24 +427,20 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
             .with_context(|| format!("writing {}", p.display()))?;
         Ok(())
     };
-    while state.episode < cfg.episodes {
+    while state.episode < run.episodes {
         let ep = state.episode;
-        let side = if ep.is_multiple_of(2) {
-            Side::Blue
-        } else {
-            Side::Red
-        };
-        let (o, instance) = schedule(ep, k, cfg.instances);
+        let side = RunConfig::side(ep);
+        let (o, instance) = schedule(ep, k, run.instances);
         let opp = &opponents[o];
-        let seed = cfg.train_seed0 + instance;
-        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opp.entrant.clone());
+        let seed = run.train_seed0 + instance;
+        let mut env = TrainEnv::new(run.scale, run.params, side, opp.entrant.clone());
         let t0 = Instant::now();
         episode(
             &mut env,
             seed,
             &mut m,
             true,
-            cfg.update_every,
+            run.update_every,
             cfg.kill_weight,
             &mut state.env_steps,
         )
@@ -628,14 +448,14 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         state.train_wall_s += t0.elapsed().as_secs_f64();
         state.episode += 1;
         bar.inc(1);
-        let last = state.episode == cfg.episodes;
-        if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
+        let last = state.episode == run.episodes;
+        if run.evaluates_after(state.episode, last) {
             let ev = evaluate_mix(
                 &mut m,
-                cfg.scale,
-                cfg.params,
+                run.scale,
+                run.params,
                 opponents,
-                cfg.eval_instances,
+                run.eval_instances,
                 cfg.kill_weight,
             )?;
             let (wr, mean, sd) = (ev.win_rate, ev.return_mean, ev.return_sd);
@@ -655,7 +475,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
                 100.0 * wr
             ));
             write_curve(&cfg.curve_path(), &state.curve, &names, &state.per_opponent)?;
-            if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
+            if run.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));
                 std::fs::create_dir_all(&ck)
                     .with_context(|| format!("creating {}", ck.display()))?;
@@ -663,8 +483,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
                     .context("writing the best actor")?;
             }
         }
-        if (cfg.checkpoint_every > 0 && state.episode.is_multiple_of(cfg.checkpoint_every)) || last
-        {
+        if run.checkpoints_after(state.episode, last) {
             save_checkpoint(&m, &state)?;
         }
     }
@@ -672,7 +491,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
     let mut actor = m.actor();
     let mut shipped_win_rate = state.curve.last().map(|p| p.win_rate);
     let mut shipped_episode = state.episode;
-    if let (true, Some((wr, ep))) = (cfg.keep_best, state.best) {
+    if let (true, Some((wr, ep))) = (run.keep_best, state.best) {
         let best = ck.join("best_actor.safetensors");
         let net = learning::store::load_weights(
             &best,
@@ -686,7 +505,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         shipped_win_rate = Some(wr);
         shipped_episode = ep;
     }
-    save_weights(&actor.net, &cfg.out).with_context(|| format!("writing {}", cfg.out.display()))?;
+    save_weights(&actor.net, &run.out).with_context(|| format!("writing {}", run.out.display()))?;
     let manifest = Manifest {
         algorithm: "maddpg".into(),
         network: "actor".into(),
@@ -694,20 +513,20 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         input_dim: OBS_DIM,
         hidden: cfg.maddpg.hidden.clone(),
         output_dim: ACTION_DIM,
-        scale: cfg.scale,
+        scale: run.scale,
         opponent: cfg.opponent_name.clone(),
-        seed: cfg.seed,
-        train_seeds: [cfg.train_seed0, cfg.train_seed0 + cfg.instances.max(1) - 1],
-        eval_seeds: [EVAL_SEED0, EVAL_SEED0 + cfg.eval_instances.max(1) - 1],
+        seed: run.seed,
+        train_seeds: run.train_seeds(),
+        eval_seeds: run.eval_seeds(),
         episodes: shipped_episode,
         env_steps: state.env_steps,
         updates: m.updates,
         git_commit: commit,
         wall_time_s: state.train_wall_s,
-        command: cfg.command.clone(),
+        command: run.command.clone(),
         eval_win_rate: shipped_win_rate,
     };
-    let mpath = manifest_path(&cfg.out);
+    let mpath = manifest_path(&run.out);
     manifest
         .write(&mpath)
         .with_context(|| format!("writing {}", mpath.display()))?;
@@ -718,28 +537,6 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         train_wall_s: state.train_wall_s,
         actor_params: actor.net.flat_params(),
     })
-}
-
-/// Every agent stands still (the `idle` plugin's behaviour, in-process: two plugin rlibs cannot
-/// be linked into one binary, each exports the same root-module symbol).
-pub struct Idle;
-
-impl plugins_sdk::Strategy for Idle {
-    const NAME: &'static str = "idle";
-    const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    fn new(_: &plugins_sdk::MatchInfo) -> Result<Self, String> {
-        Ok(Idle)
-    }
-    fn decide(
-        &mut self,
-        view: &TeamView,
-        out: &mut plugins_sdk::RVec<Command>,
-    ) -> Result<(), String> {
-        for a in view.agents.iter() {
-            out.push(Command::stand(a.me.id, a.me.pos, a.me.heading));
-        }
-        Ok(())
-    }
 }
 
 /// The opponents of a comma-separated mix (`expert,heuristic`), each with `config` (which only
@@ -779,11 +576,66 @@ pub fn opponent(
     config: String,
 ) -> Result<Entrant> {
     let source: Arc<dyn arena_host::plugin::StrategySource> = match name {
-        "idle" => Arc::new(arena_host::plugin::InProcess::new::<Idle>()),
+        "idle" => Arc::new(arena_host::plugin::InProcess::new::<strategy_idle::Idle>()),
         "rush" => Arc::new(arena_host::plugin::InProcess::new::<strategy_rush::Rush>()),
         other => host
             .load(other)
             .with_context(|| format!("loading the opponent plugin {other:?} (build it with `cargo build --release -p strategy-{other}`, or pass --plugin-dir)"))?,
     };
     Ok(Entrant { source, config })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use arena_host::game::{MatchSpec, play};
+    use plugins_sdk::Strategy;
+
+    /// The `idle` and `rush` opponents are the strategy crates themselves (`strategy-idle`,
+    /// `strategy-rush`), both linked into this one binary (each plugin's root symbol carries
+    /// its crate's name, so two plugin rlibs no longer clash) and played in-process.
+    #[test]
+    fn idle_and_rush_are_the_strategy_crates_linked_together_and_played_in_process() {
+        let host = arena_host::plugin::PluginHost::default();
+        let idle = opponent(&host, "idle", String::new()).expect("idle");
+        let rush = opponent(&host, "rush", String::new()).expect("rush");
+        for (e, name, description) in [
+            (
+                &idle,
+                "idle",
+                <strategy_idle::Idle as Strategy>::DESCRIPTION,
+            ),
+            (
+                &rush,
+                "rush",
+                <strategy_rush::Rush as Strategy>::DESCRIPTION,
+            ),
+        ] {
+            let info = e.source.info();
+            assert_eq!(
+                (info.name.as_str(), info.description.as_str()),
+                (name, description)
+            );
+            assert!(e.source.path().is_none(), "{name} is in-process");
+        }
+
+        let spec = MatchSpec::new(3, 5);
+        // Nobody moves: the spawn areas are far apart, so no shot, a draw at the step limit.
+        let still = play(&spec, &idle, &idle).expect("idle vs idle");
+        assert!(still.faults.is_empty(), "{:?}", still.faults);
+        assert_eq!(
+            (still.steps, still.blue.eliminations, still.red.eliminations),
+            (spec.params.max_steps, 0, 0)
+        );
+        // Rush walks into the standing team: shots are fired, agents fall.
+        for (blue, red) in [(&rush, &idle), (&idle, &rush)] {
+            let r = play(&spec, blue, red).expect("rush vs idle");
+            assert!(r.faults.is_empty(), "{:?}", r.faults);
+            assert!(
+                r.blue.eliminations + r.red.eliminations > 0,
+                "no elimination in {} steps",
+                r.steps
+            );
+        }
+    }
 }

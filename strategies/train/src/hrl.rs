@@ -42,36 +42,17 @@ use plugins_sdk::{AgentView, Command, Params, Side, TeamView};
 use serde::{Deserialize, Serialize};
 use toolkit::geometry::{in_sector, to_glam};
 
-use crate::drl::{CurvePoint, EVAL_SEED0, EvalCounts};
+use crate::common::{EVAL_SEED0, EvalCounts, RunConfig, schedule, write_curve};
+use crate::drl::CurvePoint;
 
 /// What to train.
 #[derive(Clone, Debug)]
 pub struct HrlTrainConfig {
-    /// Agents per team.
-    pub scale: u32,
-    /// Scenario parameters.
-    pub params: Params,
-    /// Training episodes.
-    pub episodes: u64,
-    /// Distinct training instances (SPEC §8: 100).
-    pub instances: u64,
-    /// First training seed.
-    pub train_seed0: u64,
-    /// Validation instances per opponent and evaluation (each in both colours).
-    pub eval_instances: u64,
-    /// Evaluate every this many episodes (0: only at the end).
-    pub eval_every: u64,
-    /// Learner seed.
-    pub seed: u64,
-    /// Team steps between lower-layer updates.
-    pub update_every: u64,
-    /// Checkpoint every this many episodes (0: only at the end).
-    pub checkpoint_every: u64,
-    /// Output stem, e.g. `models/hrl/v9`: writes `v9.upper.safetensors`, `v9.lower.safetensors`,
-    /// their manifests (`.json`), `v9.curve.csv` and the checkpoint `v9.checkpoint/`.
-    pub out: PathBuf,
-    /// Resume from the checkpoint.
-    pub resume: bool,
+    /// What every run has (scale, instances, schedule, output …); `run.out` is the output
+    /// stem, e.g. `models/hrl/v9`: the run writes `v9.upper.safetensors`,
+    /// `v9.lower.safetensors`, their manifests (`.json`), `v9.curve.csv` and the checkpoint
+    /// `v9.checkpoint/`. `run.update_every` spaces the lower layer's updates.
+    pub run: RunConfig,
     /// Start both layers from these trained networks (a model stem), e.g. a V9 model fine-tuned
     /// at V5.
     pub init: Option<PathBuf>,
@@ -86,16 +67,10 @@ pub struct HrlTrainConfig {
     /// that can shoot me, after the step) in the lower reward; 0 is the paper's R_l.
     pub sector: f32,
     /// Stop once this many team steps have been played (the paper's budget: E_c × instances ×
-    /// T = 1.8 M), even before [`HrlTrainConfig::episodes`].
+    /// T = 1.8 M), even before the run's episodes.
     pub max_env_steps: Option<u64>,
     /// Opponent names (for the manifest).
     pub opponent_names: Vec<String>,
-    /// The command line (for the manifest).
-    pub command: String,
-    /// Show a progress bar.
-    pub progress: bool,
-    /// Ship the networks of the best validation point instead of the last ones.
-    pub keep_best: bool,
     /// Lower layer hyper-parameters.
     pub maddpg: MaddpgConfig,
     /// Upper layer hyper-parameters.
@@ -103,7 +78,7 @@ pub struct HrlTrainConfig {
 }
 
 impl HrlTrainConfig {
-    /// SPEC defaults for scale N.
+    /// SPEC defaults for scale N (10 validation instances per opponent).
     pub fn new(scale: u32, out: PathBuf) -> Self {
         let mut maddpg = MaddpgConfig::new(LOWER_DIM, EXTRA_DIM, K_ALLIES);
         maddpg.warmup = 300;
@@ -111,18 +86,10 @@ impl HrlTrainConfig {
         dqn.epsilon_decay_steps = 100_000;
         dqn.warmup = 500;
         Self {
-            scale,
-            params: Params::default(),
-            episodes: 200,
-            instances: 100,
-            train_seed0: 0,
-            eval_instances: 10,
-            eval_every: 20,
-            seed: 1,
-            update_every: 2,
-            checkpoint_every: 20,
-            out,
-            resume: false,
+            run: RunConfig {
+                eval_instances: 10,
+                ..RunConfig::new(scale, out)
+            },
             init: None,
             feedback: true,
             shaping: 0.5,
@@ -130,9 +97,6 @@ impl HrlTrainConfig {
             sector: 0.0,
             max_env_steps: None,
             opponent_names: Vec::new(),
-            command: String::new(),
-            progress: false,
-            keep_best: true,
             maddpg,
             dqn,
         }
@@ -140,7 +104,7 @@ impl HrlTrainConfig {
 
     /// `out` with `suffix` appended to the file name (`models/hrl/v9` + `.upper.safetensors`).
     pub fn path(&self, suffix: &str) -> PathBuf {
-        let mut s = self.out.clone().into_os_string();
+        let mut s = self.run.out.clone().into_os_string();
         s.push(suffix);
         PathBuf::from(s)
     }
@@ -522,12 +486,7 @@ pub fn evaluate_detailed(
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
     play_greedy(l, scale, params, &[opponent], seed0, instances, |e| {
-        c.matches += 1;
-        match e.result {
-            r if r > 0.0 => c.wins += 1,
-            r if r < 0.0 => c.losses += 1,
-            _ => c.draws += 1,
-        }
+        c.add(e.result)
     })?;
     Ok(c)
 }
@@ -535,10 +494,10 @@ pub fn evaluate_detailed(
 /// Fresh learners for `cfg` (the lower buffer holds 1e5 agent transitions, SPEC §8).
 pub fn learners(cfg: &HrlTrainConfig) -> Learners {
     let mut mcfg = cfg.maddpg.clone();
-    mcfg.buffer = mcfg.buffer.div_ceil(cfg.scale.max(1) as usize);
+    mcfg.buffer = mcfg.buffer.div_ceil(cfg.run.scale.max(1) as usize);
     Learners {
-        lower: Maddpg::new(mcfg, cfg.seed),
-        upper: Dqn::new(cfg.dqn.clone(), cfg.seed.wrapping_add(1_000_003)),
+        lower: Maddpg::new(mcfg, cfg.run.seed),
+        upper: Dqn::new(cfg.dqn.clone(), cfg.run.seed.wrapping_add(1_000_003)),
     }
 }
 
@@ -560,22 +519,16 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
 
 /// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
 pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
-    if cfg.scale == 0 {
-        bail!("--scale must be at least 1");
-    }
+    let run = &cfg.run;
     if cfg.max_env_steps == Some(0) {
         bail!("--max-env-steps must be at least 1 (leave it out for no step budget)");
     }
     if opponents.is_empty() {
         bail!("no opponent: pass --vs NAME[,NAME…]");
     }
-    if let Some(dir) = cfg.out.parent()
-        && !dir.as_os_str().is_empty()
-    {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
+    run.prepare()?;
     let commit = git_commit();
-    let mut l = match (&cfg.init, cfg.resume) {
+    let mut l = match (&cfg.init, run.resume) {
         (Some(stem), false) => {
             load_learners(cfg, stem).with_context(|| format!("starting from {}", stem.display()))?
         }
@@ -589,7 +542,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         best: None,
     };
     let ck = cfg.checkpoint_dir();
-    if cfg.resume {
+    if run.resume {
         l.lower
             .load_checkpoint(&ck.join("lower"))
             .with_context(|| format!("resuming the lower layer from {}", ck.display()))?;
@@ -601,19 +554,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
     }
-    let bar = if cfg.progress {
-        let b = indicatif::ProgressBar::new(cfg.episodes);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:30}] {pos}/{len} episodes (eta {eta}) {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_position(state.episode);
-        b
-    } else {
-        indicatif::ProgressBar::hidden()
-    };
+    let bar = run.progress_bar(state.episode, "(eta {eta}) ");
     let save_checkpoint = |l: &Learners, state: &RunState| -> Result<()> {
         l.lower
             .save_checkpoint(&ck.join("lower"))
@@ -627,7 +568,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         Ok(())
     };
     let learn = Learn {
-        update_every: cfg.update_every,
+        update_every: run.update_every,
         feedback: cfg.feedback,
         shaping: cfg.shaping,
         combat: cfg.combat,
@@ -635,26 +576,23 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     };
     let k = opponents.len() as u64;
     let budget_left = |steps: u64| cfg.max_env_steps.is_none_or(|b| steps < b);
-    while state.episode < cfg.episodes && budget_left(state.env_steps) {
+    while state.episode < run.episodes && budget_left(state.env_steps) {
         let ep = state.episode;
-        let side = if ep.is_multiple_of(2) {
-            Side::Blue
-        } else {
-            Side::Red
-        };
-        let opp = &opponents[((ep / 2) % k) as usize];
-        let seed = cfg.train_seed0 + (ep / (2 * k)) % cfg.instances.max(1);
-        let mut env = TrainEnv::new(cfg.scale, cfg.params, side, opp.clone());
+        let side = RunConfig::side(ep);
+        let (o, instance) = schedule(ep, k, run.instances);
+        let opp = &opponents[o];
+        let seed = run.train_seed0 + instance;
+        let mut env = TrainEnv::new(run.scale, run.params, side, opp.clone());
         let t0 = Instant::now();
         episode(&mut env, seed, &mut l, Some(learn), &mut state.env_steps)
             .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
         state.train_wall_s += t0.elapsed().as_secs_f64();
         state.episode += 1;
         bar.inc(1);
-        let last = state.episode == cfg.episodes || !budget_left(state.env_steps);
-        if (cfg.eval_every > 0 && state.episode.is_multiple_of(cfg.eval_every)) || last {
+        let last = state.episode == run.episodes || !budget_left(state.env_steps);
+        if run.evaluates_after(state.episode, last) {
             let (wr, mean, sd) =
-                evaluate(&mut l, cfg.scale, cfg.params, opponents, cfg.eval_instances)?;
+                evaluate(&mut l, run.scale, run.params, opponents, run.eval_instances)?;
             state.curve.push(CurvePoint {
                 episode: state.episode,
                 env_steps: state.env_steps,
@@ -670,8 +608,8 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
                 100.0 * wr,
                 l.upper.epsilon()
             ));
-            crate::drl::write_curve(&cfg.curve_path(), &state.curve, &[], &[])?;
-            if cfg.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
+            write_curve(&cfg.curve_path(), &state.curve, &[], &[])?;
+            if run.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));
                 std::fs::create_dir_all(&ck)
                     .with_context(|| format!("creating {}", ck.display()))?;
@@ -681,15 +619,14 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
                     .context("writing the best lower network")?;
             }
         }
-        if (cfg.checkpoint_every > 0 && state.episode.is_multiple_of(cfg.checkpoint_every)) || last
-        {
+        if run.checkpoints_after(state.episode, last) {
             save_checkpoint(&l, &state)?;
         }
     }
     bar.finish();
     let mut shipped_win_rate = state.curve.last().map(|p| p.win_rate);
     let mut shipped_episode = state.episode;
-    if let (true, Some((wr, ep))) = (cfg.keep_best, state.best) {
+    if let (true, Some((wr, ep))) = (run.keep_best, state.best) {
         let dev = l.lower.actor().device().clone();
         let up = ck.join("best_upper.safetensors");
         let lo = ck.join("best_lower.safetensors");
@@ -710,17 +647,17 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         input_dim,
         hidden: hidden.to_vec(),
         output_dim,
-        scale: cfg.scale,
+        scale: run.scale,
         opponent: cfg.opponent_names.join(","),
-        seed: cfg.seed,
-        train_seeds: [cfg.train_seed0, cfg.train_seed0 + cfg.instances.max(1) - 1],
-        eval_seeds: [EVAL_SEED0, EVAL_SEED0 + cfg.eval_instances.max(1) - 1],
+        seed: run.seed,
+        train_seeds: run.train_seeds(),
+        eval_seeds: run.eval_seeds(),
         episodes: shipped_episode,
         env_steps: state.env_steps,
         updates,
         git_commit: commit.clone(),
         wall_time_s: state.train_wall_s,
-        command: cfg.command.clone(),
+        command: run.command.clone(),
         eval_win_rate: shipped_win_rate,
     };
     let actor = l.lower.actor();

@@ -1,0 +1,299 @@
+//! The command lines: the defaults of every subcommand, the documented commands and the commands
+//! recorded in the shipped models' manifests parse, and to the runs they describe.
+
+use std::path::{Path, PathBuf};
+
+use arena_train::common::{EVAL_SEED0, RunConfig};
+use clap::Parser;
+use plugins_sdk::Params;
+
+use crate::{Cli, Cmd, drl_cli, hrl_cli};
+
+fn parse(args: &[&str]) -> Cmd {
+    Cli::try_parse_from(std::iter::once("arena-train").chain(args.iter().copied()))
+        .unwrap_or_else(|e| panic!("{args:?}: {e}"))
+        .command
+}
+
+fn drl(args: &str) -> drl_cli::DrlArgs {
+    match parse(
+        &["drl"]
+            .into_iter()
+            .chain(args.split_whitespace())
+            .collect::<Vec<_>>(),
+    ) {
+        Cmd::Drl(a) => a,
+        other => panic!("{args}: {other:?}"),
+    }
+}
+
+fn hrl(args: &str) -> hrl_cli::HrlArgs {
+    match parse(
+        &["hrl"]
+            .into_iter()
+            .chain(args.split_whitespace())
+            .collect::<Vec<_>>(),
+    ) {
+        Cmd::Hrl(a) => a,
+        other => panic!("{args}: {other:?}"),
+    }
+}
+
+/// The run every trainer describes without arguments, at `out` with `eval_instances`.
+fn default_run(out: &str, eval_instances: u64) -> RunConfig {
+    RunConfig {
+        scale: 9,
+        params: Params::default(),
+        episodes: 200,
+        instances: 100,
+        train_seed0: 0,
+        eval_instances,
+        eval_every: 20,
+        seed: 1,
+        update_every: 2,
+        checkpoint_every: 20,
+        out: PathBuf::from(out),
+        resume: false,
+        command: String::new(),
+        progress: true,
+        keep_best: true,
+    }
+}
+
+/// `cfg` without the process's command line (the test binary's here).
+fn without_command(mut cfg: RunConfig) -> RunConfig {
+    cfg.command.clear();
+    cfg
+}
+
+#[test]
+fn drl_defaults() {
+    let (cfg, config) = drl_cli::train_config(&drl("")).expect("config");
+    assert_eq!(
+        without_command(cfg.run),
+        default_run("models/drl/v9.safetensors", 20)
+    );
+    assert_eq!(cfg.opponent_name, "rush");
+    assert_eq!(cfg.kill_weight, 1.0);
+    assert_eq!(cfg.maddpg.noise_decay_steps, 200_000);
+    assert!(config.is_empty());
+}
+
+#[test]
+fn hrl_defaults() {
+    let a = hrl("");
+    assert_eq!(a.vs, "expert,heuristic");
+    let cfg = hrl_cli::train_config(&a);
+    assert_eq!(without_command(cfg.run), default_run("models/hrl/v9", 10));
+    assert!(cfg.feedback);
+    assert_eq!(cfg.maddpg.noise_decay_steps, 150_000);
+    assert_eq!(cfg.dqn.epsilon_decay_steps, 100_000);
+    assert_eq!((cfg.shaping, cfg.combat, cfg.sector), (0.5, 0.0, 0.0));
+    assert_eq!((cfg.max_env_steps, cfg.init), (None, None));
+    let fb = hrl_cli::train_config(&hrl("--no-feedback --scale 5"));
+    assert!(!fb.feedback);
+    assert_eq!(fb.run.out, Path::new("models/hrl-fb/v5"));
+}
+
+#[test]
+fn every_argument_reaches_the_run() {
+    let (cfg, _) = drl_cli::train_config(&drl(
+        "--scale 4 --vs idle --episodes 7 --instances 3 --train-seed0 11 --eval-instances 2 \
+         --eval-every 5 --checkpoint-every 6 --seed 9 --update-every 3 --noise-decay-steps 1000 \
+         --out x/y.safetensors --resume --quiet --keep-last --kill-weight 0.5 --plugin-dir p",
+    ))
+    .expect("config");
+    let run = RunConfig {
+        scale: 4,
+        episodes: 7,
+        instances: 3,
+        train_seed0: 11,
+        eval_instances: 2,
+        eval_every: 5,
+        seed: 9,
+        update_every: 3,
+        checkpoint_every: 6,
+        out: PathBuf::from("x/y.safetensors"),
+        resume: true,
+        progress: false,
+        keep_best: false,
+        ..default_run("", 0)
+    };
+    assert_eq!(without_command(cfg.run), run);
+    assert_eq!(
+        (
+            cfg.opponent_name.as_str(),
+            cfg.kill_weight,
+            cfg.maddpg.noise_decay_steps
+        ),
+        ("idle", 0.5, 1000)
+    );
+
+    let cfg = hrl_cli::train_config(&hrl(
+        "--scale 4 --vs idle --episodes 7 --instances 3 --train-seed0 11 --eval-instances 2 \
+         --eval-every 5 --checkpoint-every 6 --seed 9 --update-every 3 --noise-decay-steps 1000 \
+         --out x/y.safetensors --resume --quiet --keep-last --plugin-dir p --no-feedback \
+         --max-env-steps 99 --epsilon-decay-steps 77 --shaping 0.25 --combat 0.5 --sector 2 \
+         --init models/hrl/v9",
+    ));
+    assert_eq!(without_command(cfg.run), run);
+    assert!(!cfg.feedback);
+    assert_eq!(
+        (cfg.maddpg.noise_decay_steps, cfg.dqn.epsilon_decay_steps),
+        (1000, 77)
+    );
+    assert_eq!((cfg.shaping, cfg.combat, cfg.sector), (0.25, 0.5, 2.0));
+    assert_eq!(cfg.max_env_steps, Some(99));
+    assert_eq!(cfg.init, Some(PathBuf::from("models/hrl/v9")));
+}
+
+#[test]
+fn eval_defaults() {
+    let Cmd::EvalDrl(d) = parse(&["eval-drl"]) else {
+        panic!("eval-drl")
+    };
+    let Cmd::EvalHrl(h) = parse(&["eval-hrl"]) else {
+        panic!("eval-hrl")
+    };
+    for c in [&d.common, &h.common] {
+        assert_eq!(
+            (c.scale, c.instances, c.seed0, c.plugin_dir.as_ref()),
+            (9, 100, 2_000_000, None)
+        );
+    }
+    assert_eq!((d.vs.as_str(), d.model.as_ref()), ("rush", None));
+    assert_eq!(
+        (h.vs.as_str(), h.model.as_ref()),
+        ("expert,heuristic", None)
+    );
+}
+
+/// The `arena-train` commands of README.md, docs/learning.md, docs/hrl.md and docs/results.md
+/// (placeholders filled in, optional flags spelled out).
+#[test]
+fn the_documented_commands_parse() {
+    for line in [
+        "drl --scale 9 --vs expert,heuristic --plugin-dir target/release --episodes 2000 \
+         --eval-every 200 --eval-instances 20 --noise-decay-steps 400000 \
+         --out models/drl/v9.safetensors",
+        "drl --scale 9 --vs expert,heuristic --plugin-dir target/release --episodes 2600 \
+         --eval-every 200 --eval-instances 20 --checkpoint-every 200 --noise-decay-steps 400000 \
+         --out models/drl/v9.safetensors",
+        "drl --scale 9 --vs rush --episodes 4 --eval-every 0 --eval-instances 2",
+        "eval-drl --scale 9 --vs expert,heuristic,rush --plugin-dir target/release",
+        "eval-drl --scale 5 --vs expert,heuristic,rush --plugin-dir target/release --instances 100",
+        "eval-drl --model old/v9.safetensors --vs expert,heuristic,rush",
+        "hrl --scale 9 --vs expert,heuristic --no-feedback",
+        "hrl --scale 9 --vs expert,heuristic --plugin-dir target/release --episodes 100000 \
+         --max-env-steps 1800000 --eval-every 200 --noise-decay-steps 600000 \
+         --epsilon-decay-steps 1000000 --out models/hrl/v9",
+        "hrl --scale 9 --vs expert,heuristic --no-feedback --episodes 100000 \
+         --max-env-steps 1800000 --eval-every 200 --checkpoint-every 100 \
+         --noise-decay-steps 600000 --epsilon-decay-steps 1000000 --plugin-dir target/release \
+         --out runs/full/hrl/v9 --resume --keep-last",
+        "hrl --scale 5 --init models/hrl/v9 --shaping 0.5 --combat 1 --sector 0.5",
+        "eval-hrl --scale 9 --model models/hrl/v9 --plugin-dir target/release",
+        "eval-hrl --seed0 1000000 --instances 100",
+    ] {
+        parse(&line.split_whitespace().collect::<Vec<_>>());
+    }
+    parse(&[
+        "plot-curves",
+        "--out",
+        "docs/img/drl_curves",
+        "--title",
+        "DRL (MADDPG) vs expert+heuristic",
+        "DRL V5=models/drl/v5.curve.csv",
+        "DRL V9=models/drl/v9.curve.csv",
+    ]);
+}
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The manifests of the shipped models, with their paths.
+fn shipped_manifests() -> Vec<(PathBuf, learning::store::Manifest)> {
+    let mut out = Vec::new();
+    for dir in ["drl", "hrl", "hrl-fb"] {
+        let dir = repo().join("models").join(dir);
+        let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        for e in entries {
+            let path = e.expect("entry").path();
+            if path.extension().is_some_and(|x| x == "json") {
+                let m = learning::store::Manifest::read(&path)
+                    .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+                out.push((path, m));
+            }
+        }
+    }
+    out.sort_by(|a, b| a.0.cmp(&b.0));
+    out
+}
+
+/// The command each shipped model was trained with still parses, and describes the run its
+/// manifest records (scale, opponents, seeds, algorithm).
+#[test]
+fn the_shipped_models_commands_describe_their_runs() {
+    let manifests = shipped_manifests();
+    assert!(manifests.len() >= 9, "{} manifests", manifests.len());
+    for (path, m) in manifests {
+        let args: Vec<&str> = m.command.split_whitespace().skip(1).collect();
+        let what = path.display();
+        let run = match parse(&args) {
+            Cmd::Drl(a) => {
+                let (cfg, _) = drl_cli::train_config(&a).expect("config");
+                assert_eq!(m.algorithm, "maddpg", "{what}");
+                assert_eq!(cfg.opponent_name, m.opponent, "{what}");
+                assert_eq!(
+                    cfg.run.out.with_extension("json"),
+                    path.strip_prefix(repo()).expect("in repo"),
+                    "{what}"
+                );
+                cfg.run
+            }
+            Cmd::Hrl(a) => {
+                let cfg = hrl_cli::train_config(&a);
+                let algorithm = if cfg.feedback { "hrl" } else { "hrl-fb" };
+                assert_eq!(m.algorithm, algorithm, "{what}");
+                assert_eq!(a.vs, m.opponent, "{what}");
+                cfg.run
+            }
+            other => panic!("{what}: {other:?}"),
+        };
+        assert_eq!(run.scale, m.scale, "{what}");
+        assert_eq!(run.seed, m.seed, "{what}");
+        assert_eq!(run.train_seeds(), m.train_seeds, "{what}");
+        assert_eq!(run.eval_seeds(), m.eval_seeds, "{what}");
+        assert_eq!(run.eval_seeds()[0], EVAL_SEED0);
+    }
+}
+
+/// `arena-train plot-curves` reads the shipped learning curves, DRL's and HRL's side by side.
+#[test]
+fn the_shipped_curves_plot() {
+    let dir = tempfile::tempdir().expect("dir");
+    let prefix = dir.path().join("fig4");
+    let curve = |label: &str, stem: &str| {
+        format!(
+            "{label}={}",
+            repo().join(format!("models/{stem}.curve.csv")).display()
+        )
+    };
+    let Cmd::PlotCurves(p) = parse(&[
+        "plot-curves",
+        "--out",
+        prefix.to_str().expect("utf-8 path"),
+        &curve("HRL V9", "hrl/v9"),
+        &curve("HRL/FB V9", "hrl-fb/v9"),
+        &curve("DRL V5", "drl/v5"),
+        &curve("DRL V7", "drl/v7"),
+        &curve("DRL V9", "drl/v9"),
+    ]) else {
+        panic!("plot-curves")
+    };
+    crate::plot_curves(p).expect("plotted");
+    for ext in ["png", "svg"] {
+        assert!(prefix.with_extension(ext).is_file(), "{ext}");
+    }
+}

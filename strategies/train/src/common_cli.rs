@@ -1,0 +1,108 @@
+//! The arguments both trainers (`drl`, `hrl`) and both evaluations (`eval-drl`, `eval-hrl`)
+//! share, each defined once and flattened into the subcommands.
+
+use std::path::PathBuf;
+
+use arena_host::plugin::PluginHost;
+use arena_train::common::RunConfig;
+
+/// Arguments of every training run (`arena-train drl`, `arena-train hrl`).
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct CommonTrainArgs {
+    /// Agents per team N.
+    #[arg(long, default_value_t = 9)]
+    pub scale: u32,
+    /// Training episodes (matches of up to T steps).
+    #[arg(long, default_value_t = 200)]
+    pub episodes: u64,
+    /// Distinct training instances (seeds train-seed0 ..).
+    #[arg(long, default_value_t = 100)]
+    pub instances: u64,
+    /// First training seed.
+    #[arg(long, default_value_t = 0)]
+    pub train_seed0: u64,
+    /// Evaluate every this many episodes (0: only at the end).
+    #[arg(long, default_value_t = 20)]
+    pub eval_every: u64,
+    /// Checkpoint every this many episodes (0: only at the end).
+    #[arg(long, default_value_t = 20)]
+    pub checkpoint_every: u64,
+    /// Learner seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Team steps between gradient updates (HRL: of the lower layer).
+    #[arg(long, default_value_t = 2)]
+    pub update_every: u64,
+    /// Resume from the checkpoint of --out.
+    #[arg(long)]
+    pub resume: bool,
+    /// Extra plugin directory (searched first).
+    #[arg(long, value_name = "DIR")]
+    pub plugin_dir: Option<PathBuf>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Ship the last networks instead of those of the best validation point.
+    #[arg(long)]
+    pub keep_last: bool,
+}
+
+impl CommonTrainArgs {
+    /// The run these arguments describe, writing to `out` with `eval_instances` validation
+    /// instances (the trainers' defaults differ) and the process's command line.
+    pub fn run_config(&self, out: PathBuf, eval_instances: u64) -> RunConfig {
+        RunConfig {
+            episodes: self.episodes,
+            instances: self.instances,
+            train_seed0: self.train_seed0,
+            eval_instances,
+            eval_every: self.eval_every,
+            seed: self.seed,
+            update_every: self.update_every,
+            checkpoint_every: self.checkpoint_every,
+            resume: self.resume,
+            command: std::env::args().collect::<Vec<_>>().join(" "),
+            progress: !self.quiet,
+            keep_best: !self.keep_last,
+            ..RunConfig::new(self.scale, out)
+        }
+    }
+
+    /// The plugin host, `--plugin-dir` searched first.
+    pub fn host(&self) -> PluginHost {
+        host(self.plugin_dir.clone())
+    }
+}
+
+/// Arguments of every evaluation on test seeds (`arena-train eval-drl`, `arena-train eval-hrl`).
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct CommonEvalArgs {
+    /// Agents per team N.
+    #[arg(long, default_value_t = 9)]
+    pub scale: u32,
+    /// Test instances, each played in both colours.
+    #[arg(long, default_value_t = 100)]
+    pub instances: u64,
+    /// First test seed (default 2 000 000: disjoint from the training seeds and from the
+    /// validation seeds 1 000 000 .. that choose the shipped weights).
+    #[arg(long, default_value_t = 2_000_000)]
+    pub seed0: u64,
+    /// Extra plugin directory (searched first).
+    #[arg(long, value_name = "DIR")]
+    pub plugin_dir: Option<PathBuf>,
+}
+
+impl CommonEvalArgs {
+    /// The plugin host, `--plugin-dir` searched first.
+    pub fn host(&self) -> PluginHost {
+        host(self.plugin_dir.clone())
+    }
+}
+
+fn host(dir: Option<PathBuf>) -> PluginHost {
+    let mut host = PluginHost::default();
+    if let Some(d) = dir {
+        host.prepend(d);
+    }
+    host
+}

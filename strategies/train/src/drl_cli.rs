@@ -1,0 +1,145 @@
+//! The `drl` and `eval-drl` subcommands of `arena-train`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use arena_train::drl::{TrainConfig, opponents, train_mix};
+
+use crate::common_cli::{CommonEvalArgs, CommonTrainArgs};
+
+/// Train the single-layer DRL strategy (shared MADDPG actor).
+#[derive(clap::Args, Debug)]
+pub struct DrlArgs {
+    #[command(flatten)]
+    pub(crate) common: CommonTrainArgs,
+    /// Opponent strategy: `idle`, `rush` (in-process) or any plugin name or path; a
+    /// comma-separated mix (`expert,heuristic`) alternates them (see docs/learning.md).
+    #[arg(long, default_value = "rush")]
+    pub(crate) vs: String,
+    /// The opponent's configuration file (TOML; a single opponent only).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) vs_config: Option<PathBuf>,
+    /// Validation instances per opponent and evaluation (each played in both colours).
+    #[arg(long, default_value_t = 20)]
+    pub(crate) eval_instances: u64,
+    /// Exploration noise decays linearly over this many team steps.
+    #[arg(long, default_value_t = 200_000)]
+    pub(crate) noise_decay_steps: u64,
+    /// Output weights (the manifest goes beside it as .json, the curve as .curve.csv, the
+    /// checkpoint in .checkpoint/). Default: models/drl/v<scale>.safetensors.
+    #[arg(long)]
+    pub(crate) out: Option<PathBuf>,
+    /// Scenario parameter overrides (TOML, any subset of SPEC's).
+    #[arg(long, value_name = "FILE")]
+    pub(crate) params: Option<PathBuf>,
+    /// Weight of the per-agent kill/death reward term (0: the team-shared r_env only).
+    #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
+    pub(crate) kill_weight: f32,
+}
+
+/// The run `a` describes and the opponent's configuration text (read from `--vs-config`).
+pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
+    let c = &a.common;
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", c.scale)));
+    let mut cfg = TrainConfig::new(c.scale, out.clone());
+    cfg.run = c.run_config(out, a.eval_instances);
+    if let Some(p) = &a.params {
+        cfg.run.params = arena_world::load_params(p)
+            .with_context(|| format!("loading parameters from {}", p.display()))?;
+    }
+    cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
+    cfg.kill_weight = a.kill_weight;
+    let config = match &a.vs_config {
+        Some(p) => std::fs::read_to_string(p)
+            .with_context(|| format!("reading the opponent configuration {}", p.display()))?,
+        None => String::new(),
+    };
+    cfg.opponent_name = if config.is_empty() {
+        a.vs.clone()
+    } else {
+        format!("{} ({})", a.vs, arena_host::game::config_hash(&config))
+    };
+    Ok((cfg, config))
+}
+
+/// Runs `arena-train drl`.
+pub fn run_train(a: DrlArgs) -> Result<()> {
+    let (cfg, config) = train_config(&a)?;
+    let opps = opponents(&a.common.host(), &a.vs, config)?;
+    let report = train_mix(&cfg, &opps)?;
+    let sps = report.env_steps as f64 / report.train_wall_s.max(1e-9);
+    println!(
+        "trained {} episodes, {} team steps, {} updates in {:.1} s ({sps:.0} team steps/s incl. updates)",
+        cfg.run.episodes, report.env_steps, report.updates, report.train_wall_s
+    );
+    if let Some(p) = report.curve.last() {
+        println!(
+            "validation: win rate {:.1}% (draws ½), return {:.2} ± {:.2}",
+            100.0 * p.win_rate,
+            p.return_mean,
+            p.return_sd
+        );
+    }
+    println!("wrote {} and its manifest", cfg.run.out.display());
+    Ok(())
+}
+
+/// Evaluate saved DRL weights: win rate over test instances, both colours.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub(crate) common: CommonEvalArgs,
+    /// Opponent strategy: `idle`, `rush` or a plugin; a comma-separated list evaluates
+    /// against each in turn.
+    #[arg(long, default_value = "rush")]
+    pub(crate) vs: String,
+    /// Actor weights (manifest beside it). Default: models/drl/v<scale>.safetensors.
+    #[arg(long)]
+    pub(crate) model: Option<PathBuf>,
+}
+
+/// Runs `arena-train eval-drl`.
+pub fn run_eval(a: EvalArgs) -> Result<()> {
+    use learning::store::{Manifest, load_weights, manifest_path};
+    let c = &a.common;
+    let model = a
+        .model
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", c.scale)));
+    let man = Manifest::read(&manifest_path(&model))?;
+    man.check_layout()?;
+    let net = load_weights(
+        &model,
+        man.input_dim,
+        &man.hidden,
+        man.output_dim,
+        &learning::burn::tensor::Device::flex(),
+    )?;
+    let cfg = TrainConfig::new(c.scale, model.clone());
+    let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
+    m.set_actor(net);
+    for opp in opponents(&c.host(), &a.vs, String::new())? {
+        let t0 = std::time::Instant::now();
+        let r = arena_train::drl::evaluate_detailed(
+            &mut m,
+            c.scale,
+            cfg.run.params,
+            &opp.entrant,
+            c.seed0,
+            c.instances,
+        )?;
+        println!(
+            "{} (trained V{} vs {}) at V{} vs {}: {r}, {:.1} s",
+            model.display(),
+            man.scale,
+            man.opponent,
+            c.scale,
+            opp.name,
+            t0.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}
