@@ -12,33 +12,8 @@ use learning::maddpg::Actor;
 use learning::mlp::HIDDEN;
 use learning::obs::{OBS_DIM, OBS_LAYOUT_VERSION};
 use learning::store::{Manifest, manifest_path, save_weights};
-use plugins_sdk::{Command, MatchInfo, RVec, Side, Strategy, Task, TeamView};
+use plugins_sdk::Side;
 use strategy_drl::Drl;
-
-/// Heads for the nearest intel enemy (rush's rule; a second plugin rlib cannot be linked here).
-struct Toward;
-impl Strategy for Toward {
-    const NAME: &'static str = "toward";
-    const VERSION: &'static str = "0";
-    fn new(_: &MatchInfo) -> Result<Self, String> {
-        Ok(Toward)
-    }
-    fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-        for a in view.agents.iter() {
-            let t = view
-                .intel
-                .iter()
-                .min_by(|x, y| {
-                    x.pos
-                        .distance(a.me.pos)
-                        .total_cmp(&y.pos.distance(a.me.pos))
-                })
-                .map_or(a.me.pos, |e| e.pos);
-            out.push(Command::toward(a.me.id, a.me.pos, t, 2.0, Task::Chase));
-        }
-        Ok(())
-    }
-}
 
 fn drl(config: &str) -> Entrant {
     Entrant {
@@ -47,18 +22,20 @@ fn drl(config: &str) -> Entrant {
     }
 }
 
-fn toward() -> Entrant {
-    Entrant::new(Arc::new(InProcess::new::<Toward>()))
+/// The opponent: the rush strategy itself (`strategy-rush`, linked beside `strategy-drl` and
+/// played in-process).
+fn rush() -> Entrant {
+    Entrant::new(Arc::new(InProcess::new::<strategy_rush::Rush>()))
 }
 
 #[test]
 fn plays_without_faults_and_reproducibly() {
     for scale in [5, 9, 12] {
         let spec = MatchSpec::new(3, scale);
-        let a = play(&spec, &drl(""), &toward()).expect("match");
+        let a = play(&spec, &drl(""), &rush()).expect("match");
         assert!(a.faults.is_empty(), "V{scale}: {:?}", a.faults);
         assert!(a.steps > 0);
-        let b = play(&spec, &drl(""), &toward()).expect("match");
+        let b = play(&spec, &drl(""), &rush()).expect("match");
         assert_eq!(
             (a.winner, a.steps, a.blue.eliminations),
             (b.winner, b.steps, b.blue.eliminations)
@@ -115,13 +92,13 @@ fn model_config(path: &Path) -> String {
     format!("model = {:?}", path.display().to_string())
 }
 
-/// Plays drl (blue, configured with `config`) against `toward` at V5, seed 4, with a replay,
+/// Plays drl (blue, configured with `config`) against rush at V5, seed 4, with a replay,
 /// and returns the result and every frame: each agent's position, heading, commanded speed,
 /// task and subgoal at every step, i.e. what drl's commands did.
 fn match_frames(config: &str, replay: &Path) -> (MatchResult, Vec<Frame>) {
     let mut spec = MatchSpec::new(4, 5);
     spec.replay = Some(replay.to_owned());
-    let result = play(&spec, &drl(config), &toward()).expect("match");
+    let result = play(&spec, &drl(config), &rush()).expect("match");
     assert!(result.faults.is_empty(), "{config}: {:?}", result.faults);
     let frames = read_replay(replay).expect("replay").frames;
     assert_eq!(frames.len(), result.steps as usize + 1, "{config}");
@@ -184,7 +161,7 @@ fn configured_model_is_used() {
 #[test]
 fn bad_configuration_is_refused() {
     let spec = MatchSpec::new(4, 5);
-    let bad = play(&spec, &drl("modle = \"x\""), &toward()).expect("match");
+    let bad = play(&spec, &drl("modle = \"x\""), &rush()).expect("match");
     assert_eq!(bad.faults.len(), 1);
     assert!(
         bad.faults[0].message.contains("model"),
@@ -194,7 +171,7 @@ fn bad_configuration_is_refused() {
     let missing = play(
         &spec,
         &drl("model = \"/nonexistent/a.safetensors\""),
-        &toward(),
+        &rush(),
     )
     .expect("match");
     assert!(
