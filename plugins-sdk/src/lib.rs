@@ -138,6 +138,7 @@ mod ffi;
 mod geometry;
 mod outcome;
 mod params;
+pub mod rules;
 mod strategy;
 mod types;
 
@@ -150,6 +151,9 @@ pub use ffi::{
 pub use geometry::{Circle, Rect, Vec2f};
 pub use outcome::{EndReason, FaultKind, Winner};
 pub use params::{IntelMode, Params};
+pub use rules::{
+    in_attack_sector, in_sector, in_window, line_of_sight, segment_touches_rect, wrap_angle,
+};
 pub use strategy::{Strategy, create_boxed, plugin_info};
 pub use types::{
     AgentState, AgentView, AllyInfo, Command, EnemyInfo, MapInfo, MatchInfo, PluginInfo, Side,
