@@ -3,23 +3,16 @@
 use plugins_sdk::Side;
 use serde::{Deserialize, Serialize};
 
-use crate::math::{Vec2, unit};
+use crate::math::{Vec2, to_sdk};
 
 /// Whether `target` lies in the attack sector of a shooter at `pos` facing `heading`:
-/// within `radius` and within `half_angle` of the heading (both bounds inclusive). A target at
-/// the shooter's own position counts as inside.
+/// [`plugins_sdk::in_sector`] (the one definition, shared with the plugins) on the arena's
+/// vectors. Within `radius` and within `half_angle` of the heading, both bounds inclusive (the
+/// angle with a 1e-6 tolerance on its cosine); a target at the shooter's own position counts
+/// as inside.
+#[inline]
 pub fn in_sector(pos: Vec2, heading: f32, target: Vec2, radius: f32, half_angle: f32) -> bool {
-    let d = target - pos;
-    let dist2 = d.length_squared();
-    if dist2 > radius * radius {
-        return false;
-    }
-    if dist2 == 0.0 {
-        return true;
-    }
-    let cos = unit(heading).dot(d) / dist2.sqrt();
-    // Compare cosines with a small tolerance so that targets exactly on the edge count.
-    cos >= half_angle.cos() - 1e-6
+    plugins_sdk::in_sector(to_sdk(pos), heading, to_sdk(target), radius, half_angle)
 }
 
 /// One shot fired this step.

@@ -1,33 +1,26 @@
 //! SPEC §3: observation windows, line of sight, message loss, sensor noise and team intel.
 
-use parry2d::bounding_volume::Aabb;
-use parry2d::query::{Ray, RayCast};
 use plugins_sdk::{Params, Rect};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use crate::math::Vec2;
+use crate::math::{Vec2, to_sdk};
 
-/// Whether the segment between two centres crosses no obstacle (touching an edge blocks).
+/// Whether the segment between two centres crosses no obstacle (touching an edge blocks):
+/// [`plugins_sdk::line_of_sight`], the one definition shared with the plugins, on the arena's
+/// vectors. (Until the SDK had it this was parry2d's `Aabb` ray cast behind a bounding-box
+/// reject; `tests/rules_geometry.rs` checks that the two agree on random and edge-case scenes.)
+#[inline]
 pub fn line_of_sight(a: Vec2, b: Vec2, rects: &[Rect]) -> bool {
-    let d = b - a;
-    let ray = Ray::new(a, d);
-    !rects.iter().any(|r| {
-        // Cheap reject: the segment's bounding box misses the rectangle.
-        let (lo, hi) = (a.min(b), a.max(b));
-        if hi.x < r.min.x || lo.x > r.max.x || hi.y < r.min.y || lo.y > r.max.y {
-            return false;
-        }
-        Aabb::new(Vec2::new(r.min.x, r.min.y), Vec2::new(r.max.x, r.max.y))
-            .intersects_local_ray(&ray, 1.0)
-    })
+    plugins_sdk::line_of_sight(to_sdk(a), to_sdk(b), rects)
 }
 
 /// Whether `other` lies in the observation window of an agent at `me` (axis-aligned rectangle
-/// of length d1 along x and width d2 along y, centred on the agent; borders inclusive).
+/// of length d1 along x and width d2 along y, centred on the agent; borders inclusive):
+/// [`plugins_sdk::in_window`] on the arena's vectors.
+#[inline]
 pub fn in_window(me: Vec2, other: Vec2, params: &Params) -> bool {
-    let d = other - me;
-    d.x.abs() <= 0.5 * params.window_length && d.y.abs() <= 0.5 * params.window_width
+    plugins_sdk::in_window(to_sdk(me), to_sdk(other), params)
 }
 
 /// Multiplicative Gaussian sensor error on a perceived enemy (SPEC §3): the offset from the
