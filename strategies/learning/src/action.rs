@@ -6,16 +6,11 @@
 //! agent's own frame, so the action is too (u₁ = 0 keeps the course), and every absolute
 //! heading in [−π, π] is reachable.
 
-use std::f32::consts::{PI, TAU};
+use std::f32::consts::PI;
 
-/// Wraps an angle to [−π, π].
-pub fn wrap_angle(a: f32) -> f32 {
-    if (-PI..=PI).contains(&a) {
-        return a;
-    }
-    let r = (a + PI).rem_euclid(TAU) - PI;
-    if r < -PI { r + TAU } else { r }
-}
+/// Wraps an angle to [−π, π], [−π, π] kept as it is: the SDK's definition, the arena's own
+/// wrap of commanded headings.
+pub use plugins_sdk::wrap_angle;
 
 /// Speed and absolute heading of the actor output `u` for an agent heading `psi`.
 pub fn to_command(u: [f32; 2], psi: f32, max_speed: f32) -> (f32, f32) {

@@ -1,19 +1,24 @@
-//! The arena's geometric rules (docs/rules.md) as plain functions on glam vectors.
+//! The arena's geometric rules (docs/rules.md) on glam vectors: thin wrappers over the SDK's
+//! `plugins_sdk::rules`, the one definition the arena itself plays by, plus the toolkit's own
+//! helpers (conversions, advantage, grown obstacles).
 
 use glam::Vec2;
 use plugins_sdk::{Params, Rect, Side, Vec2f};
 
 /// The SDK vector as a glam vector.
+#[inline]
 pub fn to_glam(v: Vec2f) -> Vec2 {
     Vec2::new(v.x, v.y)
 }
 
 /// The glam vector as an SDK vector.
+#[inline]
 pub fn to_sdk(v: Vec2) -> Vec2f {
     Vec2f::new(v.x, v.y)
 }
 
 /// The unit vector of heading `angle` (rad).
+#[inline]
 pub fn unit(angle: f32) -> Vec2 {
     let (s, c) = angle.sin_cos();
     Vec2::new(c, s)
@@ -28,15 +33,13 @@ pub fn heading_of(d: Vec2, fallback: f32) -> f32 {
     }
 }
 
-/// `a` wrapped to [−π, π].
-pub fn wrap_angle(a: f32) -> f32 {
-    use std::f32::consts::{PI, TAU};
-    let mut x = (a + PI).rem_euclid(TAU) - PI;
-    if x < -PI {
-        x += TAU;
-    }
-    x
-}
+/// `a` reduced to [−π, π] by `(a + π) mod 2π − π`, also when it already is in range:
+/// [`plugins_sdk::rules::reduce_angle`]. This is *not* the arena's wrap of a command
+/// ([`plugins_sdk::wrap_angle`], which keeps [−π, π] as it is): it maps π to −π and rounds
+/// in-range angles by up to 2.4e-7 rad. The expert and heuristic strategies wrap their
+/// candidate headings with it and their recorded matches (the golden test) depend on that
+/// rounding; new code should use [`plugins_sdk::wrap_angle`].
+pub use plugins_sdk::rules::reduce_angle as wrap_angle;
 
 /// The paper's advantage `Adv = cos θ` of an agent at `pos` facing `heading` over a target at
 /// `target`: θ is the angle between the heading and the line to the target (SPEC §2: the heading
@@ -51,99 +54,50 @@ pub fn advantage(pos: Vec2, heading: f32, target: Vec2) -> f32 {
     }
 }
 
-/// Whether `target` lies in the attack sector of a shooter at `pos` facing `heading`: within
-/// `radius` and within `half_angle` of the heading, bounds inclusive with the arena's 1e-6
-/// tolerance on the cosine; a target at the shooter's own position counts as inside.
+/// Whether `target` lies in the sector of a shooter at `pos` facing `heading`:
+/// [`plugins_sdk::in_sector`] (the arena's own test, bounds inclusive with its 1e-6 tolerance
+/// on the cosine; a target at the shooter's own position counts as inside) on glam vectors.
+#[inline]
 pub fn in_sector(pos: Vec2, heading: f32, target: Vec2, radius: f32, half_angle: f32) -> bool {
-    let d = target - pos;
-    let dist2 = d.length_squared();
-    if dist2 > radius * radius {
-        return false;
-    }
-    if dist2 == 0.0 {
-        return true;
-    }
-    unit(heading).dot(d) / dist2.sqrt() >= half_angle.cos() - 1e-6
+    plugins_sdk::in_sector(to_sdk(pos), heading, to_sdk(target), radius, half_angle)
 }
 
-/// Whether `p` lies in the axis-aligned observation window of length `length` (x extent) and
-/// width `width` (y extent) centred on `centre`, borders inclusive.
-pub fn in_window(centre: Vec2, p: Vec2, length: f32, width: f32) -> bool {
-    (p.x - centre.x).abs() <= 0.5 * length && (p.y - centre.y).abs() <= 0.5 * width
+/// Whether `p` lies in the observation window of an agent at `centre`:
+/// [`plugins_sdk::in_window`] (the arena's own test, borders inclusive) on glam vectors.
+#[inline]
+pub fn in_window(centre: Vec2, p: Vec2, params: &Params) -> bool {
+    plugins_sdk::in_window(to_sdk(centre), to_sdk(p), params)
 }
 
-/// An axis-aligned box given by its corners, on glam vectors.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Aabb {
-    /// Lower-left corner.
-    pub min: Vec2,
-    /// Upper-right corner.
-    pub max: Vec2,
+/// Line of sight between two centres: [`plugins_sdk::line_of_sight`] (the arena's own test,
+/// touching a rectangle blocks) on glam vectors. Pass the raw obstacles
+/// ([`crate::planner::Planner::rects`] or `MapInfo::rects`).
+#[inline]
+pub fn line_of_sight(a: Vec2, b: Vec2, rects: &[Rect]) -> bool {
+    plugins_sdk::line_of_sight(to_sdk(a), to_sdk(b), rects)
 }
 
-impl Aabb {
-    /// The box of an SDK rectangle.
-    pub fn of(r: &Rect) -> Aabb {
-        Aabb {
-            min: to_glam(r.min),
-            max: to_glam(r.max),
-        }
-    }
+/// Whether the segment `a`–`b` meets `r` (touching counts): [`plugins_sdk::segment_touches_rect`]
+/// on glam vectors. The planner tests moves against obstacles grown with [`inflate`] with it.
+#[inline]
+pub fn segment_touches(a: Vec2, b: Vec2, r: &Rect) -> bool {
+    plugins_sdk::segment_touches_rect(to_sdk(a), to_sdk(b), r)
+}
 
-    /// The box grown by `m` on every side.
-    pub fn inflate(self, m: f32) -> Aabb {
-        Aabb {
-            min: self.min - Vec2::splat(m),
-            max: self.max + Vec2::splat(m),
-        }
-    }
-
-    /// Whether `p` is inside or on the border.
-    pub fn contains(&self, p: Vec2) -> bool {
-        p.x >= self.min.x && p.x <= self.max.x && p.y >= self.min.y && p.y <= self.max.y
-    }
-
-    /// Whether `p` is strictly inside.
-    pub fn contains_strict(&self, p: Vec2) -> bool {
-        p.x > self.min.x && p.x < self.max.x && p.y > self.min.y && p.y < self.max.y
-    }
-
-    /// Distance from `p` to the box (0 inside).
-    pub fn distance(&self, p: Vec2) -> f32 {
-        let d = (self.min - p).max(p - self.max).max(Vec2::ZERO);
-        d.length()
-    }
-
-    /// Whether the segment `a`–`b` touches the box (slab test, touching counts).
-    pub fn hits_segment(&self, a: Vec2, b: Vec2) -> bool {
-        let d = b - a;
-        let (mut t0, mut t1) = (0.0f32, 1.0f32);
-        for k in 0..2 {
-            let (o, dk, lo, hi) = (a[k], d[k], self.min[k], self.max[k]);
-            if dk.abs() < 1e-12 {
-                if o < lo || o > hi {
-                    return false;
-                }
-            } else {
-                let inv = 1.0 / dk;
-                let (mut ta, mut tb) = ((lo - o) * inv, (hi - o) * inv);
-                if ta > tb {
-                    std::mem::swap(&mut ta, &mut tb);
-                }
-                t0 = t0.max(ta);
-                t1 = t1.min(tb);
-                if t0 > t1 {
-                    return false;
-                }
-            }
-        }
-        true
+/// `r` grown by `m` on every side (a square-cornered grown obstacle: a conservative stand-in
+/// for the rounded rectangle a disk of radius `m` sweeps around it).
+#[inline]
+pub fn inflate(r: &Rect, m: f32) -> Rect {
+    Rect {
+        min: Vec2f::new(r.min.x - m, r.min.y - m),
+        max: Vec2f::new(r.max.x + m, r.max.y + m),
     }
 }
 
-/// Line of sight between two centres (SPEC §3): the segment touches no rectangle.
-pub fn line_of_sight(a: Vec2, b: Vec2, rects: &[Aabb]) -> bool {
-    !rects.iter().any(|r| r.hits_segment(a, b))
+/// Whether `p` lies in `r` or on its border, on a glam vector.
+#[inline]
+pub fn rect_contains(r: &Rect, p: Vec2) -> bool {
+    r.contains(to_sdk(p))
 }
 
 /// The x coordinate of the middle of the enemy's spawn zone, for a team playing `side`, m.
@@ -170,61 +124,63 @@ mod tests {
     }
 
     #[test]
-    fn sector_bounds_are_inclusive_like_the_arena() {
-        let p = Vec2::ZERO;
-        assert!(in_sector(p, 0.0, Vec2::new(1.0, 0.0), 1.0, FRAC_PI_4));
-        assert!(!in_sector(p, 0.0, Vec2::new(1.001, 0.0), 1.0, FRAC_PI_4));
-        let edge = unit(FRAC_PI_4) * 0.9;
-        assert!(in_sector(p, 0.0, edge, 1.0, FRAC_PI_4));
+    fn wrappers_are_the_sdk_rules_on_glam_vectors() {
+        let params = Params::default();
+        let p = Vec2::new(10.0, 10.0);
+        // Sector: inclusive radius and edge, coincident target inside.
+        assert!(in_sector(p, 0.0, p + Vec2::new(1.0, 0.0), 1.0, FRAC_PI_4));
         assert!(!in_sector(
             p,
             0.0,
-            unit(FRAC_PI_4 + 0.01) * 0.9,
+            p + Vec2::new(1.001, 0.0),
             1.0,
             FRAC_PI_4
         ));
-        assert!(!in_sector(p, 0.0, Vec2::new(-0.5, 0.0), 1.0, FRAC_PI_4));
-        assert!(in_sector(p, 2.0, p, 1.0, FRAC_PI_4));
-    }
-
-    #[test]
-    fn window_is_centred_and_inclusive() {
-        let c = Vec2::new(10.0, 10.0);
-        assert!(in_window(c, Vec2::new(12.5, 7.5), 5.0, 5.0));
-        assert!(!in_window(c, Vec2::new(12.51, 10.0), 5.0, 5.0));
-        assert!(!in_window(c, Vec2::new(10.0, 12.6), 5.0, 5.0));
-    }
-
-    #[test]
-    fn wrap_angle_stays_in_range() {
-        for a in [-10.0f32, -PI, -1.0, 0.0, 3.0, PI, 7.0, 100.0] {
-            let w = wrap_angle(a);
-            assert!((-PI..=PI).contains(&w), "{a} -> {w}");
-            assert!((unit(w) - unit(a)).length() < 1e-4);
-        }
-    }
-
-    #[test]
-    fn segment_box_test_touching_blocks() {
-        let b = Aabb {
-            min: Vec2::new(1.0, 1.0),
-            max: Vec2::new(2.0, 2.0),
-        };
-        assert!(b.hits_segment(Vec2::new(0.0, 1.5), Vec2::new(3.0, 1.5)));
-        assert!(b.hits_segment(Vec2::new(0.0, 2.0), Vec2::new(3.0, 2.0)));
-        assert!(!b.hits_segment(Vec2::new(0.0, 2.01), Vec2::new(3.0, 2.01)));
-        assert!(!b.hits_segment(Vec2::new(0.0, 0.0), Vec2::new(0.9, 0.9)));
-        assert!(b.hits_segment(Vec2::new(0.0, 0.0), Vec2::new(3.0, 3.0)));
-        assert!(!line_of_sight(
-            Vec2::new(0.0, 0.0),
-            Vec2::new(3.0, 3.0),
-            &[b]
+        assert!(in_sector(p, 0.0, p + unit(FRAC_PI_4) * 0.9, 1.0, FRAC_PI_4));
+        assert!(!in_sector(
+            p,
+            0.0,
+            p + unit(FRAC_PI_4 + 0.01) * 0.9,
+            1.0,
+            FRAC_PI_4
         ));
+        assert!(in_sector(p, 2.0, p, 1.0, FRAC_PI_4));
+        // Window: centred, borders inclusive.
+        assert!(in_window(p, Vec2::new(12.5, 7.5), &params));
+        assert!(!in_window(p, Vec2::new(12.51, 10.0), &params));
+        // Line of sight and grown boxes: touching blocks.
+        let b = Rect {
+            min: Vec2f::new(1.0, 1.0),
+            max: Vec2f::new(2.0, 2.0),
+        };
+        assert!(segment_touches(
+            Vec2::new(0.0, 2.0),
+            Vec2::new(3.0, 2.0),
+            &b
+        ));
+        assert!(!segment_touches(
+            Vec2::new(0.0, 2.01),
+            Vec2::new(3.0, 2.01),
+            &b
+        ));
+        assert!(segment_touches(
+            Vec2::new(0.0, 2.01),
+            Vec2::new(3.0, 2.01),
+            &inflate(&b, 0.02)
+        ));
+        assert!(!line_of_sight(Vec2::ZERO, Vec2::new(3.0, 3.0), &[b]));
         assert!(line_of_sight(
             Vec2::new(0.0, 3.0),
             Vec2::new(3.0, 3.0),
             &[b]
         ));
+        assert!(rect_contains(&inflate(&b, 0.5), Vec2::new(0.5, 2.5)));
+        // The toolkit's wrap reduces every angle: π becomes −π (the arena keeps π).
+        assert_eq!(wrap_angle(PI), -PI);
+        assert_eq!(plugins_sdk::wrap_angle(PI), PI);
+        for a in [-10.0f32, -1.0, 3.0, 7.0, 100.0] {
+            assert!((unit(wrap_angle(a)) - unit(a)).length() < 1e-4);
+        }
     }
 
     #[test]

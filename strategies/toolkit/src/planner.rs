@@ -9,9 +9,9 @@
 //! step that would touch an obstacle.
 
 use glam::Vec2;
-use plugins_sdk::{MapInfo, Params};
+use plugins_sdk::{MapInfo, Params, Rect};
 
-use crate::geometry::{Aabb, heading_of, unit};
+use crate::geometry::{heading_of, inflate, rect_contains, segment_touches, to_sdk, unit};
 
 /// Extra clearance beyond the body radius kept from obstacles while planning, m: with it the
 /// centre stays farther than ρ2 + ρ3 from every covering circle (no collision event).
@@ -28,11 +28,11 @@ const FALLBACK_MARGIN: f32 = 0.03;
 #[derive(Clone, Debug)]
 pub struct Planner {
     /// Rectangles grown by body radius + margin (planning clearance).
-    soft: Vec<Aabb>,
+    soft: Vec<Rect>,
     /// Rectangles grown by the body radius plus a hair (where the arena would cut a move).
-    hard: Vec<Aabb>,
+    hard: Vec<Rect>,
     /// The raw rectangles (line of sight).
-    raw: Vec<Aabb>,
+    raw: Vec<Rect>,
     /// Visibility-graph nodes (corners of the soft rectangles that are free).
     nodes: Vec<Vec2>,
     /// Node-to-node distances, `f32::INFINITY` where not visible; row-major `nodes.len()²`.
@@ -58,10 +58,10 @@ impl Planner {
 
     /// A planner keeping `body + margin` from obstacles and walls.
     pub fn with_margin(map: &MapInfo, body: f32, margin: f32) -> Planner {
-        let raw: Vec<Aabb> = map.rects.iter().map(Aabb::of).collect();
+        let raw: Vec<Rect> = map.rects.to_vec();
         let clear = body + margin;
-        let soft: Vec<Aabb> = raw.iter().map(|r| r.inflate(clear)).collect();
-        let hard: Vec<Aabb> = raw.iter().map(|r| r.inflate(body + 0.005)).collect();
+        let soft: Vec<Rect> = raw.iter().map(|r| inflate(r, clear)).collect();
+        let hard: Vec<Rect> = raw.iter().map(|r| inflate(r, body + 0.005)).collect();
         let size = Vec2::new(map.width, map.height);
         let (lo, hi) = (Vec2::splat(clear), size - Vec2::splat(clear));
         let (hard_lo, hard_hi) = (Vec2::splat(body + 0.005), size - Vec2::splat(body + 0.005));
@@ -87,7 +87,7 @@ impl Planner {
                 Vec2::new(r.min.x - o, r.max.y + o),
                 Vec2::new(r.max.x + o, r.max.y + o),
             ] {
-                if p.in_bounds(c) && !p.soft.iter().any(|s| s.contains(c)) {
+                if p.in_bounds(c) && !p.soft.iter().any(|s| rect_contains(s, c)) {
                     nodes.push(c);
                 }
             }
@@ -112,7 +112,7 @@ impl Planner {
     }
 
     /// The raw obstacle rectangles (for line-of-sight tests).
-    pub fn rects(&self) -> &[Aabb] {
+    pub fn rects(&self) -> &[Rect] {
         &self.raw
     }
 
@@ -127,7 +127,7 @@ impl Planner {
 
     /// Whether a centre at `p` keeps the planning clearance from every obstacle and wall.
     pub fn is_free(&self, p: Vec2) -> bool {
-        self.in_bounds(p) && !self.soft.iter().any(|s| s.contains(p))
+        self.in_bounds(p) && !self.soft.iter().any(|s| rect_contains(s, p))
     }
 
     /// Whether a centre at `p` is where the arena lets a body be (no contact).
@@ -136,7 +136,7 @@ impl Planner {
             && p.y >= self.hard_lo.y
             && p.x <= self.hard_hi.x
             && p.y <= self.hard_hi.y
-            && !self.hard.iter().any(|s| s.contains(p))
+            && !self.hard.iter().any(|s| rect_contains(s, p))
     }
 
     /// Whether a straight move from `a` to `b` would not be cut by the arena (no contact with a
@@ -148,7 +148,7 @@ impl Planner {
                 && p.x <= self.hard_hi.x
                 && p.y <= self.hard_hi.y
         };
-        inside(b) && !self.hard.iter().any(|h| h.hits_segment(a, b))
+        inside(b) && !self.hard.iter().any(|h| segment_touches(a, b, h))
     }
 
     /// Where a straight move from `a` toward `b` ends in the arena: cut at the first contact of
@@ -160,7 +160,10 @@ impl Planner {
                 && p.y >= self.hard_lo.y
                 && p.x <= self.hard_hi.x
                 && p.y <= self.hard_hi.y
-                && self.raw.iter().all(|r| r.distance(p) >= self.body)
+                && self
+                    .raw
+                    .iter()
+                    .all(|r| r.distance_to(to_sdk(p)) >= self.body)
         };
         let n = ((a.distance(b) / 0.01).ceil() as usize).max(1);
         let mut last = a;
@@ -179,10 +182,10 @@ impl Planner {
     /// drifted into a margin can still leave it.
     pub fn segment_clear(&self, a: Vec2, b: Vec2) -> bool {
         self.soft.iter().zip(&self.hard).all(|(s, h)| {
-            if s.contains(a) {
-                !h.hits_segment(a, b)
+            if rect_contains(s, a) {
+                !segment_touches(a, b, h)
             } else {
-                !s.hits_segment(a, b)
+                !segment_touches(a, b, s)
             }
         })
     }
@@ -191,7 +194,7 @@ impl Planner {
     pub fn nearest_free(&self, p: Vec2) -> Vec2 {
         let mut q = p.clamp(self.lo, self.hi);
         for _ in 0..4 {
-            let Some(s) = self.soft.iter().find(|s| s.contains(q)) else {
+            let Some(s) = self.soft.iter().find(|s| rect_contains(s, q)) else {
                 return q;
             };
             // Push out through the nearest side.
@@ -397,10 +400,10 @@ mod tests {
         let params = Params::default();
         let p = Planner::new(m, &params);
         let step = params.max_speed * params.dt;
-        let grown: Vec<Aabb> = m
+        let grown: Vec<Rect> = m
             .rects
             .iter()
-            .map(|r| Aabb::of(r).inflate(params.body_radius))
+            .map(|r| inflate(r, params.body_radius))
             .collect();
         let mut pos = start;
         for t in 0..limit {
@@ -410,7 +413,7 @@ mod tests {
             let (h, s) = p.steer(pos, goal, step, 0.0);
             assert!(h.is_finite() && s.is_finite());
             let next = pos + unit(h) * s;
-            let blocked = grown.iter().any(|g| g.hits_segment(pos, next))
+            let blocked = grown.iter().any(|g| segment_touches(pos, next, g))
                 || next.x < params.body_radius
                 || next.y < params.body_radius
                 || next.x > m.width - params.body_radius

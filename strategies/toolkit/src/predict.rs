@@ -9,7 +9,7 @@
 //! farther than d4 from every centre (eq. 18–19).
 
 use glam::Vec2;
-use plugins_sdk::{Circle, EnemyInfo, IntelMode, MapInfo, Params, TeamView};
+use plugins_sdk::{Circle, EnemyInfo, IntelMode, MapInfo, Params, Rect, TeamView};
 
 use crate::cluster::{Clustering, ward_silhouette};
 use crate::geometry::{in_window, line_of_sight, to_glam};
@@ -66,7 +66,7 @@ impl Tracker {
     /// `local` mode a track is dropped when an ally's window holds its last position in line of
     /// sight but the enemy is not seen there, and the oldest tracks go when more are kept than
     /// enemies live.
-    pub fn update(&mut self, view: &TeamView, params: &Params, rects: &[crate::geometry::Aabb]) {
+    pub fn update(&mut self, view: &TeamView, params: &Params, rects: &[Rect]) {
         let step = view.step;
         let observe = |e: &EnemyInfo, tracks: &mut Vec<Track>| {
             let pos = to_glam(e.pos);
@@ -118,8 +118,7 @@ impl Tracker {
                     t.seen == step
                         || !view.agents.iter().any(|a| {
                             let me = to_glam(a.me.pos);
-                            in_window(me, t.pos, params.window_length, params.window_width)
-                                && line_of_sight(me, t.pos, rects)
+                            in_window(me, t.pos, params) && line_of_sight(me, t.pos, rects)
                         })
                 });
                 let alive = view.enemies_alive as usize;
