@@ -1,34 +1,26 @@
 //! The HRL cross-trainer: the reward assembly of HRL and HRL/FB, and a short seeded run is
 //! reproducible, writes what it promises and resumes.
 
-use arena_train::drl::opponent;
 use arena_train::hrl::{HrlTrainConfig, SECTOR_EXPOSURE, sector_reward, train, upper_reward};
 use learning::hrl::{LOWER_DIM, UPPER_DIM};
 use learning::store::{Manifest, manifest_path};
 
+use crate::common::named;
+
 fn short(dir: &std::path::Path, seed: u64) -> HrlTrainConfig {
     let mut cfg = HrlTrainConfig::new(3, dir.join("v3"));
-    cfg.episodes = 2;
-    cfg.instances = 2;
-    cfg.eval_instances = 1;
-    cfg.eval_every = 1;
-    cfg.checkpoint_every = 1;
-    cfg.seed = seed;
-    cfg.update_every = 4;
+    cfg.run.episodes = 2;
+    cfg.run.instances = 2;
+    cfg.run.eval_instances = 1;
+    cfg.run.eval_every = 1;
+    cfg.run.checkpoint_every = 1;
+    cfg.run.seed = seed;
+    cfg.run.update_every = 4;
     cfg.maddpg.warmup = 50;
     cfg.dqn.warmup = 10;
-    cfg.params.max_steps = 100;
+    cfg.run.params.max_steps = 100;
     cfg.opponent_names = vec!["rush".into()];
     cfg
-}
-
-fn named(name: &str) -> arena_host::game::Entrant {
-    opponent(
-        &arena_host::plugin::PluginHost::default(),
-        name,
-        String::new(),
-    )
-    .expect("opponent")
 }
 
 #[test]
@@ -65,8 +57,8 @@ fn facing(heading: f32, enemy_x: f32, enemy_heading: f32) -> plugins_sdk::AgentV
 fn a_step_budget_stops_the_run_before_its_episodes() {
     let dir = tempfile::tempdir().expect("dir");
     let mut cfg = short(dir.path(), 5);
-    cfg.episodes = 50;
-    cfg.eval_every = 0;
+    cfg.run.episodes = 50;
+    cfg.run.eval_every = 0;
     cfg.max_env_steps = Some(150);
     let r = train(&cfg, &[named("rush")]).expect("train");
     // Episodes last at most 100 steps: the run stops in the episode that crosses 150.
@@ -138,14 +130,14 @@ fn seeded_cross_training_is_deterministic_writes_its_outputs_and_resumes() {
     );
     let mut fb = short(b.path(), 5);
     fb.feedback = false;
-    fb.out = b.path().join("fb");
+    fb.run.out = b.path().join("fb");
     train(&fb, &[named("rush")]).expect("train fb");
     let m = Manifest::read(&manifest_path(&fb.upper_path())).expect("manifest");
     assert_eq!(m.algorithm, "hrl-fb");
 
     let mut more = short(a.path(), 5);
-    more.episodes = 3;
-    more.resume = true;
+    more.run.episodes = 3;
+    more.run.resume = true;
     let rr = train(&more, &[named("rush")]).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.lower_updates > ra.lower_updates);
     assert_eq!(rr.curve.len(), 3);
@@ -164,17 +156,17 @@ fn short_cross_training_beats_its_untrained_start() {
     use arena_train::hrl::{evaluate, evaluate_approach, learners, load_learners};
     let dir = tempfile::tempdir().expect("dir");
     let mut cfg = HrlTrainConfig::new(1, dir.path().join("tiny"));
-    cfg.params.max_steps = 100;
-    cfg.params.obstacles_min = 0;
-    cfg.params.obstacles_max = 0;
-    cfg.episodes = 30;
-    cfg.instances = 4;
-    cfg.eval_instances = 1;
-    cfg.eval_every = 0;
-    cfg.checkpoint_every = 0;
-    cfg.keep_best = false;
-    cfg.seed = 3;
-    cfg.update_every = 1;
+    cfg.run.params.max_steps = 100;
+    cfg.run.params.obstacles_min = 0;
+    cfg.run.params.obstacles_max = 0;
+    cfg.run.episodes = 30;
+    cfg.run.instances = 4;
+    cfg.run.eval_instances = 1;
+    cfg.run.eval_every = 0;
+    cfg.run.checkpoint_every = 0;
+    cfg.run.keep_best = false;
+    cfg.run.seed = 3;
+    cfg.run.update_every = 1;
     cfg.shaping = 2.0;
     cfg.maddpg.warmup = 100;
     cfg.maddpg.noise_decay_steps = 3_000;
@@ -182,13 +174,13 @@ fn short_cross_training_beats_its_untrained_start() {
     cfg.dqn.epsilon_decay_steps = 300;
     cfg.opponent_names = vec!["idle".into()];
     let opp = [named("idle")];
-    let (n, params) = (cfg.scale, cfg.params);
+    let (n, params) = (cfg.run.scale, cfg.run.params);
 
     let mut before = learners(&cfg);
     let a0 = evaluate_approach(&mut before, n, params, &opp, 4).expect("evaluate");
     let (_, r0, _) = evaluate(&mut before, n, params, &opp, 4).expect("evaluate");
     train(&cfg, &opp).expect("train");
-    let mut after = load_learners(&cfg, &cfg.out).expect("trained networks");
+    let mut after = load_learners(&cfg, &cfg.run.out).expect("trained networks");
     let a1 = evaluate_approach(&mut after, n, params, &opp, 4).expect("evaluate");
     let (_, r1, _) = evaluate(&mut after, n, params, &opp, 4).expect("evaluate");
 

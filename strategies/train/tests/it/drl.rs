@@ -1,30 +1,27 @@
 //! The DRL trainer: a short seeded run is reproducible, writes what it promises, and resumes.
 
-use arena_train::drl::{TrainConfig, opponent, train};
+use arena_train::drl::{TrainConfig, train};
 use learning::store::{Manifest, load_weights, manifest_path};
+
+use crate::common::named;
 
 fn short(dir: &std::path::Path, seed: u64) -> TrainConfig {
     let mut cfg = TrainConfig::new(3, dir.join("v3.safetensors"));
-    cfg.episodes = 2;
-    cfg.instances = 2;
-    cfg.eval_instances = 1;
-    cfg.eval_every = 1;
-    cfg.checkpoint_every = 1;
-    cfg.seed = seed;
-    cfg.update_every = 4;
+    cfg.run.episodes = 2;
+    cfg.run.instances = 2;
+    cfg.run.eval_instances = 1;
+    cfg.run.eval_every = 1;
+    cfg.run.checkpoint_every = 1;
+    cfg.run.seed = seed;
+    cfg.run.update_every = 4;
     cfg.maddpg.warmup = 50;
-    cfg.params.max_steps = 120;
+    cfg.run.params.max_steps = 120;
     cfg.opponent_name = "rush".into();
     cfg
 }
 
 fn rush() -> arena_host::game::Entrant {
-    opponent(
-        &arena_host::plugin::PluginHost::default(),
-        "rush",
-        String::new(),
-    )
-    .expect("rush")
+    named("rush")
 }
 
 #[test]
@@ -57,7 +54,7 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
 
     // Outputs: weights + manifest that load back, the curve with one row per evaluation.
     let cfg = short(a.path(), 5);
-    let m = Manifest::read(&manifest_path(&cfg.out)).expect("manifest");
+    let m = Manifest::read(&manifest_path(&cfg.run.out)).expect("manifest");
     m.check_layout().expect("layout");
     assert_eq!((m.scale, m.opponent.as_str()), (3, "rush"));
     assert!(
@@ -65,7 +62,7 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
         "the best validation point is episode 1 or 2"
     );
     let net = load_weights(
-        &cfg.out,
+        &cfg.run.out,
         m.input_dim,
         &m.hidden,
         m.output_dim,
@@ -79,8 +76,8 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
 
     // Resume: one more episode from the checkpoint continues the counters.
     let mut more = short(a.path(), 5);
-    more.episodes = 3;
-    more.resume = true;
+    more.run.episodes = 3;
+    more.run.resume = true;
     let rr = train(&more, rush()).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.updates > ra.updates);
     assert_eq!(rr.curve.len(), 3);
@@ -131,12 +128,12 @@ fn a_mix_validates_against_each_opponent_and_records_the_mix() {
         ["rush", "idle"]
     );
     let mut cfg = short(dir.path(), 5);
-    cfg.episodes = 4;
-    cfg.eval_every = 2;
+    cfg.run.episodes = 4;
+    cfg.run.eval_every = 2;
     cfg.opponent_name = "rush,idle".into();
     let r = train_mix(&cfg, &mix).expect("train");
     assert_eq!(r.curve.len(), 2);
-    let m = Manifest::read(&manifest_path(&cfg.out)).expect("manifest");
+    let m = Manifest::read(&manifest_path(&cfg.run.out)).expect("manifest");
     assert_eq!(m.opponent, "rush,idle");
     let curve = std::fs::read_to_string(cfg.curve_path()).expect("curve");
     let mut lines = curve.lines();
