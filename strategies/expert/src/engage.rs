@@ -248,7 +248,8 @@ pub fn engage(s: &Situation<'_>) -> Engagement {
     consider(face, 0.0);
     for k in 0..HEADINGS {
         let h = face + std::f32::consts::TAU * k as f32 / HEADINGS as f32;
-        let h = toolkit::geometry::wrap_angle(h);
+        // reduce_angle (not wrap_angle): the recorded matches depend on its rounding.
+        let h = plugins_sdk::rules::reduce_angle(h);
         consider(h, max_step);
         consider(h, 0.5 * max_step);
     }

@@ -2,8 +2,9 @@
 
 use glam::Vec2;
 use plugins_sdk::Params;
+use plugins_sdk::rules::reduce_angle;
 use toolkit::{
-    geometry::{heading_of, unit, wrap_angle},
+    geometry::{heading_of, unit},
     planner::Planner,
     threat::{EnemyModel, RANGE_MARGIN},
 };
@@ -190,7 +191,7 @@ pub fn fitness(scene: &Scene<'_>, w: &Weights, speed: f32, heading: f32) -> f32 
         .iter()
         .filter(|a| a.distance_squared(next) < (2.0 * p.body_radius).powi(2))
         .count() as f32;
-    let off = wrap_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
+    let off = reduce_angle(heading_of(next - scene.target, 0.0) - scene.target_heading).abs();
     let flank = (1.0 - off.cos()) * 0.5;
     benefit + volley
         - w.threat * threat

@@ -266,7 +266,9 @@ impl Heuristic {
             ss *= ev.anneal;
         }
         let (speed, heading, _) = self.pop[0];
-        let heading = toolkit::geometry::wrap_angle(heading);
+        // reduce_angle, not wrap_angle: it rounds in-range headings too, and the recorded
+        // matches (tests/golden) were played with that rounding.
+        let heading = plugins_sdk::rules::reduce_angle(heading);
         let next = me + unit(heading) * speed * dt;
         let task = if next.distance(nearest) > me.distance(nearest) + 0.5 * max_step
             && advantage(nearest, closest.heading, me) > 0.0

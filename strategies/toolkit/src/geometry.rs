@@ -33,14 +33,6 @@ pub fn heading_of(d: Vec2, fallback: f32) -> f32 {
     }
 }
 
-/// `a` reduced to [−π, π] by `(a + π) mod 2π − π`, also when it already is in range:
-/// [`plugins_sdk::rules::reduce_angle`]. This is *not* the arena's wrap of a command
-/// ([`plugins_sdk::wrap_angle`], which keeps [−π, π] as it is): it maps π to −π and rounds
-/// in-range angles by up to 2.4e-7 rad. The expert and heuristic strategies wrap their
-/// candidate headings with it and their recorded matches (the golden test) depend on that
-/// rounding; new code should use [`plugins_sdk::wrap_angle`].
-pub use plugins_sdk::rules::reduce_angle as wrap_angle;
-
 /// The paper's advantage `Adv = cos θ` of an agent at `pos` facing `heading` over a target at
 /// `target`: θ is the angle between the heading and the line to the target (SPEC §2: the heading
 /// stands in for the velocity). A target at the agent's own position gives 1.
@@ -176,10 +168,10 @@ mod tests {
         ));
         assert!(rect_contains(&inflate(&b, 0.5), Vec2::new(0.5, 2.5)));
         // The toolkit's wrap reduces every angle: π becomes −π (the arena keeps π).
-        assert_eq!(wrap_angle(PI), -PI);
+        assert_eq!(plugins_sdk::rules::reduce_angle(PI), -PI);
         assert_eq!(plugins_sdk::wrap_angle(PI), PI);
         for a in [-10.0f32, -1.0, 3.0, 7.0, 100.0] {
-            assert!((unit(wrap_angle(a)) - unit(a)).length() < 1e-4);
+            assert!((unit(plugins_sdk::rules::reduce_angle(a)) - unit(a)).length() < 1e-4);
         }
     }
 
