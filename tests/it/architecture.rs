@@ -24,10 +24,20 @@ fn from_cargo() -> Crates {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let out = Command::new(cargo)
         .current_dir(&root)
-        .args(["metadata", "--no-deps", "--format-version", "1", "--offline"])
+        .args([
+            "metadata",
+            "--no-deps",
+            "--format-version",
+            "1",
+            "--offline",
+        ])
         .output()
         .expect("cargo metadata runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let meta: serde_json::Value = serde_json::from_slice(&out.stdout).expect("metadata is JSON");
     let packages = meta["packages"].as_array().expect("packages");
     let names: BTreeSet<String> = packages
@@ -151,7 +161,11 @@ fn the_world_crate_builds_without_cli_reports_or_threads() {
         ])
         .output()
         .expect("cargo tree runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let tree = String::from_utf8_lossy(&out.stdout);
     let names: BTreeSet<&str> = tree
         .lines()
@@ -163,5 +177,8 @@ fn the_world_crate_builds_without_cli_reports_or_threads() {
         .copied()
         .filter(|n| names.contains(n))
         .collect();
-    assert!(found.is_empty(), "arena-world depends on {found:?}:\n{tree}");
+    assert!(
+        found.is_empty(),
+        "arena-world depends on {found:?}:\n{tree}"
+    );
 }

@@ -1,4 +1,4 @@
-//! `arena::conformance` (what `arena check-plugin` runs) on real plugin libraries: the baselines
+//! `arena_host::conformance` (what `arena check-plugin` runs) on real plugin libraries: the baselines
 //! pass, and the test-only `faulty` plugin fails with the fault named, whatever it does wrong.
 
 use std::sync::Arc;

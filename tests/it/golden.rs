@@ -51,7 +51,12 @@ fn play(name: &str) -> (Vec<String>, BTreeMap<String, Vec<String>>) {
 /// The header and the rows of a CSV text, timing columns dropped, keyed by `match_id`.
 fn records(text: &str) -> (Vec<String>, BTreeMap<String, Vec<String>>) {
     let mut r = csv::Reader::from_reader(text.as_bytes());
-    let header: Vec<String> = r.headers().expect("header").iter().map(str::to_owned).collect();
+    let header: Vec<String> = r
+        .headers()
+        .expect("header")
+        .iter()
+        .map(str::to_owned)
+        .collect();
     let keep: Vec<usize> = (0..header.len())
         .filter(|&i| !TIMING_COLUMNS.contains(&header[i].as_str()))
         .collect();
@@ -107,7 +112,12 @@ fn check(name: &str) {
         "{} of {} golden rows of {name} differ:\n{}",
         diffs.len(),
         want.len(),
-        diffs.iter().take(20).cloned().collect::<Vec<_>>().join("\n")
+        diffs
+            .iter()
+            .take(20)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join("\n")
     );
     assert!(want.len() >= 80, "the golden file {name} is too small");
 }

@@ -1,4 +1,4 @@
-//! `arena check-plugin`: the conformance run of one plugin (see `arena::conformance`), printed as
+//! `arena check-plugin`: the conformance run of one plugin (see `arena_host::conformance`), printed as
 //! a pass/fail table or as JSON; exit code 0 when nothing failed, 1 otherwise.
 
 use std::{path::PathBuf, process::ExitCode, sync::Arc};
