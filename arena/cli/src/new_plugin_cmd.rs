@@ -2,6 +2,7 @@
 //! Swarm Arena checkout. The templates are the files under `arena/cli/templates/plugin/`, embedded
 //! in the binary; the crate depends on the SDK of this checkout by absolute path.
 
+use crate::commands::outln;
 use std::{
     collections::BTreeMap,
     path::{Path, PathBuf},
@@ -294,7 +295,7 @@ pub fn run(args: NewPluginArgs) -> Result<ExitCode> {
         };
     let file = arena_host::plugin::file_name(&args.name);
     let arena = &names.arena;
-    println!(
+    outln!(
         "Created the plugin `{}` in {} (crate strategy-{}, type {}), depending on plugins-sdk at {}{}.",
         args.name,
         dir.display(),
@@ -306,24 +307,24 @@ pub fn run(args: NewPluginArgs) -> Result<ExitCode> {
         } else {
             ""
         }
-    );
-    println!();
-    println!("Next steps:");
-    println!("  cd {}", dir.display());
-    println!("  cargo test              # drives the strategy in-process (tests/strategy.rs)");
-    println!("  cargo build --release   # writes target/release/{file}");
-    println!("  {arena} check-plugin target/release/{file}");
-    println!("  {arena} match --blue target/release/{file} --red rush --scale 5 --seed 7");
-    println!("  # or by name, with its directory in the search path:");
-    println!(
+    )?;
+    outln!()?;
+    outln!("Next steps:")?;
+    outln!("  cd {}", dir.display())?;
+    outln!("  cargo test              # drives the strategy in-process (tests/strategy.rs)")?;
+    outln!("  cargo build --release   # writes target/release/{file}")?;
+    outln!("  {arena} check-plugin target/release/{file}")?;
+    outln!("  {arena} match --blue target/release/{file} --red rush --scale 5 --seed 7")?;
+    outln!("  # or by name, with its directory in the search path:")?;
+    outln!(
         "  {arena} --plugin-dir target/release match --blue {} --red rush",
         args.name
-    );
-    println!();
-    println!(
+    )?;
+    outln!()?;
+    outln!(
         "The strategy is in src/lib.rs; the guide is {}",
         names.guide
-    );
+    )?;
     Ok(ExitCode::SUCCESS)
 }
 

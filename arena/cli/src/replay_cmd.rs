@@ -1,6 +1,7 @@
 //! `arena replay`: turn a replay file into a self-contained HTML viewer, or into PNG/SVG
 //! snapshots of chosen steps.
 
+use crate::commands::outln;
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result, bail};
@@ -87,7 +88,7 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
         let page = viewer::viewer_html(&replay, &title).context("encoding the replay")?;
         std::fs::write(&out, page)
             .with_context(|| format!("cannot write the viewer to {}", out.display()))?;
-        println!("viewer written to {}", out.display());
+        outln!("viewer written to {}", out.display())?;
     }
     if let Some(list) = &args.frames {
         let steps = parse_steps(list, last)?;
@@ -99,7 +100,7 @@ pub fn run(args: ReplayArgs) -> Result<ExitCode> {
             Format::Svg => SnapshotFormat::Svg,
         };
         for path in viewer::write_snapshots(&replay, &steps, format, layers, &args.out_dir)? {
-            println!("snapshot written to {}", path.display());
+            outln!("snapshot written to {}", path.display())?;
         }
     }
     Ok(ExitCode::SUCCESS)

@@ -2,6 +2,7 @@
 //! `arena tournament`), optionally with other SPRT hypotheses, and with `--html` the
 //! self-contained `report.html` with replay viewers of chosen matches.
 
+use crate::commands::outln;
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Result, bail};
@@ -100,15 +101,16 @@ fn embed(reruns: rerun::Reruns) -> ReplaySection {
     section
 }
 
-fn print_summary(s: &ReportSummary) {
-    println!(
+fn print_summary(s: &ReportSummary) -> Result<()> {
+    outln!(
         "report of {} of {} matches: {} ({} tables, {} plots)",
         s.matches,
         s.matches_total,
         s.report.display(),
         s.tables.len(),
         s.plots.len()
-    );
+    )?;
+    Ok(())
 }
 
 pub fn run(host: &PluginHost, args: ReportArgs) -> Result<ExitCode> {
@@ -136,10 +138,10 @@ pub fn run(host: &PluginHost, args: ReportArgs) -> Result<ExitCode> {
         },
     };
     let s = reports::write_report_with(&args.dir, &opts)?;
-    print_summary(&s);
+    print_summary(&s)?;
     if args.html {
         let (path, n) = write_html(host, &args.dir, &opts, args.max_replays)?;
-        println!("html report with {n} replay viewer(s): {}", path.display());
+        outln!("html report with {n} replay viewer(s): {}", path.display())?;
         // Exit at once: a strategy thread abandoned by the watchdog during a re-played hang
         // must not keep the process alive.
         std::process::exit(0)

@@ -2,6 +2,7 @@
 //! from finished tournament directories, into `docs/results.md` (between markers, the rest of
 //! the page is kept).
 
+use crate::commands::outln;
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result, bail};
@@ -41,6 +42,6 @@ pub fn run(a: ResultsArgs) -> Result<ExitCode> {
         fig4: a.fig4,
     };
     write(&inputs, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
-    println!("wrote {}", a.out.display());
+    outln!("wrote {}", a.out.display())?;
     Ok(ExitCode::SUCCESS)
 }
