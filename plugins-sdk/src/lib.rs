@@ -150,7 +150,7 @@ pub use ffi::{
 };
 pub use geometry::{Circle, Rect, Vec2f};
 pub use outcome::{EndReason, FaultKind, Winner};
-pub use params::{IntelMode, Params};
+pub use params::{FireOrder, FireRule, IntelMode, Params};
 pub use rules::{
     in_attack_sector, in_sector, in_window, line_of_sight, segment_touches_rect, wrap_angle,
 };

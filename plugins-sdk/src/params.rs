@@ -15,6 +15,34 @@ pub enum IntelMode {
     Local,
 }
 
+/// Which agents fire (SPEC §4; docs/rules.md, "The authors' rules").
+#[repr(u8)]
+#[derive(StableAbi, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum FireRule {
+    /// Every living agent fires at the nearest enemy in its sector and line of sight: SPEC's rule.
+    #[default]
+    Auto,
+    /// Only agents whose declared task this step is chase fire (same target choice as `Auto`):
+    /// the rule of the paper's authors' code.
+    ChaseOnly,
+}
+
+/// In what order the shots of a step resolve (SPEC §4; docs/rules.md, "The authors' rules").
+#[repr(u8)]
+#[derive(StableAbi, Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "kebab-case"))]
+pub enum FireOrder {
+    /// All shots resolve at once, so two agents can eliminate each other: SPEC's rule.
+    #[default]
+    Simultaneous,
+    /// Blue's shots resolve first; a red agent they eliminate does not fire that step: the
+    /// order of the paper's authors' code.
+    BlueFirst,
+}
+
 /// Every number of SPEC.md as a configuration value. Units: metres, seconds, radians.
 ///
 /// The defaults are SPEC's; the arena loads overrides from TOML (any subset of fields) and
@@ -76,6 +104,10 @@ pub struct Params {
     pub attack_angle: f32,
     /// Probability ε that a shot hits (and eliminates). SPEC §4: 0.5.
     pub hit_probability: f32,
+    /// Which agents fire. SPEC §4: every agent (`auto`).
+    pub fire: FireRule,
+    /// In what order a step's shots resolve. SPEC §4: simultaneously.
+    pub fire_order: FireOrder,
     /// Step limit T of a match. SPEC §4: 300.
     pub max_steps: u32,
     /// Subtask length h in steps (reward windows). SPEC §5 (ours): 5.
@@ -120,6 +152,8 @@ impl Default for Params {
             attack_radius: 1.0,
             attack_angle: core::f32::consts::FRAC_PI_2,
             hit_probability: 0.5,
+            fire: FireRule::Auto,
+            fire_order: FireOrder::Simultaneous,
             max_steps: 300,
             subtask_steps: 5,
             avoidance_weight: 0.5,

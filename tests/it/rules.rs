@@ -1,6 +1,7 @@
 //! SPEC rules on hand-built scenarios: line of sight blocks perception but not communication,
 //! attack sectors, hit rate ≈ ε (a statistical bound that can fail), simultaneous kills, the
-//! outcome rules and the Re. accounting.
+//! outcome rules, the Re. accounting, and the authors' fire rules (`fire = "chase-only"`,
+//! `fire_order = "blue-first"`).
 
 use arena_world::{
     Params, Scenario, StepEvents, World,
@@ -8,7 +9,7 @@ use arena_world::{
     scenario::{Spawn, covering_circles},
 };
 use glam::Vec2;
-use plugins_sdk::{Command, Rect, Side, Task, TeamView, Vec2f};
+use plugins_sdk::{Command, FireOrder, FireRule, Rect, Side, Task, TeamView, Vec2f};
 
 /// A scenario with the given obstacles and spawns (position, heading).
 fn scenario(
@@ -311,4 +312,111 @@ fn re_accounts_declared_subgoals_and_collisions() {
     world.step([&b, &r], &mut ev);
     assert_eq!(ev.collisions, vec![(Side::Blue, 0)]);
     assert_eq!(world.collisions, [1, 0]);
+}
+
+/// Every living agent of `side` stands still declaring `task`.
+fn stand_declaring(world: &World, side: Side, task: Task) -> Vec<Command> {
+    stand(world, side)
+        .into_iter()
+        .map(|c| Command { task, ..c })
+        .collect()
+}
+
+/// Blue at (10, 10) facing east and red 0.5 m east of it facing west: each is in the other's
+/// sector and sight.
+fn face_to_face(params: Params) -> World {
+    let sc = scenario(
+        12,
+        vec![],
+        &[(10.0, 10.0, 0.0)],
+        &[(10.5, 10.0, std::f32::consts::PI)],
+    );
+    World::from_scenario(sc, params)
+}
+
+#[test]
+fn chase_only_fire_needs_a_declared_chase() {
+    let mut params = Params::default();
+    params.hit_probability = 1.0;
+    params.fire = FireRule::ChaseOnly;
+    let shooters = |blue: Task, red: Task, params: Params| {
+        let mut world = face_to_face(params);
+        let mut ev = StepEvents::default();
+        let b = stand_declaring(&world, Side::Blue, blue);
+        let r = stand_declaring(&world, Side::Red, red);
+        world.step([&b, &r], &mut ev);
+        ev.shots
+            .iter()
+            .map(|s| (s.side, s.shooter, s.target))
+            .collect::<Vec<_>>()
+    };
+    // Searching (or escaping, supporting) next to an enemy in the sector: no shot.
+    for task in [Task::Search, Task::Escape, Task::Support] {
+        assert_eq!(shooters(task, task, params), vec![], "{task:?}");
+    }
+    // Declaring chase, the agent fires, at the nearest enemy in its sector and sight.
+    assert_eq!(
+        shooters(Task::Chase, Task::Search, params),
+        vec![(Side::Blue, 0, 0)]
+    );
+    assert_eq!(
+        shooters(Task::Search, Task::Chase, params),
+        vec![(Side::Red, 0, 0)]
+    );
+    // Under the default rule the task does not matter: both fire while searching.
+    params.fire = FireRule::Auto;
+    assert_eq!(
+        shooters(Task::Search, Task::Search, params),
+        vec![(Side::Blue, 0, 0), (Side::Red, 0, 0)]
+    );
+}
+
+#[test]
+fn blue_first_a_red_agent_killed_by_blue_does_not_fire() {
+    let mut params = Params::default();
+    params.hit_probability = 1.0;
+    let play = |params: Params| {
+        let mut world = face_to_face(params);
+        let mut ev = StepEvents::default();
+        let out = step_standing(&mut world, &mut ev).expect("a sure hit ends the match");
+        (world, ev, out)
+    };
+    // Simultaneous (default): both fire and both die.
+    let (world, ev, out) = play(params);
+    assert_eq!(ev.shots.len(), 2);
+    assert_eq!(world.eliminations, [1, 1]);
+    assert_eq!(out.winner, Winner::Draw);
+    // Blue first: blue's shot eliminates red, which does not fire; blue survives and wins.
+    params.fire_order = FireOrder::BlueFirst;
+    let (world, ev, out) = play(params);
+    assert_eq!(
+        ev.shots
+            .iter()
+            .map(|s| (s.side, s.shooter))
+            .collect::<Vec<_>>(),
+        vec![(Side::Blue, 0)]
+    );
+    assert!(ev.is_kill(0));
+    assert_eq!(ev.eliminated, vec![(Side::Red, 0)]);
+    assert_eq!(world.eliminations, [1, 0]);
+    assert!(world.agents[0][0].alive);
+    assert_eq!(
+        (out.winner, out.reason),
+        (Winner::Blue, EndReason::Elimination)
+    );
+    // r_env credits blue's kill only.
+    assert_eq!(world.rewards[0].windows.last().map(|w| w.r_env), Some(1.0));
+    assert_eq!(world.rewards[1].windows.last().map(|w| w.r_env), Some(-1.0));
+    // A red agent that blue misses still fires in the same step.
+    params.hit_probability = 0.0;
+    let mut world = face_to_face(params);
+    let mut ev = StepEvents::default();
+    assert!(step_standing(&mut world, &mut ev).is_none());
+    assert_eq!(
+        ev.shots
+            .iter()
+            .map(|s| (s.side, s.shooter))
+            .collect::<Vec<_>>(),
+        vec![(Side::Blue, 0), (Side::Red, 0)]
+    );
 }

@@ -255,6 +255,40 @@ mod tests {
     }
 
     #[test]
+    fn fire_rules_parse_and_default_to_spec() {
+        use plugins_sdk::{FireOrder, FireRule};
+        let p = Params::default();
+        assert_eq!(
+            (p.fire, p.fire_order),
+            (FireRule::Auto, FireOrder::Simultaneous)
+        );
+        let p =
+            parse_params("fire = \"chase-only\"\nfire_order = \"blue-first\"\n").expect("parses");
+        assert_eq!(
+            (p.fire, p.fire_order),
+            (FireRule::ChaseOnly, FireOrder::BlueFirst)
+        );
+        let p = parse_params("fire = \"auto\"\nfire_order = \"simultaneous\"\n").expect("parses");
+        assert_eq!(p, Params::default());
+    }
+
+    #[test]
+    fn unknown_fire_value_names_the_allowed_ones() {
+        let e = parse_params("fire = \"chase_only\"\n").expect_err("rejected");
+        let m = e.to_string();
+        assert!(
+            m.contains("fire") && m.contains("`auto`") && m.contains("`chase-only`"),
+            "{m}"
+        );
+        let e = parse_params("fire_order = \"red-first\"\n").expect_err("rejected");
+        let m = e.to_string();
+        assert!(
+            m.contains("fire_order") && m.contains("`simultaneous`") && m.contains("`blue-first`"),
+            "{m}"
+        );
+    }
+
+    #[test]
     fn out_of_range_is_named() {
         let e = parse_params("hit_probability = 1.5\n").expect_err("rejected");
         assert!(e.to_string().contains("hit_probability"), "{e}");

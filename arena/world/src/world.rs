@@ -1,8 +1,10 @@
 //! The state of a match and its step function, in SPEC order: commands → motion (§2) →
-//! collision events (§2) → simultaneous sector attacks (§4) → rewards (§5) → outcome (§4).
+//! collision events (§2) → sector attacks (§4; simultaneous unless `fire_order` says blue first)
+//! → rewards (§5) → outcome (§4).
 
 use plugins_sdk::{
-    AgentState, AgentView, AllyInfo, Command, EnemyInfo, IntelMode, Params, Side, Task, TeamView,
+    AgentState, AgentView, AllyInfo, Command, EnemyInfo, FireOrder, FireRule, IntelMode, Params,
+    Side, Task, TeamView,
 };
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -91,8 +93,9 @@ pub struct StepEvents {
 
 impl StepEvents {
     /// Whether shot `i` of [`StepEvents::shots`] eliminated its target: it hit, and no earlier
-    /// shot of this step hit the same target (shots resolve simultaneously; the first hit in
-    /// shot order is credited, SPEC §4).
+    /// shot of this step hit the same target (the first hit in shot order is credited, SPEC §4).
+    /// Shots are in blue-then-red, id order; under `fire_order = "blue-first"` a red agent
+    /// eliminated by blue's shots has no shot, so the credit is the same in both orders.
     pub fn is_kill(&self, i: usize) -> bool {
         let shot = &self.shots[i];
         shot.hit
@@ -298,12 +301,22 @@ impl World {
                 .filter(|(side, _)| *side as usize == s)
                 .count() as u64;
         }
-        // Sector attacks resolved simultaneously (§4).
+        // Sector attacks (§4): every agent or only chasers fire (`fire`); the shots resolve all
+        // at once, or blue's first so that a red agent they eliminate does not fire (`fire_order`).
         let half = 0.5 * p.attack_angle;
         let mut lost = [0u32; 2];
+        let mut resolved = 0;
         for s in 0..2 {
+            if s == 1 && p.fire_order == FireOrder::BlueFirst {
+                resolve_shots(&mut self.agents, events, resolved, &mut lost);
+                resolved = events.shots.len();
+            }
             let e = 1 - s;
-            for a in self.agents[s].iter().filter(|a| a.alive) {
+            let fires = |a: &Agent| match p.fire {
+                FireRule::Auto => true,
+                FireRule::ChaseOnly => a.task == Task::Chase,
+            };
+            for a in self.agents[s].iter().filter(|a| a.alive && fires(a)) {
                 let target = self.agents[e]
                     .iter()
                     .filter(|b| {
@@ -327,18 +340,7 @@ impl World {
                 }
             }
         }
-        for i in 0..events.shots.len() {
-            if !events.is_kill(i) {
-                continue;
-            }
-            let shot = events.shots[i];
-            let e = 1 - shot.side as usize;
-            let b = &mut self.agents[e][shot.target as usize];
-            b.alive = false;
-            b.vel = Vec2::ZERO;
-            lost[e] += 1;
-            events.eliminated.push((side_of(e), b.id));
-        }
+        resolve_shots(&mut self.agents, events, resolved, &mut lost);
         // Rewards (§5) over the agents that acted this step.
         for s in 0..2 {
             let rl: f64 = cmds[s]
@@ -472,6 +474,28 @@ impl World {
                 view.intel.sort_by_key(|x| x.id);
             }
         }
+    }
+}
+
+/// Eliminates the targets of the shots from index `from` on that are kills
+/// ([`StepEvents::is_kill`]), recording them in `events.eliminated` and `lost` (per side).
+fn resolve_shots(
+    agents: &mut [Vec<Agent>; 2],
+    events: &mut StepEvents,
+    from: usize,
+    lost: &mut [u32; 2],
+) {
+    for i in from..events.shots.len() {
+        if !events.is_kill(i) {
+            continue;
+        }
+        let shot = events.shots[i];
+        let e = 1 - shot.side as usize;
+        let b = &mut agents[e][shot.target as usize];
+        b.alive = false;
+        b.vel = Vec2::ZERO;
+        lost[e] += 1;
+        events.eliminated.push((side_of(e), b.id));
     }
 }
 
