@@ -38,42 +38,11 @@ pub const SLOT_NEAR: f32 = 3.0;
 /// Cohesion radius of the approach (as the Expert's), m.
 pub const COHESION_RADIUS: f32 = 2.5;
 
+mod evolve;
 mod fitness;
 
+pub use evolve::{Evolution, evolve, gauss};
 pub use fitness::{Scene, Weights, fitness};
-
-/// Parameters of the evolutionary search (see the README for their reasons).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Evolution {
-    /// Candidates per generation.
-    pub population: usize,
-    /// Generations per step.
-    pub generations: usize,
-    /// Survivors kept unchanged into the next generation (elitism).
-    pub elite: usize,
-    /// Initial standard deviation of the heading mutation, rad.
-    pub sigma_heading: f32,
-    /// Initial standard deviation of the speed mutation, as a fraction of max speed.
-    pub sigma_speed: f32,
-    /// Factor applied to both deviations after each generation.
-    pub anneal: f32,
-    /// An enemy within this distance (and line of sight) puts the agent in evolutionary mode, m.
-    pub reach: f32,
-}
-
-impl Default for Evolution {
-    fn default() -> Self {
-        Evolution {
-            population: 24,
-            generations: 6,
-            elite: 4,
-            sigma_heading: 0.6,
-            sigma_speed: 0.35,
-            anneal: 0.6,
-            reach: 3.0,
-        }
-    }
-}
 
 /// The Heuristic strategy of SPEC §8.
 pub struct Heuristic {
@@ -230,42 +199,17 @@ impl Heuristic {
         let vmax = self.params.max_speed;
         // Seeds: stand facing the nearest enemy, rush it, back away, keep the last heading,
         // then random moves.
-        self.pop.clear();
-        for (s, h) in [
+        let seeds = [
             (0.0, face),
             (vmax, face),
             (vmax, face + std::f32::consts::PI),
             (vmax, a.me.heading),
             (0.5 * vmax, face + 1.2),
             (0.5 * vmax, face - 1.2),
-        ] {
-            self.pop.push((s, h, 0.0));
-        }
-        while self.pop.len() < ev.population {
-            let s = self.rng.random::<f32>() * vmax;
-            let h = (self.rng.random::<f32>() * 2.0 - 1.0) * std::f32::consts::PI;
-            self.pop.push((s, h, 0.0));
-        }
-        let (mut sh, mut ss) = (ev.sigma_heading, ev.sigma_speed * vmax);
-        for g in 0..ev.generations {
-            for c in self.pop.iter_mut() {
-                c.2 = fitness(&scene, &weights, c.0, c.1);
-            }
-            self.pop.sort_by(|x, y| y.2.total_cmp(&x.2));
-            if g + 1 == ev.generations {
-                break;
-            }
-            // Children of the elite replace the rest.
-            for k in ev.elite..ev.population {
-                let parent = self.pop[k % ev.elite];
-                let ns = (parent.0 + gauss(&mut self.rng) * ss).clamp(0.0, vmax);
-                let nh = parent.1 + gauss(&mut self.rng) * sh;
-                self.pop[k] = (ns, nh, 0.0);
-            }
-            sh *= ev.anneal;
-            ss *= ev.anneal;
-        }
-        let (speed, heading, _) = self.pop[0];
+        ];
+        let (speed, heading) = evolve(&mut self.rng, &mut self.pop, &ev, vmax, &seeds, |s, h| {
+            fitness(&scene, &weights, s, h)
+        });
         // reduce_angle, not wrap_angle: it rounds in-range headings too, and the recorded
         // matches (tests/golden) were played with that rounding.
         let heading = plugins_sdk::rules::reduce_angle(heading);
@@ -285,13 +229,6 @@ impl Heuristic {
             subgoal: to_sdk(if task == Task::Chase { nearest } else { next }),
         }
     }
-}
-
-/// A standard normal draw (Box–Muller), from the strategy's own stream.
-fn gauss(rng: &mut ChaCha8Rng) -> f32 {
-    let u1: f32 = rng.random::<f32>().max(1e-7);
-    let u2: f32 = rng.random();
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
 }
 
 impl Strategy for Heuristic {
