@@ -1,0 +1,136 @@
+//! The plugin's configuration (TOML): the evolutionary search's parameters, nothing else.
+
+use serde::Deserialize;
+use strategy_heuristic::Evolution;
+
+/// The keys a configuration may set, as named in error messages.
+pub const KEYS: &str = "population, generations, elite, sigma_heading, sigma_speed, anneal, reach";
+
+/// The configuration: every key optional, unknown keys refused.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Candidates per generation (1 to 1000; default 24).
+    pub population: Option<usize>,
+    /// Generations per step (1 to 100; default 6).
+    pub generations: Option<usize>,
+    /// Survivors kept into the next generation (1 to `population`; default 4).
+    pub elite: Option<usize>,
+    /// Initial heading mutation deviation, rad (≥ 0; default 0.6).
+    pub sigma_heading: Option<f32>,
+    /// Initial speed mutation deviation, fraction of max speed (≥ 0; default 0.35).
+    pub sigma_speed: Option<f32>,
+    /// Factor on both deviations after each generation (0 to 1; default 0.6).
+    pub anneal: Option<f32>,
+    /// An enemy within this distance and in sight starts the evolutionary search, m (> 0;
+    /// default ρ1 + 2·v_max·δt, 1.4 m at the default rules).
+    pub reach: Option<f32>,
+}
+
+impl Config {
+    /// Parses a configuration string (empty means all defaults) and checks its values, with a
+    /// message that names the plugin, the key and the allowed keys.
+    pub fn parse(text: &str) -> Result<Config, String> {
+        if text.trim().is_empty() {
+            return Ok(Config::default());
+        }
+        let c: Config = toml::from_str(text).map_err(|e| {
+            format!(
+                "invalid heuristic-paper configuration (allowed keys: {KEYS}): {}",
+                e.message()
+            )
+        })?;
+        c.resolve(1.0).map(|_| c)
+    }
+
+    /// The evolutionary parameters: the configured values over `heuristic`'s defaults, with
+    /// `reach` defaulting to `default_reach`.
+    pub fn resolve(&self, default_reach: f32) -> Result<Evolution, String> {
+        let d = Evolution::default();
+        let ev = Evolution {
+            population: self.population.unwrap_or(d.population),
+            generations: self.generations.unwrap_or(d.generations),
+            elite: self.elite.unwrap_or(d.elite),
+            sigma_heading: self.sigma_heading.unwrap_or(d.sigma_heading),
+            sigma_speed: self.sigma_speed.unwrap_or(d.sigma_speed),
+            anneal: self.anneal.unwrap_or(d.anneal),
+            reach: self.reach.unwrap_or(default_reach),
+        };
+        let bad = |key: &str, what: &str, v: String| {
+            Err(format!(
+                "invalid heuristic-paper configuration: {key} must be {what}, got {v}"
+            ))
+        };
+        if !(1..=1000).contains(&ev.population) {
+            return bad("population", "1 to 1000", ev.population.to_string());
+        }
+        if !(1..=100).contains(&ev.generations) {
+            return bad("generations", "1 to 100", ev.generations.to_string());
+        }
+        if ev.elite < 1 || ev.elite > ev.population {
+            return bad(
+                "elite",
+                &format!("1 to population ({})", ev.population),
+                ev.elite.to_string(),
+            );
+        }
+        for (key, v) in [
+            ("sigma_heading", ev.sigma_heading),
+            ("sigma_speed", ev.sigma_speed),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(key, "finite and ≥ 0", v.to_string());
+            }
+        }
+        if !(ev.anneal.is_finite() && (0.0..=1.0).contains(&ev.anneal)) {
+            return bad("anneal", "in [0, 1]", ev.anneal.to_string());
+        }
+        if !(ev.reach.is_finite() && ev.reach > 0.0) {
+            return bad("reach", "finite and > 0 (metres)", ev.reach.to_string());
+        }
+        Ok(ev)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn empty_is_the_defaults_and_keys_override_them() {
+        assert_eq!(Config::parse("  ").expect("empty"), Config::default());
+        let d = Config::default().resolve(1.4).expect("defaults");
+        assert_eq!(
+            d,
+            Evolution {
+                reach: 1.4,
+                ..Evolution::default()
+            }
+        );
+        let c = Config::parse("population = 10\nelite = 2\nreach = 2.5").expect("parses");
+        let ev = c.resolve(1.4).expect("valid");
+        assert_eq!((ev.population, ev.elite, ev.reach), (10, 2, 2.5));
+        assert_eq!(ev.generations, Evolution::default().generations);
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_are_refused_by_name() {
+        let e = Config::parse("threat = 2.2").expect_err("unknown key");
+        assert!(e.contains("threat") && e.contains(KEYS), "{e}");
+        let e = Config::parse("population = \"many\"").expect_err("wrong type");
+        assert!(e.contains("heuristic-paper"), "{e}");
+        for (text, key) in [
+            ("population = 0", "population"),
+            ("generations = 0", "generations"),
+            ("population = 3\nelite = 4", "elite"),
+            ("elite = 0", "elite"),
+            ("sigma_speed = -1.0", "sigma_speed"),
+            ("anneal = 1.5", "anneal"),
+            ("reach = 0.0", "reach"),
+            ("reach = nan", "reach"),
+        ] {
+            let e = Config::parse(text).expect_err(text);
+            assert!(e.contains(key) && e.contains("must be"), "{text}: {e}");
+        }
+    }
+}
