@@ -166,6 +166,54 @@ mod tests {
         .map(|h| h.time_of_impact)
     }
 
+    /// The first fraction of the move `d` from `p` at which a disk of radius `r` touches `rect`,
+    /// in f64: a scan of 4096 steps, then bisection (exact to rounding unless the contact is a
+    /// graze shorter than a scan step).
+    fn exact_cast(p: Vec2, d: Vec2, r: f64, rect: &Rect) -> Option<f64> {
+        let dist = |t: f64| {
+            let x = f64::from(p.x) + f64::from(d.x) * t;
+            let y = f64::from(p.y) + f64::from(d.y) * t;
+            let cx = x.clamp(f64::from(rect.min.x), f64::from(rect.max.x));
+            let cy = y.clamp(f64::from(rect.min.y), f64::from(rect.max.y));
+            (x - cx).hypot(y - cy)
+        };
+        const STEPS: u32 = 4096;
+        let first = (0..=STEPS).find(|&i| dist(f64::from(i) / f64::from(STEPS)) <= r)?;
+        if first == 0 {
+            return Some(0.0);
+        }
+        let (mut lo, mut hi) = (
+            f64::from(first - 1) / f64::from(STEPS),
+            f64::from(first) / f64::from(STEPS),
+        );
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if dist(mid) <= r {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        Some(hi)
+    }
+
+    #[test]
+    fn closed_form_cast_is_exact_where_parry_is_off_by_a_millimetre() {
+        // A case proptest found: parry's toi is 0.73315, the exact first contact 0.733781.
+        let rect = Rect {
+            min: Vec2f::new(9.0, 9.0),
+            max: Vec2f::new(9.0 + 2.979_653_1, 9.0 + 1.868_905_4),
+        };
+        let p = Vec2::new(8.509_086, 11.528_341);
+        let d = Vec2::new((-0.258_127_54f32).cos(), (-0.258_127_54f32).sin()) * 1.918_907_9;
+        let ours = disk_cast_rect(p, d, 0.3, &rect).expect("contact");
+        let exact = exact_cast(p, d, 0.3, &rect).expect("contact");
+        assert!(
+            (f64::from(ours) - exact).abs() < 1e-5,
+            "ours {ours}, exact {exact}"
+        );
+    }
+
     proptest! {
         #[test]
         fn closed_form_cast_agrees_with_parry(
@@ -180,7 +228,14 @@ mod tests {
             let ours = disk_cast_rect(p, d, 0.3, &rect);
             let reference = parry_cast(p, d, 0.3, &rect);
             match (ours, reference) {
-                (Some(a), Some(b)) => prop_assert!((a - b).abs() * len < 1e-3, "ours {a}, parry {b}"),
+                // parry's cast is iterative and can be off by about a millimetre near a corner:
+                // where it disagrees, ours must match the exact (f64) first contact instead.
+                (Some(a), Some(b)) => prop_assert!(
+                    (a - b).abs() * len < 1e-3
+                        || exact_cast(p, d, 0.3, &rect)
+                            .is_some_and(|e| (f64::from(a) - e).abs() * f64::from(len) < 1e-4),
+                    "ours {a}, parry {b}, exact {:?}", exact_cast(p, d, 0.3, &rect)
+                ),
                 (None, None) => {}
                 // Grazing contacts may differ by rounding: accept only near-tangent cases.
                 (a, b) => {
