@@ -694,7 +694,7 @@ plugin = "idle"
     fn presets_are_valid() {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
         let expect = [
-            ("default", 21 * 3 * 100 * 2),
+            ("default", 36 * 3 * 100 * 2),
             ("table1", 10 * 3 * 100 * 2),
             ("generalization", 10 * 11 * 20 * 2),
             ("robustness", 10 * 16 * 20 * 2),
