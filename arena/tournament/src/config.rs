@@ -696,6 +696,8 @@ plugin = "idle"
         let expect = [
             ("default", 36 * 3 * 100 * 2),
             ("table1", 10 * 3 * 100 * 2),
+            ("table1-paper", 10 * 3 * 100 * 2),
+            ("table1-paper-authors", 10 * 3 * 100 * 2),
             ("generalization", 10 * 11 * 20 * 2),
             ("robustness", 10 * 16 * 20 * 2),
         ];
@@ -706,5 +708,36 @@ plugin = "idle"
             let n = crate::schedule(&t).len();
             assert_eq!(n, matches, "{name}");
         }
+    }
+
+    #[test]
+    fn the_authors_table1_preset_inlines_the_authors_rules() {
+        // A tournament configuration cannot reference a parameter file, so
+        // configs/table1-paper-authors.toml copies configs/params/authors.toml: the two must
+        // stay in step (and table1-paper.toml plays SPEC's rules).
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+        let authors: toml::Table = toml::from_str(
+            &std::fs::read_to_string(dir.join("params/authors.toml")).expect("authors.toml"),
+        )
+        .expect("authors.toml parses");
+        let t = load(&dir.join("table1-paper-authors.toml")).expect("preset loads");
+        assert_eq!(t.config.params, authors);
+        assert_eq!(
+            t.sweep[0].params,
+            apply(&Params::default(), &authors).expect("authors' rules are valid")
+        );
+        let spec = load(&dir.join("table1-paper.toml")).expect("preset loads");
+        assert!(spec.config.params.is_empty());
+        assert_eq!(spec.sweep[0].params, Params::default());
+        let plugins = |t: &Tournament| {
+            t.config
+                .entrants
+                .iter()
+                .map(|e| e.plugin.clone())
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(plugins(&t), plugins(&spec));
+        assert_eq!(t.config.field, spec.config.field);
+        assert_eq!(t.config.candidates, spec.config.candidates);
     }
 }
