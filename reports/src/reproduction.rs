@@ -1,7 +1,8 @@
 //! The paper-reproduction page: Table I with our numbers beside the paper's, Fig. 5 (V9 models
 //! at V10–V20), Fig. 5_0 (message loss × sensor noise), all computed from finished tournament
-//! directories (`configs/table1.toml`, `generalization.toml`, `robustness.toml`), never typed by
-//! hand. `arena results` writes it (README, "Reproducing the paper").
+//! directories (`configs/table1.toml`, `generalization.toml`, `robustness.toml`, and for Table I
+//! on the paper's terms `table1-paper.toml`, `table1-paper-authors.toml`), never typed by hand.
+//! `arena results` writes it (README, "Reproducing the paper").
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -44,6 +45,13 @@ fn base_name(s: &str) -> &str {
     s.strip_suffix(" (opp.)").unwrap_or(s)
 }
 
+/// The paper's name for an entrant: without " (opp.)" and then without " (paper)" (the
+/// paper-terms presets' `Expert (paper)`, `Expert (paper) (opp.)` are the paper's Expert).
+fn paper_name(s: &str) -> &str {
+    let s = base_name(s);
+    s.strip_suffix(" (paper)").unwrap_or(s)
+}
+
 /// Which run directories to read; any may be absent (its section then says so).
 #[derive(Clone, Debug, Default)]
 pub struct Inputs {
@@ -53,6 +61,10 @@ pub struct Inputs {
     pub generalization: Option<PathBuf>,
     /// A finished `configs/robustness.toml` run.
     pub robustness: Option<PathBuf>,
+    /// A finished `configs/table1-paper.toml` run (Table I on the paper's terms, SPEC's rules).
+    pub table1_paper: Option<PathBuf>,
+    /// A finished `configs/table1-paper-authors.toml` run (the same under the authors' rules).
+    pub table1_paper_authors: Option<PathBuf>,
     /// The learning-curve figure (Fig. 4) to link, relative to the page.
     pub fig4: Option<String>,
 }
@@ -80,15 +92,21 @@ fn seeds_line(t: &Tournament, dir: &Path) -> String {
 
 /// Table I: ours (W.R. with Wilson 95 % interval, W/D/L, Re., Ti.) and the paper's W.R.
 fn table1_section(out: &mut String, dir: &Path, t: &Tournament) {
-    let rows = table1(t, false);
     out.push_str("### Table I\n\n");
+    table1_table(out, dir, t);
+}
+
+/// The body of a Table I section: where it comes from, the table and the targets. Opponents
+/// are shown without " (opp.)"; the paper's numbers are looked up under [`paper_name`].
+fn table1_table(out: &mut String, dir: &Path, t: &Tournament) {
+    let rows = table1(t, false);
     out.push_str(&seeds_line(t, dir));
     out.push_str(
         "\n| opponent | method | scale | W.R. % (95 % CI) | paper W.R. % | W / D / L | Re. | Ti. (ms) |\n|---|---|---|---|---|---|---|---|\n",
     );
     for r in &rows {
         let opp = base_name(&r.opponent);
-        let paper = paper_win_rate(&r.method, opp, r.scale)
+        let paper = paper_win_rate(paper_name(&r.method), paper_name(opp), r.scale)
             .map_or_else(|| "—".to_string(), |v| format!("{v:.0}"));
         let _ = writeln!(
             out,
@@ -114,7 +132,7 @@ fn table1_section(out: &mut String, dir: &Path, t: &Tournament) {
 fn targets(out: &mut String, rows: &[Table1Row]) {
     let wr = |m: &str, o: &str, s: u32| {
         rows.iter()
-            .find(|r| r.method == m && base_name(&r.opponent) == o && r.scale == s)
+            .find(|r| paper_name(&r.method) == m && paper_name(&r.opponent) == o && r.scale == s)
             .map(|r| r.win_rate)
     };
     out.push_str("Targets (the paper's claims), per opponent and scale:\n\n");
@@ -144,6 +162,34 @@ fn targets(out: &mut String, rows: &[Table1Row]) {
         }
     }
     out.push('\n');
+}
+
+/// Table I on the paper's terms: the blue methods against the paper's own baselines, under
+/// SPEC's rules and under the authors' rules, each beside the paper's numbers.
+fn table1_paper_section(
+    out: &mut String,
+    spec: Option<(PathBuf, Tournament)>,
+    authors: Option<(PathBuf, Tournament)>,
+) {
+    out.push_str(
+        "### Table I on the paper's terms\n\nThe blue methods against the paper's own baselines as its authors wrote them (`expert-paper`, `heuristic-paper`: docs/baselines.md), beside the paper's numbers; the Table I above plays our stronger baselines.\n\n",
+    );
+    for (title, run, flag) in [
+        ("SPEC's rules", spec, "--table1-paper"),
+        (
+            "The authors' rules (`configs/params/authors.toml`)",
+            authors,
+            "--table1-paper-authors",
+        ),
+    ] {
+        let _ = writeln!(out, "#### {title}\n");
+        match run {
+            Some((d, t)) => table1_table(out, &d, &t),
+            None => {
+                let _ = writeln!(out, "Not run (pass {flag} DIR).\n");
+            }
+        }
+    }
 }
 
 /// Fig. 5: win rate per method, opponent and scale of the generalisation run.
@@ -248,6 +294,9 @@ pub fn render(inputs: &Inputs) -> Result<String, ReportError> {
         Some((d, t)) => table1_section(&mut out, &d, &t),
         None => out.push_str("### Table I\n\nNot run (pass --table1 DIR).\n\n"),
     }
+    let spec = loaded(&inputs.table1_paper)?;
+    let authors = loaded(&inputs.table1_paper_authors)?;
+    table1_paper_section(&mut out, spec, authors);
     if let Some(f) = &inputs.fig4 {
         let _ = writeln!(
             out,
@@ -344,6 +393,9 @@ mod tests {
         assert_eq!(paper_win_rate("DRL", "Expert", 7), Some(47.0));
         assert_eq!(paper_win_rate("HRL", "Expert", 10), None);
         assert_eq!(base_name("Expert (opp.)"), "Expert");
+        assert_eq!(paper_name("Expert (paper) (opp.)"), "Expert");
+        assert_eq!(paper_name("Heuristic (paper)"), "Heuristic");
+        assert_eq!(paper_name("HRL/FB"), "HRL/FB");
     }
 
     #[test]
@@ -363,9 +415,16 @@ mod tests {
     fn a_missing_run_is_reported_not_invented() {
         let page = render(&Inputs::default()).expect("render");
         assert!(page.contains("Not run (pass --table1 DIR)"));
+        assert!(page.contains("Not run (pass --table1-paper DIR)"));
+        assert!(page.contains("Not run (pass --table1-paper-authors DIR)"));
         assert!(!page.contains("| HRL |"));
         let err = render(&Inputs {
             table1: Some("/nonexistent/run".into()),
+            ..Inputs::default()
+        });
+        assert!(err.is_err());
+        let err = render(&Inputs {
+            table1_paper_authors: Some("/nonexistent/run".into()),
             ..Inputs::default()
         });
         assert!(err.is_err());

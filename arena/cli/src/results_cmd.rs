@@ -20,6 +20,13 @@ pub struct ResultsArgs {
     /// A finished `configs/robustness.toml` run directory.
     #[arg(long, value_name = "DIR")]
     robustness: Option<PathBuf>,
+    /// A finished `configs/table1-paper.toml` run directory (Table I on the paper's terms).
+    #[arg(long, value_name = "DIR")]
+    table1_paper: Option<PathBuf>,
+    /// A finished `configs/table1-paper-authors.toml` run directory (the same under the
+    /// authors' rules).
+    #[arg(long, value_name = "DIR")]
+    table1_paper_authors: Option<PathBuf>,
     /// The learning-curve figure to link as Fig. 4 (a path relative to the page).
     #[arg(long, value_name = "PATH")]
     fig4: Option<String>,
@@ -30,15 +37,22 @@ pub struct ResultsArgs {
 }
 
 pub fn run(a: ResultsArgs) -> Result<ExitCode> {
-    if a.table1.is_none() && a.generalization.is_none() && a.robustness.is_none() {
+    if a.table1.is_none()
+        && a.generalization.is_none()
+        && a.robustness.is_none()
+        && a.table1_paper.is_none()
+        && a.table1_paper_authors.is_none()
+    {
         bail!(
-            "nothing to report: pass at least one of --table1 DIR, --generalization DIR, --robustness DIR (directories written by `arena tournament`)"
+            "nothing to report: pass at least one of --table1 DIR, --generalization DIR, --robustness DIR, --table1-paper DIR, --table1-paper-authors DIR (directories written by `arena tournament`)"
         );
     }
     let inputs = Inputs {
         table1: a.table1,
         generalization: a.generalization,
         robustness: a.robustness,
+        table1_paper: a.table1_paper,
+        table1_paper_authors: a.table1_paper_authors,
         fig4: a.fig4,
     };
     write(&inputs, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
