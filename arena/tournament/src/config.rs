@@ -700,6 +700,8 @@ plugin = "idle"
             ("table1-paper-authors", 10 * 3 * 100 * 2),
             ("generalization", 10 * 11 * 20 * 2),
             ("robustness", 10 * 16 * 20 * 2),
+            ("heuristic-paper-strength", 5 * 2 * 20 * 2),
+            ("expert-paper-strength", 21 * 2 * 100 * 2),
         ];
         for (name, matches) in expect {
             let t =
