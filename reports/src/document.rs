@@ -206,7 +206,9 @@ pub struct Plot {
 /// An embedded replay viewer of one match.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Replay {
-    /// Its section id, for links.
+    /// The match key (as in `matches.csv`).
+    pub match_id: String,
+    /// Its section id (letters, digits, `-` and `_`), for links.
     pub anchor: String,
     /// Heading (plain text).
     pub title: String,

@@ -250,9 +250,9 @@ pub fn embed(
     replay_file: String,
     warnings: Vec<String>,
     fragment: String,
-) -> crate::html::ReplayEmbed {
+) -> crate::document::Replay {
     let labels: Vec<&str> = h.why.iter().map(Why::label).collect();
-    crate::html::ReplayEmbed {
+    crate::document::Replay {
         match_id: h.row.match_id.clone(),
         anchor: format!("replay-{}-{key}", labels.join("-")),
         title: format!(

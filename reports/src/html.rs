@@ -21,36 +21,18 @@ use base64::Engine as _;
 use crate::{
     ReportError, ReportOptions,
     data::{self, Tournament},
+    document::Replay,
     sections::{self, ReportTables},
     templates,
 };
 
 use arena_results::files;
 
-/// One embedded replay viewer.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ReplayEmbed {
-    /// The match key (as in `matches.csv`).
-    pub match_id: String,
-    /// Its section id (letters, digits, `-` and `_`), for links.
-    pub anchor: String,
-    /// Heading (plain text).
-    pub title: String,
-    /// Why this match is shown, and its result (plain text).
-    pub why: String,
-    /// Warnings, e.g. the re-played outcome differs from the CSV row (plain text).
-    pub warnings: Vec<String>,
-    /// Where its replay file is, relative to the report (plain text).
-    pub replay_file: String,
-    /// The viewer: trusted HTML (an `<iframe srcdoc>`).
-    pub fragment: String,
-}
-
 /// The replay section of the page.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct ReplaySection {
     /// The viewers, in page order.
-    pub embeds: Vec<ReplayEmbed>,
+    pub embeds: Vec<Replay>,
     /// Notes shown above them (plain text): the cap, matches that could not be re-played, …
     pub notes: Vec<String>,
 }

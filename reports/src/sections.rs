@@ -5,7 +5,7 @@ use arena_results::files;
 
 use crate::{
     data::Tournament,
-    document::{Block, Cell, Column, Document, Plot, Replay, Section, Table, Text, Tone},
+    document::{Block, Cell, Column, Document, Plot, Section, Table, Text, Tone},
     html::ReplaySection,
     plots,
     report::fmt_time,
@@ -522,16 +522,7 @@ fn replay_section(r: &ReplaySection) -> Section {
                 .collect(),
         });
     }
-    s.blocks.extend(r.embeds.iter().map(|e| {
-        Block::Replay(Replay {
-            anchor: e.anchor.clone(),
-            title: e.title.clone(),
-            why: e.why.clone(),
-            warnings: e.warnings.clone(),
-            replay_file: e.replay_file.clone(),
-            fragment: e.fragment.clone(),
-        })
-    }));
+    s.blocks.extend(r.embeds.iter().cloned().map(Block::Replay));
     s
 }
 
@@ -584,7 +575,7 @@ mod tests {
     use super::*;
     use crate::{
         document::{Block, Span},
-        html::{ReplayEmbed, escape},
+        html::escape,
         templates,
     };
     use arena_results::{Colour, Manifest, MatchRow};
@@ -687,7 +678,7 @@ mod tests {
         let tabs = ReportTables::new(&t, SprtSpec::default());
         let id = t.rows[0].match_id.clone();
         let replays = ReplaySection {
-            embeds: vec![ReplayEmbed {
+            embeds: vec![crate::document::Replay {
                 match_id: id.clone(),
                 anchor: "replay-x".into(),
                 title: "Closest </h3>".into(),

@@ -180,6 +180,7 @@ mod tests {
                         items: vec![Text::new().link("go <there>", "s")],
                     })
                     .with(Block::Replay(Replay {
+                        match_id: "a|b|V3|base|1|a_blue".into(),
                         anchor: "replay-x".into(),
                         title: "T <1>".into(),
                         why: "Why & how.".into(),
