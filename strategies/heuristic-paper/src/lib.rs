@@ -13,9 +13,9 @@
 
 use glam::Vec2;
 use plugins_sdk::{AgentView, Command, MapInfo, MatchInfo, Params, RVec, Strategy, Task, TeamView};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use strategy_heuristic::{Evolution, evolve};
+use strategy_heuristic::{Evolution, evolve, lane_of, sweep_goal};
 use toolkit::{
     geometry::{advantage, enemy_spawn_x, heading_of, line_of_sight, to_glam, to_sdk, unit},
     planner::Planner,
@@ -69,16 +69,14 @@ impl HeuristicPaper {
         }) {
             return self.planner.nearest_free(t.pos);
         }
-        let lane = (id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
-        let g = self.planner.nearest_free(Vec2::new(self.enemy_x, lane));
-        if me.distance(g) > 1.0 {
-            g
-        } else {
-            self.planner.nearest_free(Vec2::new(
-                self.rng.random::<f32>() * self.map.width,
-                self.rng.random::<f32>() * self.map.height,
-            ))
-        }
+        sweep_goal(
+            &self.planner,
+            &mut self.rng,
+            &self.map,
+            self.enemy_x,
+            lane_of(id, self.scale, &self.map),
+            me,
+        )
     }
 
     fn decide_agent(&mut self, a: &AgentView) -> Command {

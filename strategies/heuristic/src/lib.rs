@@ -44,6 +44,32 @@ mod fitness;
 pub use evolve::{Evolution, evolve, gauss};
 pub use fitness::{Scene, Weights, fitness};
 
+/// The height of agent `id`'s lane when the team sweeps the enemy side: N lanes across the map.
+pub fn lane_of(id: u32, scale: u32, map: &MapInfo) -> f32 {
+    (id as f32 + 0.5) / scale.max(1) as f32 * map.height
+}
+
+/// Where an agent that knows of no enemy heads: the free point nearest its lane at the enemy
+/// spawn column `enemy_x`, or, once within 1 m of it, a random free point of the map.
+pub fn sweep_goal(
+    planner: &Planner,
+    rng: &mut ChaCha8Rng,
+    map: &MapInfo,
+    enemy_x: f32,
+    lane: f32,
+    me: Vec2,
+) -> Vec2 {
+    let g = planner.nearest_free(Vec2::new(enemy_x, lane));
+    if me.distance(g) > 1.0 {
+        g
+    } else {
+        planner.nearest_free(Vec2::new(
+            rng.random::<f32>() * map.width,
+            rng.random::<f32>() * map.height,
+        ))
+    }
+}
+
 /// The Heuristic strategy of SPEC §8.
 pub struct Heuristic {
     params: Params,
@@ -104,16 +130,14 @@ impl Heuristic {
         if let Some(c) = self.prediction.nearest_centre(me) {
             return self.planner.nearest_free(c);
         }
-        let lane = (id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
-        let g = self.planner.nearest_free(Vec2::new(self.enemy_x, lane));
-        if me.distance(g) > 1.0 {
-            g
-        } else {
-            self.planner.nearest_free(Vec2::new(
-                self.rng.random::<f32>() * self.map.width,
-                self.rng.random::<f32>() * self.map.height,
-            ))
-        }
+        sweep_goal(
+            &self.planner,
+            &mut self.rng,
+            &self.map,
+            self.enemy_x,
+            lane_of(id, self.scale, &self.map),
+            me,
+        )
     }
 
     fn decide_agent(&mut self, a: &AgentView) -> Command {
