@@ -349,27 +349,18 @@ fn symbol_of_path(path: &Path) -> Option<String> {
 /// fixed one that plugins of SDK 0.1 exported (they are then refused by the version check).
 fn lib_header(path: &Path) -> Result<&'static LibHeader, LibraryError> {
     let raw = RawLibrary::load_at(path)?;
-    let mut names: Vec<Vec<u8>> = Vec::new();
-    if let Some(sym) = symbol_of_path(path) {
-        names.push(format!("{sym}\0").into_bytes());
-    }
-    names.push(format!("{ROOT_MODULE_SYMBOL}\0").into_bytes());
-    let mut last = None;
-    for name in &names {
-        // SAFETY: the symbol, when present, is the `LibHeader` static that `export_strategy!`
-        // (or abi_stable's own export) writes; `upgrade` checks its abi_stable header before
-        // anything else is read from it.
-        match unsafe { raw.get::<AbiHeaderRef>(name) } {
-            Ok(sym) => {
-                let header = *sym;
-                let lib = header.upgrade()?;
-                std::mem::forget(raw);
-                return Ok(lib);
-            }
-            Err(e) => last = Some(e),
-        }
-    }
-    Err(last.expect("at least one symbol name is tried"))
+    let legacy = format!("{ROOT_MODULE_SYMBOL}\0");
+    let named = symbol_of_path(path).map(|sym| format!("{sym}\0"));
+    // SAFETY: the symbol, when present, is the `LibHeader` static that `export_strategy!` (or
+    // abi_stable's own export) writes; `upgrade` checks its abi_stable header before anything
+    // else is read from it.
+    let found = match named.map(|n| unsafe { raw.get::<AbiHeaderRef>(n.as_bytes()) }) {
+        Some(Ok(sym)) => *sym,
+        _ => *unsafe { raw.get::<AbiHeaderRef>(legacy.as_bytes()) }?,
+    };
+    let lib = found.upgrade()?;
+    std::mem::forget(raw);
+    Ok(lib)
 }
 
 /// The non-empty lines of a message, at most `n`, joined.
