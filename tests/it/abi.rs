@@ -409,3 +409,30 @@ fn refuses_plugin_built_with_panic_abort() {
         "the refusal must say how to fix it:\n{msg}"
     );
 }
+
+/// A plugin file renamed away from cargo's `lib<crate>.so` no longer names its root module:
+/// it is refused with a message that says which symbol was looked for and why.
+#[test]
+fn a_renamed_plugin_file_is_refused_with_the_symbol_it_lacks() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let renamed = tmp.path().join(format!(
+        "{}strategy_renamed{}",
+        std::env::consts::DLL_PREFIX,
+        std::env::consts::DLL_SUFFIX
+    ));
+    fs::copy(arena_tests::library_path("strategy_rush"), &renamed).expect("copy rush");
+    let (err, msg) = refusal(&renamed);
+    assert!(matches!(err, PluginError::Open { .. }), "{err:?}");
+    assert!(
+        msg.contains("swarm_arena_strategy_root_strategy_renamed") && msg.contains("lib<crate>"),
+        "{msg}"
+    );
+    // The same bytes under cargo's name load.
+    let named = tmp.path().join(
+        arena_tests::library_path("strategy_rush")
+            .file_name()
+            .expect("name"),
+    );
+    fs::copy(arena_tests::library_path("strategy_rush"), &named).expect("copy rush");
+    assert!(load_path(&named).is_ok());
+}
