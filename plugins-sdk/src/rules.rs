@@ -67,7 +67,7 @@ pub fn wrap_angle(a: f32) -> f32 {
 /// The difference lies in the last bits: π becomes −π, and the sum `a + π` rounds an angle in
 /// [−π, π] to the `f32` grid of that sum, by up to 2.4e-7 rad (about half of uniformly drawn
 /// angles move). Outside [−π, π] it is [`wrap_angle`] exactly. The expert and heuristic
-/// strategies wrap their candidate headings with this one (the toolkit's `wrap_angle`) and their
+/// strategies wrap their candidate headings with this one (it was the toolkit's own wrap) and their
 /// recorded matches depend on that rounding, which is why it is kept.
 ///
 /// ```
