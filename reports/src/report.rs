@@ -134,6 +134,7 @@ pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportSumma
     csv_out!("ratings.csv", &tabs.ratings);
     csv_out!("sprt.csv", &tabs.sprts);
     csv_out!("faults.csv", &tabs.faults);
+    csv_out!("colour.csv", &tabs.colour);
     csv_out!("team_results.csv", &team_rows);
     csv_out!("matches_sorted.csv", &t.rows);
 

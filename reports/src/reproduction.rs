@@ -61,6 +61,16 @@ pub struct Inputs {
     pub generalization: Option<PathBuf>,
     /// A finished `configs/robustness.toml` run.
     pub robustness: Option<PathBuf>,
+    /// A finished `configs/generalization-paper.toml` run (Fig. 5 against the paper's
+    /// baselines, SPEC's rules).
+    pub generalization_paper: Option<PathBuf>,
+    /// A finished `configs/generalization-paper-authors.toml` run (the same, authors' rules).
+    pub generalization_paper_authors: Option<PathBuf>,
+    /// A finished `configs/robustness-paper.toml` run (Fig. 5_0 against the paper's baselines,
+    /// SPEC's rules).
+    pub robustness_paper: Option<PathBuf>,
+    /// A finished `configs/robustness-paper-authors.toml` run (the same, authors' rules).
+    pub robustness_paper_authors: Option<PathBuf>,
     /// A finished `configs/table1-paper.toml` run (Table I on the paper's terms, SPEC's rules).
     pub table1_paper: Option<PathBuf>,
     /// A finished `configs/table1-paper-authors.toml` run (the same under the authors' rules).
@@ -193,9 +203,9 @@ fn table1_paper_section(
 }
 
 /// Fig. 5: win rate per method, opponent and scale of the generalisation run.
-fn generalization_section(out: &mut String, dir: &Path, t: &Tournament) {
+fn generalization_section(out: &mut String, dir: &Path, t: &Tournament, fig: &Figure) {
     let rows = table1(t, false);
-    out.push_str("### Fig. 5: V9 models at V10–V20\n\n");
+    let _ = writeln!(out, "{}\n", fig.heading);
     out.push_str(&seeds_line(t, dir));
     let scales: Vec<u32> = {
         let mut s: Vec<u32> = rows.iter().map(|r| r.scale).collect();
@@ -228,15 +238,16 @@ fn generalization_section(out: &mut String, dir: &Path, t: &Tournament) {
     }
     let _ = writeln!(
         out,
-        "\n![Fig. 5: win rate vs scale with 95 % bands](img/fig5.png)\n\n(`{}`)\n",
-        dir.join("plots/winrate_vs_scale.png").display()
+        "\n![Fig. 5: win rate vs scale with 95 % bands](img/{})\n\n(`{}`)\n",
+        fig.image,
+        dir.join(fig.source).display()
     );
 }
 
 /// Fig. 5_0: win rate of each method per sweep point (opponents pooled).
-fn robustness_section(out: &mut String, dir: &Path, t: &Tournament) {
+fn robustness_section(out: &mut String, dir: &Path, t: &Tournament, fig: &Figure) {
     let rows = table1(t, true);
-    out.push_str("### Fig. 5_0: message loss × sensor noise\n\n");
+    let _ = writeln!(out, "{}\n", fig.heading);
     out.push_str(&seeds_line(t, dir));
     let mut cells: BTreeMap<(String, String), (u32, u32)> = BTreeMap::new();
     for r in &rows {
@@ -280,10 +291,74 @@ fn robustness_section(out: &mut String, dir: &Path, t: &Tournament) {
     }
     let _ = writeln!(
         out,
-        "\n![Fig. 5_0: HRL win rate over message loss × sensor noise](img/fig5_0_hrl.png)\n\n(`{}`; the other methods' heatmaps beside it)\n",
-        dir.join("plots/sweep_HRL.png").display()
+        "\n![Fig. 5_0: HRL win rate over message loss × sensor noise](img/{})\n\n(`{}`; the other methods' heatmaps beside it)\n",
+        fig.image,
+        dir.join(fig.source).display()
     );
 }
+
+/// One figure section of the page: its heading, the plot it copies from its run and the name
+/// of the copy under `img/`.
+struct Figure {
+    heading: &'static str,
+    source: &'static str,
+    image: &'static str,
+    run: fn(&Inputs) -> &Option<PathBuf>,
+    flag: &'static str,
+    generalization: bool,
+}
+
+/// The Fig. 5 and Fig. 5_0 sections, in page order.
+const FIGURES: [Figure; 6] = [
+    Figure {
+        heading: "### Fig. 5: V9 models at V10–V20",
+        source: "plots/winrate_vs_scale.png",
+        image: "fig5.png",
+        run: |i| &i.generalization,
+        flag: "--generalization",
+        generalization: true,
+    },
+    Figure {
+        heading: "### Fig. 5_0: message loss × sensor noise",
+        source: "plots/sweep_HRL.png",
+        image: "fig5_0_hrl.png",
+        run: |i| &i.robustness,
+        flag: "--robustness",
+        generalization: false,
+    },
+    Figure {
+        heading: "### Fig. 5 on the paper's terms, SPEC's rules: V9 models at V10–V20 against `expert-paper` and `heuristic-paper`",
+        source: "plots/winrate_vs_scale.png",
+        image: "fig5_paper.png",
+        run: |i| &i.generalization_paper,
+        flag: "--generalization-paper",
+        generalization: true,
+    },
+    Figure {
+        heading: "### Fig. 5 on the paper's terms, the authors' rules: V9 models at V10–V20 against `expert-paper` and `heuristic-paper`",
+        source: "plots/winrate_vs_scale.png",
+        image: "fig5_paper_authors.png",
+        run: |i| &i.generalization_paper_authors,
+        flag: "--generalization-paper-authors",
+        generalization: true,
+    },
+    Figure {
+        heading: "### Fig. 5_0 on the paper's terms, SPEC's rules: message loss × sensor noise against `expert-paper` and `heuristic-paper`",
+        source: "plots/sweep_HRL.png",
+        image: "fig5_0_hrl_paper.png",
+        run: |i| &i.robustness_paper,
+        flag: "--robustness-paper",
+        generalization: false,
+    },
+    Figure {
+        heading: "### Fig. 5_0 on the paper's terms, the authors' rules: message loss × sensor noise against `expert-paper` and `heuristic-paper`",
+        source: "plots/sweep_HRL.png",
+        image: "fig5_0_hrl_paper_authors.png",
+        run: |i| &i.robustness_paper_authors,
+        flag: "--robustness-paper-authors",
+        generalization: false,
+    },
+];
 
 /// Renders the page from the runs in `inputs`.
 pub fn render(inputs: &Inputs) -> Result<String, ReportError> {
@@ -303,13 +378,14 @@ pub fn render(inputs: &Inputs) -> Result<String, ReportError> {
             "### Fig. 4: learning curves\n\n![learning curves]({f})\n"
         );
     }
-    match loaded(&inputs.generalization)? {
-        Some((d, t)) => generalization_section(&mut out, &d, &t),
-        None => out.push_str("### Fig. 5\n\nNot run (pass --generalization DIR).\n\n"),
-    }
-    match loaded(&inputs.robustness)? {
-        Some((d, t)) => robustness_section(&mut out, &d, &t),
-        None => out.push_str("### Fig. 5_0\n\nNot run (pass --robustness DIR).\n\n"),
+    for fig in &FIGURES {
+        match loaded((fig.run)(inputs))? {
+            Some((d, t)) if fig.generalization => generalization_section(&mut out, &d, &t, fig),
+            Some((d, t)) => robustness_section(&mut out, &d, &t, fig),
+            None => {
+                let _ = writeln!(out, "{}\n\nNot run (pass {} DIR).\n", fig.heading, fig.flag);
+            }
+        }
     }
     Ok(out)
 }
@@ -340,14 +416,14 @@ pub fn splice(page: &str, generated: &str) -> String {
 /// The figures the page shows, copied from the runs into `img/` beside the page:
 /// (run, file in the run, name under `img/`).
 fn figures(inputs: &Inputs) -> Vec<(PathBuf, &'static str)> {
-    let mut out = Vec::new();
-    if let Some(d) = &inputs.generalization {
-        out.push((d.join("plots/winrate_vs_scale.png"), "fig5.png"));
-    }
-    if let Some(d) = &inputs.robustness {
-        out.push((d.join("plots/sweep_HRL.png"), "fig5_0_hrl.png"));
-    }
-    out
+    FIGURES
+        .iter()
+        .filter_map(|f| {
+            (f.run)(inputs)
+                .as_ref()
+                .map(|d| (d.join(f.source), f.image))
+        })
+        .collect()
 }
 
 /// Renders the generated part and writes it into `path` ([`splice`]: the rest of an existing

@@ -30,6 +30,8 @@ pub struct ReportTables {
     pub sprt_spec: SprtSpec,
     /// Faults by entrant and kind.
     pub faults: Vec<tables::FaultRow>,
+    /// Blue's share of the decided matches per pairing, scale and sweep point.
+    pub colour: Vec<tables::ColourRow>,
 }
 
 impl ReportTables {
@@ -43,6 +45,7 @@ impl ReportTables {
             sprts: tables::sprts(t, sprt_spec),
             sprt_spec,
             faults: tables::faults(t),
+            colour: tables::colour(t),
         }
     }
 }
@@ -132,6 +135,7 @@ pub fn build(
         }
         sections.push(s);
     }
+    sections.push(colour(tabs));
     sections.push(faults(tabs, replays));
     if let Some(r) = replays {
         sections.push(replay_section(r));
@@ -458,6 +462,55 @@ fn sweep(tabs: &ReportTables) -> Section {
         }))
 }
 
+fn colour(tabs: &ReportTables) -> Section {
+    let rows = tabs
+        .colour
+        .iter()
+        .map(|r| {
+            vec![
+                Cell::new(r.sweep.as_str()),
+                Cell::new(format!("V{}", r.scale)),
+                Cell::new(r.a.as_str()),
+                Cell::new(if r.a == r.b { "(mirror)" } else { r.b.as_str() }),
+                Cell::new(r.n.to_string()),
+                Cell::new(format!("{} / {} / {}", r.blue_wins, r.draws, r.red_wins)),
+                Cell::new(if r.blue_share.is_finite() {
+                    format!("{:.1}", 100.0 * r.blue_share)
+                } else {
+                    "–".to_owned()
+                }),
+                Cell::new(if r.z.is_finite() {
+                    format!("{:+.1}", r.z)
+                } else {
+                    "–".to_owned()
+                }),
+            ]
+        })
+        .collect();
+    Section::new("colour", "Colour fairness", "Colour")
+        .with(Block::paragraph(
+            "How often the blue side won, whoever played it, per pairing, scale and sweep point: \
+             blue / draw / red wins and blue's share of the decided matches, with its distance \
+             from ½ in binomial standard deviations (z). A mirror (an entrant against itself) \
+             counts each instance once, since both colourings are the same match; a mirror with \
+             |z| > 2 means the rules favour a side for that strategy.",
+        ))
+        .with(Block::Table(Table {
+            columns: vec![
+                Column::text("sweep point"),
+                Column::text("scale"),
+                Column::text("A"),
+                Column::text("B"),
+                Column::num("matches"),
+                Column::num("blue / draw / red"),
+                Column::num("blue share %"),
+                Column::num("z"),
+            ],
+            rows,
+            ..Table::default()
+        }))
+}
+
 fn faults(tabs: &ReportTables, replays: Option<&ReplaySection>) -> Section {
     let s = Section::new("faults", "Faults", "Faults");
     if tabs.faults.is_empty() {
@@ -615,6 +668,65 @@ mod tests {
             faults: Vec::new(),
             skipped_lines: 1,
         }
+    }
+
+    #[test]
+    fn colour_fairness_counts_blue_wins_and_a_mirror_instance_once() {
+        let mut t = tournament();
+        let winners = [
+            arena_results::Winner::Blue,
+            arena_results::Winner::Blue,
+            arena_results::Winner::Red,
+        ];
+        for (r, w) in t.rows.iter_mut().zip(winners) {
+            r.winner = w;
+        }
+        // A mirror: entrant a against itself, both colourings of instances 1 and 2 (the same
+        // match twice each), blue won instance 1, instance 2 was a draw.
+        for (instance, colour, winner) in [
+            (1, Colour::ABlue, arena_results::Winner::Blue),
+            (1, Colour::BBlue, arena_results::Winner::Blue),
+            (2, Colour::ABlue, arena_results::Winner::Draw),
+            (2, Colour::BBlue, arena_results::Winner::Draw),
+        ] {
+            t.rows.push(MatchRow {
+                entrant_a: "m".into(),
+                entrant_b: "m".into(),
+                scale: 3,
+                sweep: "base".into(),
+                instance,
+                colour,
+                winner,
+                ..MatchRow::default()
+            });
+        }
+        let rows = tables::colour(&t);
+        assert_eq!(rows.len(), 2, "{rows:?}");
+        let pair = rows.iter().find(|r| r.a != r.b).expect("the pairing");
+        assert_eq!(
+            (pair.n, pair.blue_wins, pair.red_wins, pair.draws),
+            (3, 2, 1, 0)
+        );
+        assert!((pair.blue_share - 2.0 / 3.0).abs() < 1e-12);
+        // z = (2/3 − 1/2) / sqrt(1/4 / 3)
+        assert!((pair.z - (1.0 / 6.0) / (1.0f64 / 12.0).sqrt()).abs() < 1e-12);
+        let mirror = rows.iter().find(|r| r.a == r.b).expect("the mirror");
+        assert_eq!(
+            (mirror.n, mirror.blue_wins, mirror.red_wins, mirror.draws),
+            (2, 1, 0, 1)
+        );
+        let doc = build(
+            &t,
+            &ReportTables::new(&t, SprtSpec::default()),
+            &|_| false,
+            None,
+        );
+        let s = doc
+            .sections
+            .iter()
+            .find(|s| s.id.as_deref() == Some("colour"))
+            .expect("a colour section");
+        assert!(!s.blocks.is_empty());
     }
 
     /// Every run of text of `doc`, with whether it sits in a table.

@@ -610,3 +610,77 @@ pub fn team_rows(t: &Tournament) -> Vec<TeamRow> {
     }
     out
 }
+
+/// Colour fairness of one pairing at one scale and sweep point: how often blue won.
+#[derive(Clone, Debug, Default, Serialize, PartialEq)]
+pub struct ColourRow {
+    /// Sweep label.
+    pub sweep: String,
+    /// Agents per team.
+    pub scale: u32,
+    /// The pairing's first entrant.
+    pub a: String,
+    /// Its second entrant (the same as `a` for a mirror).
+    pub b: String,
+    /// Distinct matches counted: both colourings of an instance for two entrants, one for a
+    /// mirror (there both colourings are the same match).
+    pub n: u32,
+    /// Matches won by the blue side, whoever played it.
+    pub blue_wins: u32,
+    /// Matches won by the red side.
+    pub red_wins: u32,
+    /// Draws.
+    pub draws: u32,
+    /// Blue wins / decided matches (NaN with none decided).
+    pub blue_share: f64,
+    /// (blue share − ½) in binomial standard deviations of the decided matches.
+    pub z: f64,
+}
+
+/// Blue's share of the decided matches per pairing, scale and sweep point: the rules' colour
+/// bias (a mirror is fair when its share is within noise of ½), and for two entrants how much
+/// the side matters beside the strategy.
+pub fn colour(t: &Tournament) -> Vec<ColourRow> {
+    let order = entrant_index(t);
+    let sweeps = sweep_points(t);
+    let sweep_idx = |s: &str| sweeps.iter().position(|x| x == s).unwrap_or(usize::MAX);
+    // Configuration order first, then the names (entrants missing from the manifest).
+    type Key = (usize, u32, usize, usize, String, String);
+    let mut groups: BTreeMap<Key, ColourRow> = BTreeMap::new();
+    for r in &t.rows {
+        let mirror = r.entrant_a == r.entrant_b;
+        if mirror && r.colour != arena_results::Colour::ABlue {
+            continue;
+        }
+        let key = (
+            sweep_idx(&r.sweep),
+            r.scale,
+            order(&r.entrant_a),
+            order(&r.entrant_b),
+            r.entrant_a.clone(),
+            r.entrant_b.clone(),
+        );
+        let g = groups.entry(key).or_insert_with(|| ColourRow {
+            sweep: r.sweep.clone(),
+            scale: r.scale,
+            a: r.entrant_a.clone(),
+            b: r.entrant_b.clone(),
+            ..ColourRow::default()
+        });
+        g.n += 1;
+        match r.winner {
+            arena_results::Winner::Blue => g.blue_wins += 1,
+            arena_results::Winner::Red => g.red_wins += 1,
+            arena_results::Winner::Draw => g.draws += 1,
+        }
+    }
+    groups
+        .into_values()
+        .map(|mut g| {
+            let decided = f64::from(g.blue_wins + g.red_wins);
+            g.blue_share = f64::from(g.blue_wins) / decided;
+            g.z = (g.blue_share - 0.5) / (0.25 / decided).sqrt();
+            g
+        })
+        .collect()
+}

@@ -27,6 +27,22 @@ pub struct ResultsArgs {
     /// authors' rules).
     #[arg(long, value_name = "DIR")]
     table1_paper_authors: Option<PathBuf>,
+    /// A finished `configs/generalization-paper.toml` run directory (Fig. 5 against the
+    /// paper's baselines).
+    #[arg(long, value_name = "DIR")]
+    generalization_paper: Option<PathBuf>,
+    /// A finished `configs/generalization-paper-authors.toml` run directory (the same under the
+    /// authors' rules).
+    #[arg(long, value_name = "DIR")]
+    generalization_paper_authors: Option<PathBuf>,
+    /// A finished `configs/robustness-paper.toml` run directory (Fig. 5_0 against the paper's
+    /// baselines).
+    #[arg(long, value_name = "DIR")]
+    robustness_paper: Option<PathBuf>,
+    /// A finished `configs/robustness-paper-authors.toml` run directory (the same under the
+    /// authors' rules).
+    #[arg(long, value_name = "DIR")]
+    robustness_paper_authors: Option<PathBuf>,
     /// The learning-curve figure to link as Fig. 4 (a path relative to the page).
     #[arg(long, value_name = "PATH")]
     fig4: Option<String>,
@@ -37,24 +53,34 @@ pub struct ResultsArgs {
 }
 
 pub fn run(a: ResultsArgs) -> Result<ExitCode> {
-    if a.table1.is_none()
-        && a.generalization.is_none()
-        && a.robustness.is_none()
-        && a.table1_paper.is_none()
-        && a.table1_paper_authors.is_none()
-    {
-        bail!(
-            "nothing to report: pass at least one of --table1 DIR, --generalization DIR, --robustness DIR, --table1-paper DIR, --table1-paper-authors DIR (directories written by `arena tournament`)"
-        );
-    }
     let inputs = Inputs {
         table1: a.table1,
         generalization: a.generalization,
         robustness: a.robustness,
+        generalization_paper: a.generalization_paper,
+        generalization_paper_authors: a.generalization_paper_authors,
+        robustness_paper: a.robustness_paper,
+        robustness_paper_authors: a.robustness_paper_authors,
         table1_paper: a.table1_paper,
         table1_paper_authors: a.table1_paper_authors,
         fig4: a.fig4,
     };
+    let runs = [
+        &inputs.table1,
+        &inputs.generalization,
+        &inputs.robustness,
+        &inputs.generalization_paper,
+        &inputs.generalization_paper_authors,
+        &inputs.robustness_paper,
+        &inputs.robustness_paper_authors,
+        &inputs.table1_paper,
+        &inputs.table1_paper_authors,
+    ];
+    if runs.iter().all(|r| r.is_none()) {
+        bail!(
+            "nothing to report: pass at least one of --table1, --table1-paper, --table1-paper-authors, --generalization, --generalization-paper, --generalization-paper-authors, --robustness, --robustness-paper, --robustness-paper-authors with a directory written by `arena tournament`"
+        );
+    }
     write(&inputs, &a.out).with_context(|| format!("writing {}", a.out.display()))?;
     outln!("wrote {}", a.out.display())?;
     Ok(ExitCode::SUCCESS)

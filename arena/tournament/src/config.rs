@@ -702,6 +702,12 @@ plugin = "idle"
             ("robustness", 10 * 16 * 20 * 2),
             ("heuristic-paper-strength", 5 * 2 * 20 * 2),
             ("expert-paper-strength", 21 * 2 * 100 * 2),
+            ("generalization-paper", 10 * 11 * 20 * 2),
+            ("generalization-paper-authors", 10 * 11 * 20 * 2),
+            ("robustness-paper", 10 * 16 * 20 * 2),
+            ("robustness-paper-authors", 10 * 16 * 20 * 2),
+            ("paper-baselines-rules-spec-field", 3 * 3 * 4 * 100 * 2),
+            ("paper-baselines-rules-authors-field", 3 * 3 * 4 * 100 * 2),
         ];
         for (name, matches) in expect {
             let t =
@@ -741,5 +747,19 @@ plugin = "idle"
         assert_eq!(plugins(&t), plugins(&spec));
         assert_eq!(t.config.field, spec.config.field);
         assert_eq!(t.config.candidates, spec.config.candidates);
+        // The generalisation and robustness presets on the paper's terms: the same pairs, one
+        // under SPEC's rules (plus the robustness sweep), one with the authors' rules inlined.
+        for base in ["generalization", "robustness"] {
+            let spec = load(&dir.join(format!("{base}-paper.toml"))).expect("preset loads");
+            let theirs =
+                load(&dir.join(format!("{base}-paper-authors.toml"))).expect("preset loads");
+            assert!(spec.config.params.is_empty(), "{base}-paper");
+            assert_eq!(theirs.config.params, authors, "{base}-paper-authors");
+            assert_eq!(plugins(&spec), plugins(&theirs));
+            assert_eq!(plugins(&spec), plugins(&t), "{base}: the Table I entrants");
+            let ours = load(&dir.join(format!("{base}.toml"))).expect("preset loads");
+            assert_eq!(spec.config.scales, ours.config.scales, "{base}");
+            assert_eq!(spec.sweep.len(), ours.sweep.len(), "{base}");
+        }
     }
 }

@@ -4,7 +4,8 @@ use serde::Deserialize;
 use strategy_heuristic::Evolution;
 
 /// The keys a configuration may set, as named in error messages.
-pub const KEYS: &str = "population, generations, elite, sigma_heading, sigma_speed, anneal, reach";
+pub const KEYS: &str =
+    "population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed";
 
 /// The configuration: every key optional, unknown keys refused.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
@@ -25,6 +26,10 @@ pub struct Config {
     /// An enemy within this distance and in sight starts the evolutionary search, m (> 0;
     /// default ρ1 + 2·v_max·δt, 1.4 m at the default rules).
     pub reach: Option<f32>,
+    /// Every move at full speed, heading along the motion, as SPEC §10 asks of the paper-faithful
+    /// baselines (default `true`); `false` lets the search also choose the speed (0 to v_max),
+    /// so an agent may stand facing an enemy.
+    pub full_speed: Option<bool>,
 }
 
 impl Config {
@@ -41,6 +46,11 @@ impl Config {
             )
         })?;
         c.resolve(1.0).map(|_| c)
+    }
+
+    /// Whether every move is at full speed (the default).
+    pub fn full_speed(&self) -> bool {
+        self.full_speed.unwrap_or(true)
     }
 
     /// The evolutionary parameters: the configured values over `heuristic`'s defaults, with

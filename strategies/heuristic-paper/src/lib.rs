@@ -46,6 +46,8 @@ pub struct HeuristicPaper {
     tracker: Tracker,
     rng: ChaCha8Rng,
     evolution: Evolution,
+    /// Every move at full speed (config `full_speed`, default true).
+    full_speed: bool,
     scale: u32,
     enemy_x: f32,
     /// Centres of the map's covering circles.
@@ -138,9 +140,13 @@ impl HeuristicPaper {
         ];
         let ev = self.evolution;
         let seeds = &seeds[..seeds.len().min(ev.population)];
+        let full = self.full_speed;
+        // At full speed the search still draws speeds (the same random stream either way) but
+        // every candidate is scored, and played, at v_max.
         let (speed, heading) = evolve(&mut self.rng, &mut self.pop, &ev, vmax, seeds, |s, h| {
-            fitness(&scene, s, h)
+            fitness(&scene, if full { vmax } else { s }, h)
         });
+        let speed = if full { vmax } else { speed };
         let heading = plugins_sdk::rules::wrap_angle(heading);
         let next = me + unit(heading) * speed * dt;
         let task = if next.distance(nearest) > me.distance(nearest) + 0.5 * max_step
@@ -163,11 +169,12 @@ impl HeuristicPaper {
 impl Strategy for HeuristicPaper {
     const NAME: &'static str = "heuristic-paper";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "the paper's evolutionary heuristic: per-step population of next moves scored by hits made - hits taken - collision risk, unit weights, no extras (SPEC §8); config keys: population, generations, elite, sigma_heading, sigma_speed, anneal, reach";
+    const DESCRIPTION: &'static str = "the paper's evolutionary heuristic: per-step population of next moves scored by hits made - hits taken - collision risk, unit weights, no extras (SPEC §8); config keys: population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let params = info.params;
-        let evolution = Config::parse(info.config.as_str())?.resolve(default_reach(&params))?;
+        let config = Config::parse(info.config.as_str())?;
+        let evolution = config.resolve(default_reach(&params))?;
         Ok(HeuristicPaper {
             planner: Planner::new(&info.map, &params),
             map: info.map.clone(),
@@ -176,6 +183,7 @@ impl Strategy for HeuristicPaper {
             tracker: Tracker::new(),
             rng: ChaCha8Rng::seed_from_u64(info.seed),
             evolution,
+            full_speed: config.full_speed(),
             scale: info.scale,
             circles: info.map.circles.iter().map(|c| to_glam(c.center)).collect(),
             team: Vec::new(),

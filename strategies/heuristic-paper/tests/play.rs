@@ -126,3 +126,71 @@ fn creation_refuses_unknown_keys_with_the_allowed_ones() {
     s.decide(&view, &mut out).expect("decides");
     assert!(out.is_empty());
 }
+
+/// Records the speed of every evolved move (task chase or escape) of the wrapped strategy.
+static EVOLVED_SPEEDS: std::sync::Mutex<Vec<(String, f32)>> = std::sync::Mutex::new(Vec::new());
+
+struct Recording {
+    inner: HeuristicPaper,
+    tag: String,
+}
+
+impl Strategy for Recording {
+    const NAME: &'static str = "heuristic-paper-recording";
+    const VERSION: &'static str = "0";
+    const DESCRIPTION: &'static str = "heuristic-paper, recording its evolved moves' speeds";
+
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        Ok(Recording {
+            inner: HeuristicPaper::new(info)?,
+            tag: info.config.to_string(),
+        })
+    }
+
+    fn decide(
+        &mut self,
+        view: &TeamView,
+        out: &mut RVec<plugins_sdk::Command>,
+    ) -> Result<(), String> {
+        self.inner.decide(view, out)?;
+        let mut log = EVOLVED_SPEEDS.lock().expect("log");
+        for c in out.iter() {
+            if matches!(c.task, plugins_sdk::Task::Chase | plugins_sdk::Task::Escape) {
+                log.push((self.tag.clone(), c.speed));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn evolved_moves_are_at_full_speed_unless_configured_otherwise() {
+    let vmax = Params::default().max_speed;
+    for (config, tag) in [("", ""), ("full_speed = false", "full_speed = false")] {
+        let entrant = Entrant {
+            source: Arc::new(InProcess::new::<Recording>()),
+            config: config.to_owned(),
+        };
+        for seed in [1, 2, 3] {
+            let r = play(&MatchSpec::new(seed, 5), &entrant, &rush()).expect("match");
+            assert!(r.faults.is_empty(), "{:?}", r.faults);
+        }
+        let log = EVOLVED_SPEEDS.lock().expect("log");
+        let speeds: Vec<f32> = log
+            .iter()
+            .filter(|(t, _)| t == tag)
+            .map(|(_, s)| *s)
+            .collect();
+        assert!(
+            speeds.len() > 20,
+            "{config:?}: {} evolved moves",
+            speeds.len()
+        );
+        let slow = speeds.iter().filter(|&&s| s < vmax - 1e-4).count();
+        if config.is_empty() {
+            assert_eq!(slow, 0, "default: every evolved move at {vmax} m/s");
+        } else {
+            assert!(slow > 0, "{config}: no evolved move below full speed");
+        }
+    }
+}

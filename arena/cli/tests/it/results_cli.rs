@@ -277,8 +277,8 @@ fn results_without_runs_or_with_a_bad_run_exits_2_and_says_why() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     let err = errors(&out);
     assert!(err.contains("nothing to report"), "{err}");
-    assert!(err.contains("--table1 DIR"), "{err}");
-    assert!(err.contains("--table1-paper-authors DIR"), "{err}");
+    assert!(err.contains("--table1,"), "{err}");
+    assert!(err.contains("--robustness-paper-authors with a directory"), "{err}");
 
     let empty = tmp.path().join("not-a-run");
     std::fs::create_dir_all(&empty).expect("dir");
