@@ -491,9 +491,10 @@ fn colour(tabs: &ReportTables) -> Section {
         .with(Block::paragraph(
             "How often the blue side won, whoever played it, per pairing, scale and sweep point: \
              blue / draw / red wins and blue's share of the decided matches, with its distance \
-             from ½ in binomial standard deviations (z). A mirror (an entrant against itself) \
-             counts each instance once, since both colourings are the same match; a mirror with \
-             |z| > 2 means the rules favour a side for that strategy.",
+             from ½ in binomial standard deviations (z). A mirror \
+             (an entrant against itself, or two names for one library and configuration) counts \
+             each instance once, since both colourings are the same match; a mirror with |z| > 2 \
+             means the rules favour a side for that strategy.",
         ))
         .with(Block::Table(Table {
             columns: vec![
@@ -715,6 +716,32 @@ mod tests {
             (mirror.n, mirror.blue_wins, mirror.red_wins, mirror.draws),
             (2, 1, 0, 1)
         );
+        // Two names for one library and configuration are a mirror too.
+        for name in ["p", "q"] {
+            t.manifest.entrants.push(arena_results::EntrantInfo {
+                name: name.into(),
+                plugin: "x".into(),
+                plugin_name: "x".into(),
+                version: "1".into(),
+                path: "/lib/libstrategy_x.so".into(),
+                config_hash: "0".into(),
+            });
+        }
+        for colour in [Colour::ABlue, Colour::BBlue] {
+            t.rows.push(MatchRow {
+                entrant_a: "p".into(),
+                entrant_b: "q".into(),
+                scale: 3,
+                sweep: "base".into(),
+                instance: 1,
+                colour,
+                winner: arena_results::Winner::Red,
+                ..MatchRow::default()
+            });
+        }
+        let rows = tables::colour(&t);
+        let pq = rows.iter().find(|r| r.a == "p").expect("p against q");
+        assert_eq!((pq.n, pq.red_wins), (1, 1));
         let doc = build(
             &t,
             &ReportTables::new(&t, SprtSpec::default()),

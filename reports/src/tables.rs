@@ -622,8 +622,9 @@ pub struct ColourRow {
     pub a: String,
     /// Its second entrant (the same as `a` for a mirror).
     pub b: String,
-    /// Distinct matches counted: both colourings of an instance for two entrants, one for a
-    /// mirror (there both colourings are the same match).
+    /// Distinct matches counted: both colourings of an instance for two strategies, one for a
+    /// mirror (an entrant against itself, or two names for the same library and configuration:
+    /// there both colourings are the same match).
     pub n: u32,
     /// Matches won by the blue side, whoever played it.
     pub blue_wins: u32,
@@ -647,8 +648,16 @@ pub fn colour(t: &Tournament) -> Vec<ColourRow> {
     // Configuration order first, then the names (entrants missing from the manifest).
     type Key = (usize, u32, usize, usize, String, String);
     let mut groups: BTreeMap<Key, ColourRow> = BTreeMap::new();
+    // Two names for the same library and configuration play the same match in both colourings.
+    let same_strategy = |a: &str, b: &str| {
+        let info = |n: &str| t.manifest.entrants.iter().find(|e| e.name == n);
+        match (info(a), info(b)) {
+            (Some(x), Some(y)) => x.path == y.path && x.config_hash == y.config_hash,
+            _ => false,
+        }
+    };
     for r in &t.rows {
-        let mirror = r.entrant_a == r.entrant_b;
+        let mirror = r.entrant_a == r.entrant_b || same_strategy(&r.entrant_a, &r.entrant_b);
         if mirror && r.colour != arena_results::Colour::ABlue {
             continue;
         }
