@@ -121,20 +121,25 @@ pub enum FaultKind {
     NonFinite,
     /// One call took longer than the hang limit.
     Hang,
+    /// The worker process running it died during a call (exit, abort, signal, out of memory,
+    /// stack overflow) or broke the worker protocol; only with worker processes.
+    Crash,
 }
 
 impl FaultKind {
     /// Every kind, in declaration order.
-    pub const ALL: [FaultKind; 6] = [
+    pub const ALL: [FaultKind; 7] = [
         FaultKind::Panic,
         FaultKind::Error,
         FaultKind::WrongCount,
         FaultKind::WrongIds,
         FaultKind::NonFinite,
         FaultKind::Hang,
+        FaultKind::Crash,
     ];
 
-    /// `"panic"`, `"error"`, `"wrong_count"`, `"wrong_ids"`, `"non_finite"` or `"hang"`.
+    /// `"panic"`, `"error"`, `"wrong_count"`, `"wrong_ids"`, `"non_finite"`, `"hang"` or
+    /// `"crash"`.
     pub fn as_str(self) -> &'static str {
         match self {
             FaultKind::Panic => "panic",
@@ -143,6 +148,7 @@ impl FaultKind {
             FaultKind::WrongIds => "wrong_ids",
             FaultKind::NonFinite => "non_finite",
             FaultKind::Hang => "hang",
+            FaultKind::Crash => "crash",
         }
     }
 }

@@ -6,6 +6,7 @@ mod baselines;
 mod conformance;
 mod determinism;
 mod faults;
+mod fuzz;
 mod golden;
 mod physics;
 mod planner;

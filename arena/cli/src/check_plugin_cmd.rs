@@ -1,11 +1,11 @@
 //! `arena check-plugin`: the conformance run of one plugin (see `arena_host::conformance`), printed as
 //! a pass/fail table or as JSON; exit code 0 when nothing failed, 1 otherwise.
 
-use std::{path::PathBuf, process::ExitCode, sync::Arc};
+use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result, bail};
 use arena_host::conformance::{self, CheckConfig, DEFAULT_OPPONENTS, Opponent};
-use arena_host::plugin::{PluginError, PluginHost, StrategySource};
+use arena_host::plugin::{PluginError, PluginHost};
 use arena_world::{Params, load_params};
 use clap::Args;
 
@@ -36,6 +36,8 @@ pub struct CheckPluginArgs {
     /// Print the report as one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    isolation: crate::worker_cmd::IsolationArgs,
 }
 
 fn strategy_config(arg: &str) -> Result<String> {
@@ -50,9 +52,8 @@ fn opponents(host: &PluginHost) -> Result<Vec<Opponent>> {
     let mut out = Vec::new();
     let mut missing = Vec::new();
     for name in DEFAULT_OPPONENTS {
-        match host.load(name) {
-            Ok(p) => {
-                let source: Arc<dyn StrategySource> = p;
+        match host.source(name) {
+            Ok(source) => {
                 out.push(Opponent {
                     name: name.to_owned(),
                     source,
@@ -72,6 +73,7 @@ fn opponents(host: &PluginHost) -> Result<Vec<Opponent>> {
 }
 
 pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
+    let host = &crate::worker_cmd::host(host, &args.isolation)?;
     let mut params = match &args.params {
         Some(path) => load_params(path)?,
         None => Params::default(),
@@ -81,11 +83,12 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
     }
     let config = strategy_config(&args.config)?;
     let path = host.resolve(&args.plugin)?;
-    let subject = match arena_host::plugin::load_path(&path) {
+    let subject = match host.source(&path.to_string_lossy()) {
         Ok(p) => p,
         Err(e @ PluginError::Open { .. })
         | Err(e @ PluginError::Incompatible { .. })
-        | Err(e @ PluginError::PanicAbort { .. }) => {
+        | Err(e @ PluginError::PanicAbort { .. })
+        | Err(e @ PluginError::Worker { .. }) => {
             let check = conformance::load_failure(&path, &e.to_string());
             let printed = if args.json {
                 let v = serde_json::json!({ "passed": false, "plugin": null, "checks": [check] });
@@ -109,7 +112,7 @@ pub fn run(host: &PluginHost, args: CheckPluginArgs) -> Result<ExitCode> {
         params,
         config,
     };
-    let report = conformance::check(Arc::new(subject), &opponents, &cfg)?;
+    let report = conformance::check(subject, &opponents, &cfg)?;
     if args.json {
         let mut v = serde_json::to_value(&report)?;
         if let Some(obj) = v.as_object_mut() {

@@ -50,6 +50,9 @@ enum Command {
     /// Write the paper-reproduction page (Table I beside the paper's numbers, Fig. 5, Fig. 5_0)
     /// from finished table1 / generalization / robustness runs.
     Results(results_cmd::ResultsArgs),
+    /// Serve one plugin to a parent arena over stdin/stdout (started by the arena itself).
+    #[command(hide = true)]
+    Worker,
 }
 
 /// Parses the command line and runs the subcommand.
@@ -68,6 +71,7 @@ pub fn run() -> Result<ExitCode> {
         Command::Tournament(args) => tournament_cmd::run(&host, args),
         Command::Report(args) => report_cmd::run(&host, args),
         Command::Results(args) => results_cmd::run(args),
+        Command::Worker => crate::worker_cmd::serve(),
     }
 }
 

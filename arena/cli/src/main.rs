@@ -9,6 +9,7 @@ mod replay_cmd;
 mod report_cmd;
 mod results_cmd;
 mod tournament_cmd;
+mod worker_cmd;
 
 use std::process::ExitCode;
 

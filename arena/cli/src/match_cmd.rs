@@ -1,10 +1,10 @@
 //! `arena match`: one match, printed as a table or as one JSON object.
 
-use std::{path::PathBuf, process::ExitCode, sync::Arc};
+use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result, bail};
 use arena_host::game::{Entrant, MatchResult, MatchSpec, TeamReport, play_guarded};
-use arena_host::plugin::{PluginHost, StrategySource};
+use arena_host::plugin::PluginHost;
 use arena_world::{Params, load_params};
 use clap::Args;
 
@@ -39,6 +39,8 @@ pub struct MatchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    #[command(flatten)]
+    isolation: crate::worker_cmd::IsolationArgs,
 }
 
 fn strategy_config(arg: &str) -> Result<String> {
@@ -50,8 +52,7 @@ fn strategy_config(arg: &str) -> Result<String> {
 }
 
 fn entrant(host: &PluginHost, name: &str, config: &str) -> Result<Entrant> {
-    let plugin = host.load(name)?;
-    let source: Arc<dyn StrategySource> = plugin;
+    let source = host.source(name)?;
     Ok(Entrant {
         source,
         config: strategy_config(config)?,
@@ -59,6 +60,7 @@ fn entrant(host: &PluginHost, name: &str, config: &str) -> Result<Entrant> {
 }
 
 pub fn run(host: &PluginHost, args: MatchArgs) -> Result<ExitCode> {
+    let host = &crate::worker_cmd::host(host, &args.isolation)?;
     let params = match &args.config {
         Some(path) => load_params(path)?,
         None => Params::default(),

@@ -43,6 +43,8 @@ pub struct ReportArgs {
     /// At most this many replays in report.html (0: none).
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_REPLAYS, requires = "html")]
     max_replays: usize,
+    #[command(flatten)]
+    isolation: crate::worker_cmd::IsolationArgs,
 }
 
 /// Writes `report.html` of a directory whose report (plots) was just written: re-plays the
@@ -140,6 +142,7 @@ pub fn run(host: &PluginHost, args: ReportArgs) -> Result<ExitCode> {
     let s = reports::write_report_with(&args.dir, &opts)?;
     print_summary(&s)?;
     if args.html {
+        let host = &crate::worker_cmd::host(host, &args.isolation)?;
         let (path, n) = write_html(host, &args.dir, &opts, args.max_replays)?;
         outln!("html report with {n} replay viewer(s): {}", path.display())?;
         // Exit at once: a strategy thread abandoned by the watchdog during a re-played hang

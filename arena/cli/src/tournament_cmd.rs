@@ -43,6 +43,8 @@ pub struct TournamentArgs {
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
+    #[command(flatten)]
+    isolation: crate::worker_cmd::IsolationArgs,
 }
 
 /// The session's progress on stderr: a line saying what is to be played, then a bar with the
@@ -101,6 +103,7 @@ impl Progress for Bar {
 }
 
 pub fn run(host: &PluginHost, args: TournamentArgs) -> Result<ExitCode> {
+    let host = &crate::worker_cmd::host(host, &args.isolation)?;
     let jobs = args
         .jobs
         .map(|j| j as usize)

@@ -304,6 +304,9 @@ impl StrategySource for Recorder {
     fn path(&self) -> Option<&Path> {
         self.inner.path()
     }
+    fn bounded(&self) -> bool {
+        self.inner.bounded()
+    }
 }
 
 /// A strategy object that forwards to the real one and records its answer and time.

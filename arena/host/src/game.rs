@@ -125,12 +125,17 @@ pub fn play(spec: &MatchSpec, blue: &Entrant, red: &Entrant) -> Result<MatchResu
 /// Plays one match on its own thread under a watchdog: if one decide call runs longer than the
 /// hang limit, the match is recorded as a forfeit for that side at once and the stuck thread is
 /// abandoned (an in-process call cannot be interrupted; it goes on until it returns or the
-/// process exits).
+/// process exits). Between two [bounded](StrategySource::bounded) sources (worker processes,
+/// which enforce the hang limit themselves) the match is played on the calling thread, without
+/// a watchdog and without abandoning anything.
 pub fn play_guarded(
     spec: &MatchSpec,
     blue: &Entrant,
     red: &Entrant,
 ) -> Result<MatchResult, GameError> {
+    if blue.source.bounded() && red.source.bounded() {
+        return play_inner(spec, [blue, red], None);
+    }
     let shared = Arc::new(Mutex::new(Snapshot::default()));
     let (tx, rx) = mpsc::channel();
     let (spec2, b, r, sh) = (spec.clone(), blue.clone(), red.clone(), shared.clone());
@@ -140,7 +145,7 @@ pub fn play_guarded(
             let _ = tx.send(play_inner(&spec2, [&b, &r], Some(&sh)));
         })
         .map_err(|e| GameError::Thread(e.to_string()))?;
-    let limit = Duration::from_secs_f32(spec.params.hang_limit);
+    let limit = Duration::try_from_secs_f32(spec.params.hang_limit).unwrap_or(Duration::MAX);
     let entrants = [blue, red];
     loop {
         match rx.recv_timeout(Duration::from_millis(20)) {
@@ -246,8 +251,10 @@ fn play_inner(
         enter(Some(side));
         let (created, dt) = stepper.create(side, entrants[s]);
         enter(None);
+        // A bounded source (a worker) enforces the hang limit itself, from after it has a
+        // worker process: starting one is not the strategy's time.
         match created {
-            Ok(b) if dt <= hang => strategies[s] = Some(b),
+            Ok(b) if dt <= hang || entrants[s].source.bounded() => strategies[s] = Some(b),
             Ok(_) => faults.push(Fault {
                 side,
                 strategy: ids[s].name.clone(),
@@ -261,7 +268,7 @@ fn play_inner(
                 side,
                 strategy: ids[s].name.clone(),
                 step: 0,
-                kind: e.kind.into(),
+                kind: crate::worker::fault_kind(&e),
                 message: format!("could not create the strategy: {e}"),
             }),
         }

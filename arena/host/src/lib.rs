@@ -9,6 +9,8 @@
 //! - [`replay`]: the JSONL replay format, writer and reader.
 //! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
 //! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
+//! - [`worker`]: worker processes, so a plugin that crashes or hangs costs a match, not the
+//!   arena (`arena worker` serves them).
 //!
 //! It depends on the rules ([`arena_world`]) and the SDK; nothing of the command line,
 //! tournaments or reports.
@@ -17,7 +19,9 @@
 pub mod conformance;
 pub mod env;
 pub mod game;
+mod libcheck;
 pub mod plugin;
 pub mod replay;
 pub mod result;
 pub mod stepper;
+pub mod worker;

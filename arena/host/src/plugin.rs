@@ -18,6 +18,8 @@ use std::{
     sync::Arc,
 };
 
+pub use crate::libcheck::check_library;
+use crate::worker::{WorkerConfig, WorkerSource};
 use abi_stable::library::{AbiHeaderRef, LibHeader, LibraryError, RawLibrary};
 use abi_stable::std_types::RResult;
 use plugins_sdk::{
@@ -72,6 +74,14 @@ pub enum PluginError {
         /// A few lines of abi_stable's diagnosis (never its full dump).
         details: String,
     },
+    /// No worker process could start and load the plugin (see [`crate::worker`]).
+    #[error("cannot load plugin {path} in a worker process: {message}")]
+    Worker {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        message: String,
+    },
     /// Built with `panic = "abort"`.
     #[error(
         "refused plugin {path} ({name} {version}, plugins-sdk {sdk}): built with panic = \"abort\", so one panic would kill the whole run\n  hint: remove `panic = \"abort\"` from the plugin's Cargo profile (the default `unwind` is required)"
@@ -98,6 +108,12 @@ pub trait StrategySource: Send + Sync {
     /// Where it was loaded from (`None` in-process).
     fn path(&self) -> Option<&Path> {
         None
+    }
+    /// Whether every call of its strategies returns within the match's hang limit (plus a
+    /// moment) because the source enforces it, as a worker process does; a match between such
+    /// sources needs no watchdog thread.
+    fn bounded(&self) -> bool {
+        false
     }
 }
 
@@ -186,16 +202,29 @@ pub fn default_search_path() -> Vec<PathBuf> {
     dirs
 }
 
+/// Where the strategies of a plugin run.
+#[derive(Clone, Debug, Default)]
+pub enum Isolation {
+    /// In this process: the library is loaded here (fastest; a plugin that crashes or never
+    /// returns takes the process down or leaves a thread behind).
+    #[default]
+    InProcess,
+    /// In worker processes ([`crate::worker`]): the library is loaded only there.
+    Worker(WorkerConfig),
+}
+
 /// Finds and loads plugins.
 #[derive(Clone, Debug)]
 pub struct PluginHost {
     search_path: Vec<PathBuf>,
+    isolation: Isolation,
 }
 
 impl Default for PluginHost {
     fn default() -> Self {
         PluginHost {
             search_path: default_search_path(),
+            isolation: Isolation::InProcess,
         }
     }
 }
@@ -203,7 +232,40 @@ impl Default for PluginHost {
 impl PluginHost {
     /// A host searching exactly `dirs`, in order.
     pub fn with_search_path(dirs: Vec<PathBuf>) -> PluginHost {
-        PluginHost { search_path: dirs }
+        PluginHost {
+            search_path: dirs,
+            isolation: Isolation::InProcess,
+        }
+    }
+
+    /// Where [`PluginHost::source`] runs strategies.
+    pub fn isolation(&self) -> &Isolation {
+        &self.isolation
+    }
+
+    /// Sets where [`PluginHost::source`] runs strategies.
+    pub fn set_isolation(&mut self, isolation: Isolation) {
+        self.isolation = isolation;
+    }
+
+    /// The strategies of the plugin a name or path refers to, run as [`PluginHost::isolation`]
+    /// says: loaded here, or in worker processes started with that configuration.
+    pub fn source(&self, name_or_path: &str) -> Result<Arc<dyn StrategySource>, PluginError> {
+        match &self.isolation {
+            Isolation::InProcess => Ok(self.load(name_or_path)?),
+            Isolation::Worker(config) => self.source_in_worker(name_or_path, config.clone()),
+        }
+    }
+
+    /// The strategies of the plugin a name or path refers to, in worker processes started
+    /// with `config`.
+    pub fn source_in_worker(
+        &self,
+        name_or_path: &str,
+        config: WorkerConfig,
+    ) -> Result<Arc<dyn StrategySource>, PluginError> {
+        let path = self.resolve(name_or_path)?;
+        Ok(Arc::new(WorkerSource::start(&path, config)?))
     }
 
     /// Puts `dir` in front of the search path.
@@ -276,14 +338,10 @@ impl PluginHost {
     }
 }
 
-/// Loads one plugin file and checks it (ABI and SDK version, `panic = "unwind"`).
+/// Loads one plugin file and checks it (the file itself first, see [`check_library`]; then ABI
+/// and SDK version, `panic = "unwind"`).
 pub fn load_path(path: &Path) -> Result<LoadedPlugin, PluginError> {
-    if !path.is_file() {
-        return Err(PluginError::Open {
-            path: path.to_owned(),
-            message: "no such file".to_owned(),
-        });
-    }
+    check_library(path)?;
     let header = lib_header(path).map_err(|e| PluginError::Open {
         path: path.to_owned(),
         message: match &e {

@@ -133,7 +133,7 @@ impl Stepper {
         in_call(false);
         let fault = if let abi_stable::std_types::RErr(e) = r {
             Some(DecideFault {
-                kind: e.kind.into(),
+                kind: crate::worker::fault_kind(&e),
                 message: e.to_string(),
             })
         } else if seconds > hang_limit {

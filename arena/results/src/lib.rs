@@ -441,6 +441,7 @@ mod tests {
             "wrong_ids",
             "non_finite",
             "hang",
+            "crash",
         ];
         for (kind, name) in FaultKind::ALL.into_iter().zip(names) {
             let rec = FaultRecord {

@@ -169,6 +169,12 @@ pub struct TournamentConfig {
     pub sweep: Vec<SweepAxis>,
     /// The entrants, in display order.
     pub entrants: Vec<EntrantConfig>,
+    /// Where the strategies run and under which limits (see [`crate::isolation`]).
+    #[serde(
+        default,
+        skip_serializing_if = "crate::isolation::IsolationConfig::is_default"
+    )]
+    pub isolation: crate::isolation::IsolationConfig,
 }
 
 /// One point of the scenario sweep: its label and parameters.
@@ -284,6 +290,7 @@ fn check_name(key: &str, name: &str, names: &[&str]) -> Result<usize, ConfigErro
 
 /// Validates a configuration and resolves it.
 pub fn resolve(config: TournamentConfig) -> Result<Tournament, ConfigError> {
+    config.isolation.validate()?;
     let name = config
         .name
         .clone()

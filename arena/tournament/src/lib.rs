@@ -9,12 +9,14 @@
 //! - [`store`]: the append-only `matches.csv` and `faults.jsonl`, and their repair on resume.
 //! - [`manifest`]: `manifest.json` (versions, commit, machine, sessions).
 //! - [`rerun`]: playing recorded matches again with a replay, for the HTML report's viewers.
+//! - [`isolation`]: the `[isolation]` table: worker processes or in-process, limits, sandbox.
 //! - [`session`]: starting or resuming a tournament directory and playing it, with progress.
 //!
 //! The file formats are defined once in [`arena_results`].
 #![deny(missing_docs)]
 
 pub mod config;
+pub mod isolation;
 pub mod manifest;
 pub mod rerun;
 pub mod runner;

@@ -7,12 +7,11 @@
 use std::{
     collections::BTreeMap,
     path::{Path, PathBuf},
-    sync::Arc,
 };
 
 use arena_host::{
     game::{Entrant, config_hash, play_guarded},
-    plugin::{PluginHost, StrategySource},
+    plugin::PluginHost,
     replay::{Replay, read_replay},
 };
 use arena_results::{FaultRecord, MatchRow, TIMING_COLUMNS, files};
@@ -170,14 +169,12 @@ pub fn replay_highlights(
         .config
         .entrants
         .iter()
-        .map(|e| {
-            host.load(&e.plugin)
-                .map(|p| {
-                    let source: Arc<dyn StrategySource> = p;
-                    Entrant {
-                        source,
-                        config: e.config_text(),
-                    }
+        .enumerate()
+        .map(|(i, e)| {
+            crate::isolation::source(host, &t.config.isolation, dir, i, e)
+                .map(|source| Entrant {
+                    source,
+                    config: e.config_text(),
                 })
                 .map_err(|err| err.to_string())
         })

@@ -13,18 +13,17 @@ use std::{
     collections::BTreeSet,
     fmt,
     path::{Path, PathBuf},
-    sync::Arc,
     time::{Duration, Instant},
 };
 
 use arena_host::game::{Entrant, GameError};
-use arena_host::plugin::{PluginError, PluginHost, StrategySource};
+use arena_host::plugin::{PluginError, PluginHost};
 use arena_results::{EntrantInfo, MatchRow, Outcome, files};
 use arena_world::{ScenarioError, World};
 use plugins_sdk::{MatchInfo, Side};
 
 use crate::{
-    ConfigError, Tournament, config, manifest,
+    ConfigError, Tournament, config, isolation, manifest,
     runner::{self, PoolError},
     schedule,
     store::{Store, StoreError},
@@ -428,7 +427,8 @@ pub fn start(
     progress: &mut dyn Progress,
 ) -> Result<SessionSummary, SessionError> {
     let mut t = config::load(config)?;
-    let (loaded, missing) = load_entrants(host, &t)?;
+    let dir = out.map_or_else(|| Path::new(DEFAULT_RUNS_DIR).join(&t.name), Path::to_owned);
+    let (loaded, missing) = load_entrants(host, &t, &dir)?;
     let mut skipped = Vec::new();
     if !missing.missing.is_empty() {
         if !options.skip_missing {
@@ -442,7 +442,6 @@ pub fn start(
     }
     let entrants: Vec<Entrant> = loaded.into_iter().flatten().collect();
     preflight(&t, &entrants)?;
-    let dir = out.map_or_else(|| Path::new(DEFAULT_RUNS_DIR).join(&t.name), Path::to_owned);
     let store = Store::create(&dir)?;
     let config_path = dir.join(files::CONFIG);
     std::fs::write(&config_path, t.to_toml()).map_err(|source| SessionError::WriteConfig {
@@ -481,7 +480,7 @@ pub fn resume(
             source,
         })?;
     let mf = manifest::read(dir)?;
-    let (loaded, missing) = load_entrants(host, &t)?;
+    let (loaded, missing) = load_entrants(host, &t, dir)?;
     if !missing.missing.is_empty() {
         return Err(SessionError::MissingOnResume {
             dir: dir.to_owned(),
@@ -640,13 +639,13 @@ fn play(
 fn load_entrants(
     host: &PluginHost,
     t: &Tournament,
+    dir: &Path,
 ) -> Result<(Vec<Option<Entrant>>, MissingPlugins), SessionError> {
     let mut loaded = Vec::new();
     let mut missing = Vec::new();
-    for e in &t.config.entrants {
-        let file = match host.load(&e.plugin) {
-            Ok(p) => {
-                let source: Arc<dyn StrategySource> = p;
+    for (i, e) in t.config.entrants.iter().enumerate() {
+        let file = match isolation::source(host, &t.config.isolation, dir, i, e) {
+            Ok(source) => {
                 loaded.push(Some(Entrant {
                     source,
                     config: e.config_text(),
@@ -696,7 +695,10 @@ fn preflight(t: &Tournament, entrants: &[Entrant]) -> Result<(), SessionError> {
             map: map.clone(),
             config: e.config.as_str().into(),
         };
-        if let Err(refusal) = e.source.create(&info) {
+        // A worker that crashed or was killed in `new` is no refusal: the matches record it.
+        if let Err(refusal) = e.source.create(&info)
+            && !arena_host::worker::is_process_fault(&refusal)
+        {
             return Err(SessionError::Refused {
                 entrant: c.name.clone(),
                 plugin: c.plugin.clone(),

@@ -4,6 +4,7 @@
 mod browser;
 mod cli;
 mod common;
+mod isolation;
 mod newcomer;
 mod printing;
 mod replay_cli;
