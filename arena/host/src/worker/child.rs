@@ -91,10 +91,14 @@ fn watch_parent() {
         });
 }
 
-fn set_limit(resource: libc::__rlimit_resource_t, soft: u64, hard: u64) -> std::io::Result<()> {
+fn set_limit(
+    resource: libc::__rlimit_resource_t,
+    soft: libc::rlim_t,
+    hard: libc::rlim_t,
+) -> std::io::Result<()> {
     let lim = libc::rlimit {
-        rlim_cur: soft as libc::rlim_t,
-        rlim_max: hard as libc::rlim_t,
+        rlim_cur: soft,
+        rlim_max: hard,
     };
     // SAFETY: a plain struct passed by pointer for the duration of the call.
     if unsafe { libc::setrlimit(resource, &lim) } != 0 {
@@ -103,7 +107,7 @@ fn set_limit(resource: libc::__rlimit_resource_t, soft: u64, hard: u64) -> std::
     Ok(())
 }
 
-fn get_limit(resource: libc::__rlimit_resource_t) -> std::io::Result<(u64, u64)> {
+fn get_limit(resource: libc::__rlimit_resource_t) -> std::io::Result<(libc::rlim_t, libc::rlim_t)> {
     let mut lim = libc::rlimit {
         rlim_cur: 0,
         rlim_max: 0,
@@ -112,7 +116,7 @@ fn get_limit(resource: libc::__rlimit_resource_t) -> std::io::Result<(u64, u64)>
     if unsafe { libc::getrlimit(resource, &mut lim) } != 0 {
         return Err(std::io::Error::last_os_error());
     }
-    Ok((lim.rlim_cur as u64, lim.rlim_max as u64))
+    Ok((lim.rlim_cur, lim.rlim_max))
 }
 
 /// CPU seconds this process has used so far (user + system), rounded up.
@@ -133,7 +137,7 @@ fn allow_cpu(seconds: u64) {
     if seconds == 0 {
         return;
     }
-    let hard = get_limit(libc::RLIMIT_CPU).map_or(libc::RLIM_INFINITY as u64, |l| l.1);
+    let hard = get_limit(libc::RLIMIT_CPU).map_or(libc::RLIM_INFINITY, |l| l.1);
     let soft = cpu_used().saturating_add(seconds).min(hard);
     let _ = set_limit(libc::RLIMIT_CPU, soft, hard);
 }
