@@ -278,7 +278,10 @@ fn results_without_runs_or_with_a_bad_run_exits_2_and_says_why() {
     let err = errors(&out);
     assert!(err.contains("nothing to report"), "{err}");
     assert!(err.contains("--table1,"), "{err}");
-    assert!(err.contains("--robustness-paper-authors with a directory"), "{err}");
+    assert!(
+        err.contains("--robustness-paper-authors with a directory"),
+        "{err}"
+    );
 
     let empty = tmp.path().join("not-a-run");
     std::fs::create_dir_all(&empty).expect("dir");
