@@ -11,7 +11,7 @@ use abi_stable::{
     std_types::{RBox, RResult, RVec},
 };
 
-use crate::{Command, MatchInfo, PluginInfo, StrategyError, TeamView};
+use crate::{Command, DebugSink, MatchInfo, PluginInfo, StrategyError, TeamView};
 
 /// The strategy object across the boundary: one instance per side and match.
 #[sabi_trait]
@@ -20,6 +20,15 @@ pub trait FfiStrategy: Send {
     /// Returns a [`StrategyError`] (panic or error, and the message) instead of unwinding when
     /// the strategy fails or panics.
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), StrategyError>;
+
+    /// Writes the debug marks of the last `decide` call into `sink` (cleared by the caller). The
+    /// host calls it only while a replay or trace is recorded; a panic comes back as an error.
+    /// The default (an object that predates the debug channel) writes nothing.
+    #[sabi(last_prefix_field)]
+    fn debug(&self, sink: &mut DebugSink) -> RResult<(), StrategyError> {
+        let _ = sink;
+        abi_stable::std_types::ROk(())
+    }
 }
 
 /// An owned, type-erased strategy object.

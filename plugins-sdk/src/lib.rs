@@ -19,7 +19,12 @@
 //!   the allies it hears from as [`AllyInfo`], the enemies it sees as [`EnemyInfo`]) and the team
 //!   intel on enemies;
 //! - the answer, one [`Command`] per living agent: speed, heading, the declared [`Task`] and
-//!   subgoal.
+//!   subgoal;
+//! - when someone watches (a replay or trace is written), the optional debug marks of
+//!   [`Strategy::debug`]: a short label and a few points and lines per agent ([`DebugSink`]).
+//!
+//! [`PluginConfig`] reads the strategy's own configuration (`key = value` lines, unknown keys
+//! refused) without a parser of the plugin's own.
 //!
 //! Units and frames: positions are metres in the world frame, the same for both sides (origin
 //! at the field's lower-left corner, x right, y up; blue starts on the left, red on the right);
@@ -133,6 +138,8 @@
 //! ```
 #![deny(missing_docs)]
 
+pub mod config;
+mod debug;
 #[allow(non_local_definitions)] // emitted by #[sabi_trait]
 mod ffi;
 mod geometry;
@@ -144,6 +151,8 @@ mod types;
 
 pub use abi_stable;
 pub use abi_stable::std_types::{RString, RVec};
+pub use config::{ConfigError, PluginConfig};
+pub use debug::{DebugLine, DebugMark, DebugSink, MAX_LABEL_CHARS, MAX_SHAPES};
 pub use ffi::{
     FfiStrategy, FfiStrategy_TO, ROOT_MODULE_SYMBOL, ROOT_SYMBOL_PREFIX, StrategyBox, StrategyMod,
     StrategyModRef, root_symbol,
@@ -162,3 +171,9 @@ pub use types::{
 
 /// The version of this SDK (its crate version). Plugins carry the one they were built against.
 pub const SDK_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+// The authoring guide's Rust examples, compiled and run as this crate's doctests
+// (`cargo test -p plugins-sdk --doc`), so the guide cannot drift from the SDK.
+#[cfg(doctest)]
+#[doc = include_str!("../../docs/authoring-plugins.md")]
+mod authoring_guide {}

@@ -8,8 +8,8 @@ use abi_stable::{
 };
 
 use crate::{
-    Command, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, StrategyBox, StrategyError,
-    TeamView,
+    Command, DebugSink, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, StrategyBox,
+    StrategyError, TeamView,
 };
 
 /// A swarm strategy: implement this, then call [`crate::export_strategy!`] on the type.
@@ -31,6 +31,41 @@ pub trait Strategy: Send + Sized + 'static {
 
     /// Writes one [`Command`] per living agent of `view.agents` into `out` (which is empty).
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String>;
+
+    /// Optional: describes the last [`Strategy::decide`] call for a person watching, as a short
+    /// label and a few points or lines per agent (see [`DebugSink`]). They are recorded in the
+    /// replay (the viewer's "debug marks" layer) and in `arena match --trace`.
+    ///
+    /// The host calls it right after a successful `decide`, and only while a replay or a trace is
+    /// being written, so keep what you want to show in `self` during `decide` and format it here:
+    /// unwatched matches never pay for the text. It takes `&self` so that watching a match cannot
+    /// change it. A panic here loses this step's marks, never the match. The default shows nothing.
+    ///
+    /// ```
+    /// # use plugins_sdk::{Command, DebugSink, MatchInfo, RVec, Strategy, TeamView};
+    /// struct Stand { last: Vec<u32> }
+    /// impl Strategy for Stand {
+    ///     const NAME: &'static str = "stand";
+    ///     const VERSION: &'static str = "0.1.0";
+    ///     fn new(_: &MatchInfo) -> Result<Self, String> { Ok(Stand { last: Vec::new() }) }
+    ///     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+    ///         self.last.clear();
+    ///         for a in view.agents.iter() {
+    ///             self.last.push(a.me.id);
+    ///             out.push(Command::stand(a.me.id, a.me.pos, a.me.heading));
+    ///         }
+    ///         Ok(())
+    ///     }
+    ///     fn debug(&self, sink: &mut DebugSink) {
+    ///         for &id in &self.last {
+    ///             sink.label(id, "waiting");
+    ///         }
+    ///     }
+    /// }
+    /// ```
+    fn debug(&self, sink: &mut DebugSink) {
+        let _ = sink;
+    }
 }
 
 /// Turns a caught panic payload into a message.
@@ -55,6 +90,16 @@ impl<S: Strategy> FfiStrategy for Adapter<S> {
             Ok(Ok(())) => ROk(()),
             Ok(Err(msg)) => RErr(StrategyError::error(msg)),
             Err(payload) => RErr(StrategyError::panic(panic_message(&*payload))),
+        }
+    }
+
+    fn debug(&self, sink: &mut DebugSink) -> RResult<(), StrategyError> {
+        match catch_unwind(AssertUnwindSafe(|| self.0.debug(sink))) {
+            Ok(()) => ROk(()),
+            Err(payload) => {
+                sink.clear();
+                RErr(StrategyError::panic(panic_message(&*payload)))
+            }
         }
     }
 }

@@ -108,6 +108,7 @@ pub struct MatchInfo {
 /// The state of one agent as its own team knows it (exact, no sensor error).
 #[repr(C)]
 #[derive(StableAbi, Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AgentState {
     /// Agent id within its team, 0..N; stable for the whole match.
     pub id: u32,
@@ -122,6 +123,7 @@ pub struct AgentState {
 /// An ally known through communication (within the observation window, subject to message loss).
 #[repr(C)]
 #[derive(StableAbi, Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AllyInfo {
     /// The ally's state (exact).
     pub state: AgentState,
@@ -135,6 +137,7 @@ pub struct AllyInfo {
 /// Position and velocity carry the sensor error σ; enemy tasks are never visible.
 #[repr(C)]
 #[derive(StableAbi, Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct EnemyInfo {
     /// Enemy id within its team, 0..N.
     pub id: u32,
@@ -149,6 +152,7 @@ pub struct EnemyInfo {
 /// What one living agent knows this step (SPEC §3), the local view a decentralised policy uses.
 #[repr(C)]
 #[derive(StableAbi, Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct AgentView {
     /// The agent itself.
     pub me: AgentState,
@@ -165,6 +169,7 @@ pub struct AgentView {
 /// What a team knows at the start of a step: one view per living agent plus team intel.
 #[repr(C)]
 #[derive(StableAbi, Clone, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct TeamView {
     /// Step index t, starting at 0.
     pub step: u32,
@@ -180,6 +185,7 @@ pub struct TeamView {
 /// One agent's action for this step. The answer must hold exactly one command per living agent.
 #[repr(C)]
 #[derive(StableAbi, Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Command {
     /// The id of the agent this command is for.
     pub id: u32,

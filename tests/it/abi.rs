@@ -123,6 +123,7 @@ serde = ["dep:serde"]
 [dependencies]
 abi_stable = "0.11.3"
 serde = {{ version = "1", features = ["derive"], optional = true }}
+toml = "1"
 "#
         ),
     );
@@ -372,7 +373,7 @@ fn refuses_plugin_built_against_sdk_0_1() {
 /// but not its layout check, which compares the types' package versions.
 #[test]
 fn refuses_plugin_built_against_sdk_with_another_minor_version() {
-    assert_refuses_sdk_version("strategy_abi_minor", "0.3.0");
+    assert_refuses_sdk_version("strategy_abi_minor", "0.4.0");
 }
 
 /// Another major version fails abi_stable's library version check itself.
