@@ -15,8 +15,9 @@ pub use crate::result::{
 };
 use crate::{
     plugin::StrategySource,
-    replay::{Frame, Header, Record, ReplayError, ReplayWriter},
+    replay::{Frame, FrameMark, Header, Record, ReplayError, ReplayWriter},
     stepper::Stepper,
+    trace::{TraceError, TraceWriter},
 };
 use arena_world::{ScenarioError, StepEvents, combat::Outcome};
 
@@ -59,6 +60,9 @@ pub enum GameError {
     /// The replay could not be written.
     #[error(transparent)]
     Replay(#[from] ReplayError),
+    /// The trace could not be written.
+    #[error(transparent)]
+    Trace(#[from] TraceError),
     /// The match thread could not be started or died outside a strategy call.
     #[error("match thread failed: {0}")]
     Thread(String),
@@ -87,6 +91,23 @@ impl MatchSpec {
             replay: None,
         }
     }
+}
+
+/// A function called after every step with the stepper (the views and commands of that step,
+/// the world after it, its events and debug marks).
+pub type StepHook = Box<dyn FnMut(&Stepper) + Send>;
+
+/// What else a match may produce besides its result and replay; nothing by default.
+#[derive(Default)]
+pub struct Extras {
+    /// Write every decide call's view, commands and debug marks to this JSONL file
+    /// ([`crate::trace`]).
+    pub trace: Option<PathBuf>,
+    /// Ask the strategies for their debug marks ([`Stepper::collect_debug`]) even without a
+    /// replay or trace, e.g. for `on_step`. They are asked anyway when either is written.
+    pub debug: bool,
+    /// Called after every step.
+    pub on_step: Option<StepHook>,
 }
 
 /// Progress shared with the watchdog.
@@ -119,7 +140,17 @@ fn decision_from_snapshot(s: &Snapshot, side: usize, extra: Option<f64>) -> Deci
 /// Plays one match in the calling thread. A call that never returns blocks it: use
 /// [`play_guarded`] where that matters.
 pub fn play(spec: &MatchSpec, blue: &Entrant, red: &Entrant) -> Result<MatchResult, GameError> {
-    play_inner(spec, [blue, red], None)
+    play_inner(spec, [blue, red], None, Extras::default())
+}
+
+/// [`play`] with [`Extras`]: a trace, debug marks, a function called after each step.
+pub fn play_with(
+    spec: &MatchSpec,
+    blue: &Entrant,
+    red: &Entrant,
+    extras: Extras,
+) -> Result<MatchResult, GameError> {
+    play_inner(spec, [blue, red], None, extras)
 }
 
 /// Plays one match on its own thread under a watchdog: if one decide call runs longer than the
@@ -133,8 +164,18 @@ pub fn play_guarded(
     blue: &Entrant,
     red: &Entrant,
 ) -> Result<MatchResult, GameError> {
+    play_guarded_with(spec, blue, red, Extras::default())
+}
+
+/// [`play_guarded`] with [`Extras`] (moved to the match thread).
+pub fn play_guarded_with(
+    spec: &MatchSpec,
+    blue: &Entrant,
+    red: &Entrant,
+    extras: Extras,
+) -> Result<MatchResult, GameError> {
     if blue.source.bounded() && red.source.bounded() {
-        return play_inner(spec, [blue, red], None);
+        return play_inner(spec, [blue, red], None, extras);
     }
     let shared = Arc::new(Mutex::new(Snapshot::default()));
     let (tx, rx) = mpsc::channel();
@@ -142,7 +183,7 @@ pub fn play_guarded(
     std::thread::Builder::new()
         .name(format!("match-{}", spec.seed))
         .spawn(move || {
-            let _ = tx.send(play_inner(&spec2, [&b, &r], Some(&sh)));
+            let _ = tx.send(play_inner(&spec2, [&b, &r], Some(&sh), extras));
         })
         .map_err(|e| GameError::Thread(e.to_string()))?;
     let limit = Duration::try_from_secs_f32(spec.params.hang_limit).unwrap_or(Duration::MAX);
@@ -207,8 +248,15 @@ fn play_inner(
     spec: &MatchSpec,
     entrants: [&Entrant; 2],
     shared: Option<&Mutex<Snapshot>>,
+    mut extras: Extras,
 ) -> Result<MatchResult, GameError> {
     let params = spec.params;
+    let mut trace = extras
+        .trace
+        .as_deref()
+        .map(TraceWriter::create)
+        .transpose()?;
+    let want_debug = extras.debug || trace.is_some() || spec.replay.is_some();
     let mut stepper = Stepper::new(spec.seed, spec.scale, params)?;
     let ids = entrants.map(Entrant::id);
     let mut replay = match &spec.replay {
@@ -284,6 +332,25 @@ fn play_inner(
             };
             let d = stepper.decide(side, strategy, hang, |start| enter(start.then_some(side)));
             times[s].push(d.seconds);
+            if want_debug && d.fault.is_none() {
+                // A failing debug call costs only its marks (see Strategy::debug).
+                let _ = stepper.collect_debug(side, strategy, |start| enter(start.then_some(side)));
+            }
+            if let Some(t) = trace.as_mut() {
+                let marks = if d.fault.is_none() {
+                    stepper.debug_marks(side)
+                } else {
+                    &[]
+                };
+                let fault = d.fault.as_ref().map(|f| f.message.as_str());
+                t.write(
+                    side,
+                    stepper.view(side),
+                    stepper.commands(side),
+                    marks,
+                    fault,
+                )?;
+            }
             if let Some(f) = d.fault {
                 faults.push(Fault {
                     side,
@@ -298,9 +365,17 @@ fn play_inner(
             break;
         }
         outcome = stepper.advance();
+        if let Some(hook) = extras.on_step.as_mut() {
+            hook(&stepper);
+        }
         let world = stepper.world();
         if let Some(w) = replay.as_mut() {
-            w.write(&Record::Frame(Frame::of(world, stepper.events())))?;
+            let mut frame = Frame::of(world, stepper.events());
+            for side in [Side::Blue, Side::Red] {
+                let marks = stepper.debug_marks(side).iter();
+                frame.debug.extend(marks.map(|m| FrameMark::of(side, m)));
+            }
+            w.write(&Record::Frame(frame))?;
         }
         if let Some(sh) = shared
             && let Ok(mut snap) = sh.lock()
@@ -361,6 +436,9 @@ fn play_inner(
     if let Some(mut w) = replay {
         w.write(&Record::End(result.clone()))?;
         w.finish()?;
+    }
+    if let Some(t) = trace {
+        t.finish()?;
     }
     Ok(result)
 }

@@ -7,6 +7,7 @@
 //! - [`stepper`]: one match in progress, stepped a decision round at a time (the one match loop).
 //! - [`result`]: what a match produced (winner, per-team metrics, decision times, faults).
 //! - [`replay`]: the JSONL replay format, writer and reader.
+//! - [`trace`]: the JSONL trace of every decide call's view and answer (`arena match --trace`).
 //! - [`env`]: a gym-like training environment (reset / step / per-agent rewards) for learners.
 //! - [`conformance`]: the conformance run of a strategy plugin (`arena check-plugin`).
 //! - [`worker`]: worker processes, so a plugin that crashes or hangs costs a match, not the
@@ -24,4 +25,5 @@ pub mod plugin;
 pub mod replay;
 pub mod result;
 pub mod stepper;
+pub mod trace;
 pub mod worker;

@@ -5,8 +5,10 @@
 //! step; the last line is the [`crate::game::MatchResult`] once the match is over. Every line is
 //! an object with a `"type"` field: `"header"`, `"frame"` or `"end"`.
 //!
-//! A frame's `fallen` list (the agents eliminated in its step, where they were hit) was added
-//! after format 1 shipped; it is optional, so older replays still read (see `docs/viewer.md`).
+//! A frame's `fallen` list (the agents eliminated in its step, where they were hit) and its
+//! `debug` list (the strategies' debug marks on the commands of its step, [`FrameMark`]) were
+//! added after format 1 shipped; both are optional and left out when empty, so older replays
+//! still read (see `docs/viewer.md`).
 
 use std::{
     fs::File,
@@ -14,7 +16,7 @@ use std::{
     path::{Path, PathBuf},
 };
 
-use plugins_sdk::{Circle, Params, Rect, Side, Task};
+use plugins_sdk::{Circle, DebugMark, Params, Rect, Side, Task};
 use serde::{Deserialize, Serialize};
 
 use crate::result::{MatchResult, StrategyId};
@@ -92,6 +94,46 @@ pub struct Frame {
     /// viewers then fall back to the previous frame's position.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub fallen: Vec<FrameAgent>,
+    /// The debug marks the strategies attached to the commands of the step that led here (the
+    /// labels, points and lines of [`plugins_sdk::Strategy::debug`]), blue then red. Absent when
+    /// no strategy gave any, and in replays written before this field existed.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub debug: Vec<FrameMark>,
+}
+
+/// One agent's debug mark in a frame: [`DebugMark`] with its side, coordinates as `[x, y]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct FrameMark {
+    /// Team.
+    pub side: Side,
+    /// Agent id.
+    pub id: u32,
+    /// The label (absent when empty).
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub label: String,
+    /// Points, m.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub points: Vec<[f32; 2]>,
+    /// Segments `[[x0, y0], [x1, y1]]`, m.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub lines: Vec<[[f32; 2]; 2]>,
+}
+
+impl FrameMark {
+    /// `side`'s mark `m`.
+    pub fn of(side: Side, m: &DebugMark) -> FrameMark {
+        FrameMark {
+            side,
+            id: m.id,
+            label: m.label.to_string(),
+            points: m.points.iter().map(|&p| p.into()).collect(),
+            lines: m
+                .lines
+                .iter()
+                .map(|l| [l.from.into(), l.to.into()])
+                .collect(),
+        }
+    }
 }
 
 impl Frame {
@@ -120,6 +162,7 @@ impl Frame {
             agents,
             events: events.clone(),
             fallen,
+            debug: Vec::new(),
         }
     }
 }
@@ -296,5 +339,21 @@ mod tests {
         assert!(f.fallen.is_empty());
         let again = serde_json::to_string(&Record::Frame(f)).expect("serializes");
         assert!(!again.contains("fallen"), "{again}");
+        assert!(!again.contains("debug"), "{again}");
+    }
+
+    #[test]
+    fn debug_marks_round_trip() {
+        let mut sink = plugins_sdk::DebugSink::new();
+        sink.label(2, "focus → #1")
+            .line(2, [1.0, 2.0].into(), [3.0, 4.0].into());
+        let mark = FrameMark::of(Side::Red, &sink.marks()[0]);
+        let text = serde_json::to_string(&mark).expect("serializes");
+        assert_eq!(
+            text,
+            r#"{"side":"red","id":2,"label":"focus → #1","lines":[[[1.0,2.0],[3.0,4.0]]]}"#
+        );
+        let back: FrameMark = serde_json::from_str(&text).expect("reads");
+        assert_eq!(back, mark);
     }
 }

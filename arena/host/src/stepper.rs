@@ -7,7 +7,8 @@ use std::time::Instant;
 
 use arena_world::{ScenarioError, StepEvents, World, combat::Outcome, world::CommandFault};
 use plugins_sdk::{
-    Command, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox, StrategyError, TeamView,
+    Command, DebugMark, DebugSink, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox,
+    StrategyError, TeamView,
 };
 
 use crate::{game::Entrant, result::FaultKind};
@@ -46,6 +47,7 @@ pub struct Stepper {
     map: MapInfo,
     views: [TeamView; 2],
     out: [RVec<Command>; 2],
+    debug: [DebugSink; 2],
     events: StepEvents,
 }
 
@@ -59,6 +61,7 @@ impl Stepper {
             map,
             views: Default::default(),
             out: [RVec::new(), RVec::new()],
+            debug: Default::default(),
             events: StepEvents::default(),
         })
     }
@@ -153,6 +156,35 @@ impl Stepper {
                 })
         };
         Decision { seconds, fault }
+    }
+
+    /// Asks `strategy` for the debug marks of its last decision for `side` (see
+    /// [`plugins_sdk::Strategy::debug`]), kept until the next call for that side; `in_call` as
+    /// for [`Stepper::decide`]. Marks of agents that got no command this step are dropped. Not
+    /// timed as decision time, and never a fault: an error (a panic in `debug`) leaves no marks
+    /// and is returned for the caller to show. Only call it when the marks are wanted: a match
+    /// nobody records never asks.
+    pub fn collect_debug(
+        &mut self,
+        side: Side,
+        strategy: &StrategyBox,
+        mut in_call: impl FnMut(bool),
+    ) -> Option<StrategyError> {
+        let s = side as usize;
+        let sink = &mut self.debug[s];
+        sink.clear();
+        in_call(true);
+        let r = strategy.debug(sink);
+        in_call(false);
+        let out = &self.out[s];
+        sink.retain(|m| out.iter().any(|c| c.id == m.id));
+        r.into_result().err()
+    }
+
+    /// The debug marks `side`'s strategy gave with its last commands, as of the last
+    /// [`Stepper::collect_debug`] (empty when never asked).
+    pub fn debug_marks(&self, side: Side) -> &[DebugMark] {
+        self.debug[side as usize].marks()
     }
 
     /// Sets `side`'s commands directly (a learner), after checking them as a strategy's would be.
