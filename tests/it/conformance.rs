@@ -35,25 +35,30 @@ fn check_faulty(cfg: &CheckConfig) -> ConformanceReport {
     check(Arc::new(faulty), &opponents(), cfg).expect("the run completes")
 }
 
-/// The match rows (not determinism or timing).
+/// The match rows (not determinism, timing or behaviour).
 fn match_rows(r: &ConformanceReport) -> Vec<&arena_host::conformance::Check> {
     r.checks
         .iter()
-        .filter(|c| c.name.contains(" vs ") && !c.name.contains("determinism"))
+        .filter(|c| {
+            c.name.contains(" vs ")
+                && !c.name.contains("determinism")
+                && !c.name.starts_with("behaviour")
+        })
         .collect()
 }
 
 /// Every row passes, except that a decision-time row may warn for a reason of speed (a mean
 /// over δt, a call over half the hang limit): that depends on how fast and how busy the machine
-/// is, not on the plugin.
+/// is, not on the plugin; and a behaviour row may warn (the baselines are naive on purpose).
 fn assert_clean_but_for_timing(r: &ConformanceReport) {
     for c in &r.checks {
         let timing_warning = c.name.ends_with(" decision time")
             && c.status == Status::Warn
             && (c.detail.contains("not real time")
                 || c.detail.contains("a slower machine may forfeit"));
+        let behaviour_warning = c.name.starts_with("behaviour vs ") && c.status == Status::Warn;
         assert!(
-            c.status == Status::Pass || timing_warning,
+            c.status == Status::Pass || timing_warning || behaviour_warning,
             "{} {}: {}\n{r}",
             c.name,
             c.status.as_str(),
@@ -72,6 +77,16 @@ fn the_baselines_pass_at_every_default_scale() {
         assert_eq!(r.plugin.name, name);
         assert!(r.plugin.path.as_ref().is_some_and(|p| p.is_file()));
         assert_eq!(match_rows(&r).len(), 3 * 4 + 1, "{r}");
+        let vs_idle = r
+            .checks
+            .iter()
+            .find(|c| c.name == "behaviour vs idle")
+            .expect("behaviour row");
+        // Idle never moves and nobody walks into its sector when its opponent is idle too.
+        if name == "idle" {
+            assert_eq!(vs_idle.status, Status::Warn, "{r}");
+            assert!(vs_idle.detail.contains("never fired a shot"), "{r}");
+        }
     }
 }
 
@@ -107,13 +122,12 @@ fn every_fault_kind_fails_the_check_with_its_kind_and_step() {
 fn a_rejected_configuration_fails_at_creation() {
     let r = check_faulty(&short("fault = \"bad_config\"", 10, &[3]));
     assert!(!r.passed());
-    assert!(
-        r.failures()
-            .any(|c| c.detail.contains("invalid configuration")),
-        "{r}"
-    );
-    // No decide call ever completed: the timing row fails too.
-    assert!(r.failures().any(|c| c.name == "V3 decision time"), "{r}");
+    // One row says so, once, and nothing is played.
+    let failures: Vec<_> = r.failures().collect();
+    assert_eq!(failures.len(), 1, "{r}");
+    assert_eq!(failures[0].name, "config", "{r}");
+    assert!(failures[0].detail.contains("invalid configuration"), "{r}");
+    assert!(r.timing.is_empty(), "{r}");
 }
 
 #[test]

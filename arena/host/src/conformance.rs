@@ -7,7 +7,13 @@
 //! every command the strategy returned (bit for bit), plus one match with lossy, noisy, local
 //! intel. Each decide call of the strategy under test goes through a recording wrapper
 //! ([`StrategySource`] around the plugin) that keeps its commands and its wall time, so the
-//! timing statistics are the strategy's own, without the host's checks. The result is a
+//! timing statistics are the strategy's own, without the host's checks.
+//!
+//! Before any match, the strategy is created once per scale with the configuration: a refusal
+//! is one `config` row and nothing else is played. After the matches, one `behaviour vs …` row
+//! per opponent warns of strategic bugs ([`behaviour`]): never fired a shot, never came within
+//! attack range, every agent stacked on one point, stuck, and the exchange of hits made and
+//! taken. A check that saw no decide call fails: nothing was checked. The result is a
 //! [`ConformanceReport`]: one [`Check`] row per question, each [`Status::Pass`],
 //! [`Status::Warn`] (worth knowing, not a fault: e.g. not real time) or [`Status::Fail`].
 
@@ -23,15 +29,20 @@ use abi_stable::{
     std_types::{RResult, RVec},
 };
 use plugins_sdk::{
-    Command, FfiStrategy, FfiStrategy_TO, IntelMode, MatchInfo, Params, PluginInfo, Side,
-    StrategyBox, StrategyError, TeamView, Winner,
+    Command, DebugSink, FfiStrategy, FfiStrategy_TO, IntelMode, MatchInfo, Params, PluginInfo,
+    Side, StrategyBox, StrategyError, StrategyErrorKind, TeamView, Winner,
 };
 use serde::Serialize;
 
 use crate::{
-    game::{DecisionTime, Entrant, GameError, MatchResult, MatchSpec, play_guarded},
+    game::{DecisionTime, Entrant, Extras, GameError, MatchResult, MatchSpec, play_guarded_with},
     plugin::{StrategySource, name_of_file},
+    stepper::Stepper,
 };
+
+pub mod behaviour;
+
+use behaviour::{Summary, Watch};
 
 use arena_world::{ParamsError, validate_params};
 
@@ -329,12 +340,17 @@ impl FfiStrategy for Recording {
         }
         r
     }
+
+    fn debug(&self, sink: &mut DebugSink) -> RResult<(), StrategyError> {
+        self.inner.debug(sink)
+    }
 }
 
 /// One recorded match.
 struct Played {
     result: MatchResult,
     calls: Vec<Call>,
+    watch: Watch,
 }
 
 /// Plays the subject on `side` against `opponent`, recording the subject's calls.
@@ -359,14 +375,37 @@ fn play_recorded(
         Side::Blue => (&me, &them),
         Side::Red => (&them, &me),
     };
-    let result = play_guarded(spec, blue, red).map_err(|source| ConformanceError::Game {
-        scale: spec.scale,
-        label: label.to_owned(),
-        source,
-    })?;
+    let watch = Arc::new(Mutex::new(Watch::new(
+        side,
+        &format!("V{} as {}", spec.scale, side.as_str()),
+        &spec.params,
+    )));
+    let hook = watch.clone();
+    let extras = Extras {
+        on_step: Some(Box::new(move |stepper: &Stepper| {
+            if let Ok(mut w) = hook.lock() {
+                w.step(stepper);
+            }
+        })),
+        ..Extras::default()
+    };
+    let result =
+        play_guarded_with(spec, blue, red, extras).map_err(|source| ConformanceError::Game {
+            scale: spec.scale,
+            label: label.to_owned(),
+            source,
+        })?;
     // A call abandoned by the watchdog may still be running; take what was logged so far.
     let calls = log.lock().map(|l| l.clone()).unwrap_or_default();
-    Ok(Played { result, calls })
+    let watch = watch
+        .lock()
+        .map(|w| w.clone())
+        .unwrap_or_else(|e| e.into_inner().clone());
+    Ok(Played {
+        result,
+        calls,
+        watch,
+    })
 }
 
 /// The check row of one match, judged from the subject's side.
@@ -460,6 +499,14 @@ fn first_difference(a: &[Call], b: &[Call]) -> Option<String> {
 
 fn determinism_check(scale: u32, opponent: &str, first: &[Call], second: &[Call]) -> Check {
     let name = format!("V{scale} determinism (same seed twice vs {opponent})");
+    if first.is_empty() || second.is_empty() {
+        return Check {
+            name,
+            status: Status::Fail,
+            detail: "no decide call was made, so nothing was compared (see the failures above)"
+                .to_owned(),
+        };
+    }
     match first_difference(first, second) {
         Some(diff) => Check {
             name,
@@ -567,6 +614,89 @@ fn info_check(info: &PluginInfo, path: Option<&Path>) -> Check {
     }
 }
 
+/// The `behaviour vs {opponent}` row: a warning per strategic bug found, else the numbers.
+fn behaviour_check(opponent: &str, summary: &Summary, params: &Params) -> Check {
+    let name = format!("behaviour vs {opponent}");
+    let warnings = summary.warnings(opponent, params);
+    if summary.matches == 0 {
+        return Check {
+            name,
+            status: Status::Fail,
+            detail: "no match ended without a fault, so nothing was judged".to_owned(),
+        };
+    }
+    if !warnings.is_empty() {
+        return Check {
+            name,
+            status: Status::Warn,
+            detail: format!("{}; {}", warnings.join("; "), summary.exchange()),
+        };
+    }
+    Check {
+        name,
+        status: Status::Pass,
+        detail: format!(
+            "{} over {} matches, {} shots, closest approach {:.1} m",
+            summary.exchange(),
+            summary.matches,
+            summary.shots,
+            summary.closest.unwrap_or(f32::INFINITY)
+        ),
+    }
+}
+
+/// Creates the strategy once per scale with the configuration, before any match: the first
+/// refusal is the `config` row (one message for the whole run), or `None` when every creation
+/// succeeds. A creation that runs past the hang limit is abandoned and reported.
+fn config_check(
+    subject: &Arc<dyn StrategySource>,
+    cfg: &CheckConfig,
+) -> Result<Option<Check>, ConformanceError> {
+    for &scale in &cfg.scales {
+        let stepper =
+            Stepper::new(cfg.seed, scale, cfg.params).map_err(|e| ConformanceError::Game {
+                scale,
+                label: "configuration check".to_owned(),
+                source: e.into(),
+            })?;
+        let info = stepper.match_info(Side::Blue, &cfg.config);
+        let (tx, rx) = std::sync::mpsc::channel();
+        let source = subject.clone();
+        std::thread::spawn(move || {
+            let _ = tx.send(source.create(&info).map(drop));
+        });
+        let limit = std::time::Duration::from_secs_f32(cfg.params.hang_limit.max(0.001));
+        let fail = |detail: String| {
+            Some(Check {
+                name: "config".to_owned(),
+                status: Status::Fail,
+                detail,
+            })
+        };
+        match rx.recv_timeout(limit) {
+            Ok(Ok(())) => {}
+            Ok(Err(e)) if e.kind == StrategyErrorKind::Error => {
+                return Ok(fail(format!(
+                    "refused at V{scale}: {}; nothing else was played",
+                    e.message
+                )));
+            }
+            Ok(Err(e)) => {
+                return Ok(fail(format!(
+                    "creating the strategy at V{scale} failed: {e}; nothing else was played"
+                )));
+            }
+            Err(_) => {
+                return Ok(fail(format!(
+                    "creating the strategy at V{scale} did not return within the hang limit of {}; nothing else was played",
+                    seconds(cfg.params.hang_limit as f64)
+                )));
+            }
+        }
+    }
+    Ok(None)
+}
+
 /// The parameters of the noisy match: local intel, message loss and sensor noise, so a strategy
 /// meets empty intel lists and perturbed positions.
 pub fn noisy_params(base: &Params) -> Params {
@@ -593,6 +723,26 @@ pub fn check(
     let info = subject.info().clone();
     let mut checks = vec![info_check(&info, subject.path())];
     let mut timing = Vec::new();
+    let report = |checks: Vec<Check>, timing: Vec<ScaleTiming>| ConformanceReport {
+        plugin: SubjectInfo {
+            name: info.name.to_string(),
+            version: info.version.to_string(),
+            sdk_version: info.sdk_version.to_string(),
+            description: info.description.to_string(),
+            path: subject.path().map(Path::to_owned),
+        },
+        dt_s: cfg.params.dt as f64,
+        hang_limit_s: cfg.params.hang_limit as f64,
+        max_steps: cfg.params.max_steps,
+        seed: cfg.seed,
+        checks,
+        timing,
+    };
+    if let Some(refused) = config_check(&subject, cfg)? {
+        checks.push(refused);
+        return Ok(report(checks, timing));
+    }
+    let mut summaries = vec![Summary::default(); opponents.len()];
     for &scale in &cfg.scales {
         let spec = MatchSpec {
             seed: cfg.seed,
@@ -602,7 +752,7 @@ pub fn check(
         };
         let mut times: Vec<f64> = Vec::new();
         let mut reference: Option<Vec<Call>> = None;
-        for opponent in opponents {
+        for (opponent, summary) in opponents.iter().zip(&mut summaries) {
             for side in [Side::Blue, Side::Red] {
                 let label = format!("vs {} as {}", opponent.name, side.as_str());
                 let played = play_recorded(&subject, &cfg.config, opponent, side, &spec, &label)?;
@@ -613,6 +763,10 @@ pub fn check(
                     &played.result,
                 ));
                 times.extend(played.calls.iter().map(|c| c.seconds));
+                // A match cut short by a fault says nothing about strategy; its row fails.
+                if played.result.faults.is_empty() {
+                    summary.add(&played.watch);
+                }
                 reference.get_or_insert(played.calls);
             }
         }
@@ -636,6 +790,9 @@ pub fn check(
         checks.push(timing_check(scale, &decision, &cfg.params));
         timing.push(ScaleTiming { scale, decision });
     }
+    for (opponent, summary) in opponents.iter().zip(&summaries) {
+        checks.push(behaviour_check(&opponent.name, summary, &cfg.params));
+    }
     // One match with lossy, noisy, local intel at the middle scale.
     let scale = cfg.scales[cfg.scales.len() / 2];
     let params = noisy_params(&cfg.params);
@@ -657,21 +814,7 @@ pub fn check(
         &first.name,
         &played.result,
     ));
-    Ok(ConformanceReport {
-        plugin: SubjectInfo {
-            name: info.name.to_string(),
-            version: info.version.to_string(),
-            sdk_version: info.sdk_version.to_string(),
-            description: info.description.to_string(),
-            path: subject.path().map(Path::to_owned),
-        },
-        dt_s: cfg.params.dt as f64,
-        hang_limit_s: cfg.params.hang_limit as f64,
-        max_steps: cfg.params.max_steps,
-        seed: cfg.seed,
-        checks,
-        timing,
-    })
+    Ok(report(checks, timing))
 }
 
 #[cfg(test)]
@@ -717,8 +860,9 @@ mod tests {
         )
         .expect("runs");
         assert!(r.passed(), "{r}");
-        // load + per scale (4 matches + determinism + timing) + the noisy match.
-        assert_eq!(r.checks.len(), 1 + 3 * 6 + 1, "{r}");
+        // load + per scale (4 matches + determinism + timing) + behaviour per opponent + the
+        // noisy match.
+        assert_eq!(r.checks.len(), 1 + 3 * 6 + 2 + 1, "{r}");
         assert_eq!(r.count(Status::Fail), 0);
         assert_eq!(r.timing.len(), 3);
         for t in &r.timing {
@@ -741,6 +885,11 @@ mod tests {
                                 || c.detail.contains("a slower machine may forfeit"))),
                     "{c:?}"
                 );
+            } else if c.name.starts_with("behaviour vs ") {
+                // Rush is naive on purpose: against itself its agents pile up against the same
+                // obstacle (it has no avoidance), which the row reports; it always trades hits.
+                assert!(c.detail.contains("hits made"), "{c:?}");
+                assert_ne!(c.status, Status::Fail, "{c:?}");
             } else {
                 assert_eq!(c.status, Status::Pass, "{c:?}");
             }
@@ -825,7 +974,11 @@ mod tests {
         let matches: Vec<_> = r
             .checks
             .iter()
-            .filter(|c| c.name.contains(" vs ") && !c.name.contains("determinism"))
+            .filter(|c| {
+                c.name.contains(" vs ")
+                    && !c.name.contains("determinism")
+                    && !c.name.starts_with("behaviour")
+            })
             .collect();
         assert_eq!(matches.len(), 2 * 4 + 1, "{r}");
         for c in matches {
@@ -844,6 +997,96 @@ mod tests {
                 .all(|c| c.status == Status::Pass),
             "{r}"
         );
+    }
+
+    #[test]
+    fn idle_is_warned_that_it_never_fired_nor_came_close() {
+        let r = check(
+            Arc::new(InProcess::new::<Idle>()),
+            &opponents(),
+            &short(120, &[3]),
+        )
+        .expect("runs");
+        assert!(r.passed(), "warnings only: {r}");
+        let row = |name: &str| {
+            r.checks
+                .iter()
+                .find(|c| c.name == name)
+                .unwrap_or_else(|| panic!("no {name} row in {r}"))
+        };
+        let vs_idle = row("behaviour vs idle");
+        assert_eq!(vs_idle.status, Status::Warn, "{r}");
+        for part in [
+            "never fired a shot in 2 matches",
+            "never came within attack range ρ1 = 1 m of idle",
+            // The first step is the first one watched.
+            "stuck: no agent moved 0.5 m and no hit for 119 steps from step 1 (V3 as blue)",
+            "hits made 0, taken 0 (no hits either way)",
+        ] {
+            assert!(
+                vs_idle.detail.contains(part),
+                "{part:?} not in {}",
+                vs_idle.detail
+            );
+        }
+        let vs_rush = row("behaviour vs rush");
+        assert_eq!(vs_rush.status, Status::Warn, "{r}");
+        // Rush walks into idle's sectors, so idle does fire; it is still stuck where it stands.
+        assert!(vs_rush.detail.contains("stuck: "), "{}", vs_rush.detail);
+        assert!(
+            !vs_rush.detail.contains("never fired"),
+            "{}",
+            vs_rush.detail
+        );
+        assert!(r.to_string().contains("behaviour vs idle"), "{r}");
+    }
+
+    /// Refuses every configuration but the empty one.
+    struct Picky;
+
+    impl Strategy for Picky {
+        const NAME: &'static str = "picky";
+        const VERSION: &'static str = "0.0.0";
+        const DESCRIPTION: &'static str = "takes no configuration";
+        fn new(info: &MatchInfo) -> Result<Self, String> {
+            plugins_sdk::PluginConfig::parse("picky", info.config.as_str(), &[])?;
+            Ok(Picky)
+        }
+        fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
+            out.extend(
+                view.agents
+                    .iter()
+                    .map(|a| Command::stand(a.me.id, a.me.pos, 0.0)),
+            );
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn a_refused_configuration_is_one_row_and_nothing_is_played() {
+        let mut cfg = short(20, &[3, 9]);
+        cfg.config = "speed = 0.8".to_owned();
+        let r = check(Arc::new(InProcess::new::<Picky>()), &opponents(), &cfg).expect("runs");
+        assert!(!r.passed(), "{r}");
+        assert_eq!(r.checks.len(), 2, "load and config only: {r}");
+        let c = &r.checks[1];
+        assert_eq!((c.name.as_str(), c.status), ("config", Status::Fail));
+        assert_eq!(
+            c.detail,
+            "refused at V3: invalid picky configuration: unknown key `speed` (picky takes no configuration); nothing else was played"
+        );
+        let text = r.to_string();
+        assert_eq!(text.matches("unknown key").count(), 1, "{text}");
+        assert!(r.timing.is_empty());
+    }
+
+    #[test]
+    fn no_decide_call_is_a_failure_not_a_pass() {
+        let c = determinism_check(3, "rush", &[], &[]);
+        assert_eq!(c.status, Status::Fail);
+        assert!(c.detail.contains("no decide call"), "{}", c.detail);
+        let b = behaviour_check("rush", &Summary::default(), &Params::default());
+        assert_eq!(b.status, Status::Fail);
     }
 
     #[test]
