@@ -18,7 +18,6 @@ use learning::drl::DrlCodec;
 use learning::maddpg::Actor;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
-use serde::Deserialize;
 
 /// A shipped model: the scale it was trained at, its manifest and weights.
 struct Shipped {
@@ -50,8 +49,7 @@ const SHIPPED: [Shipped; 3] = [
 ];
 
 /// The plugin's configuration (TOML).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Default)]
 struct Config {
     /// Weights file overriding the shipped model.
     model: Option<PathBuf>,
@@ -121,12 +119,9 @@ impl Strategy for Drl {
     const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\"";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        let config: Config = if info.config.trim().is_empty() {
-            Config::default()
-        } else {
-            toml::from_str(info.config.as_str()).map_err(|e| {
-                format!("invalid drl configuration (allowed key: model = \"path\"): {e}")
-            })?
+        let cfg = plugins_sdk::PluginConfig::parse(Self::NAME, info.config.as_str(), &["model"])?;
+        let config = Config {
+            model: cfg.get_opt("model")?,
         };
         let actor = load_actor(&config, info.scale)?;
         Ok(Drl {

@@ -26,7 +26,6 @@ use plugins_sdk::{
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use serde::Deserialize;
 use toolkit::{
     geometry::{enemy_spawn_x, to_glam, to_sdk, unit},
     planner::Planner,
@@ -48,24 +47,18 @@ pub const AVOID_RADIUS: f32 = 0.9;
 pub const ESCAPE_FALLBACK: f32 = 3.0;
 
 /// The plugin's configuration (TOML).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Config {
     /// The authors' team-averaged chase test (their blue side) instead of the per-agent one.
-    #[serde(default)]
     pub mean_field: bool,
 }
 
 impl Config {
     /// Parses the configuration text; empty (or blank) text is the default.
     pub fn parse(text: &str) -> Result<Config, String> {
-        if text.trim().is_empty() {
-            return Ok(Config::default());
-        }
-        toml::from_str(text).map_err(|e| {
-            format!(
-                "invalid expert-paper configuration (allowed key: mean_field = true|false): {e}"
-            )
+        let cfg = plugins_sdk::PluginConfig::parse("expert-paper", text, &["mean_field"])?;
+        Ok(Config {
+            mean_field: cfg.get("mean_field", false)?,
         })
     }
 }

@@ -457,12 +457,8 @@ impl Strategy for Expert {
     const DESCRIPTION: &'static str = "rule-based task allocation (chase/escape/support/search) with trajectory prediction (SPEC §8)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        if !info.config.trim().is_empty() {
-            return Err(format!(
-                "invalid configuration: expert takes no configuration, got {:?}",
-                info.config.as_str()
-            ));
-        }
+        // No keys: any setting is refused, so a typo never passes silently.
+        plugins_sdk::PluginConfig::parse(Self::NAME, info.config.as_str(), &[])?;
         let params = info.params;
         let enemy_x = enemy_spawn_x(&params, info.side);
         Ok(Expert {

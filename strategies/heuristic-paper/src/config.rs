@@ -1,15 +1,26 @@
 //! The plugin's configuration (TOML): the evolutionary search's parameters, nothing else.
 
-use serde::Deserialize;
+use plugins_sdk::PluginConfig;
 use strategy_heuristic::Evolution;
 
 /// The keys a configuration may set, as named in error messages.
 pub const KEYS: &str =
     "population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed";
 
+/// [`KEYS`], one by one.
+const KEY_LIST: [&str; 8] = [
+    "population",
+    "generations",
+    "elite",
+    "sigma_heading",
+    "sigma_speed",
+    "anneal",
+    "reach",
+    "full_speed",
+];
+
 /// The configuration: every key optional, unknown keys refused.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Config {
     /// Candidates per generation (1 to 1000; default 24).
     pub population: Option<usize>,
@@ -36,15 +47,17 @@ impl Config {
     /// Parses a configuration string (empty means all defaults) and checks its values, with a
     /// message that names the plugin, the key and the allowed keys.
     pub fn parse(text: &str) -> Result<Config, String> {
-        if text.trim().is_empty() {
-            return Ok(Config::default());
-        }
-        let c: Config = toml::from_str(text).map_err(|e| {
-            format!(
-                "invalid heuristic-paper configuration (allowed keys: {KEYS}): {}",
-                e.message()
-            )
-        })?;
+        let cfg = PluginConfig::parse("heuristic-paper", text, &KEY_LIST)?;
+        let c = Config {
+            population: cfg.get_opt("population")?,
+            generations: cfg.get_opt("generations")?,
+            elite: cfg.get_opt("elite")?,
+            sigma_heading: cfg.get_opt("sigma_heading")?,
+            sigma_speed: cfg.get_opt("sigma_speed")?,
+            anneal: cfg.get_opt("anneal")?,
+            reach: cfg.get_opt("reach")?,
+            full_speed: cfg.get_opt("full_speed")?,
+        };
         c.resolve(1.0).map(|_| c)
     }
 
@@ -105,6 +118,11 @@ impl Config {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_key_list_is_the_one_named_in_messages() {
+        assert_eq!(KEY_LIST.join(", "), KEYS);
+    }
 
     #[test]
     fn empty_is_the_defaults_and_keys_override_them() {

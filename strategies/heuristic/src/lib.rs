@@ -261,12 +261,8 @@ impl Strategy for Heuristic {
     const DESCRIPTION: &'static str = "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        if !info.config.trim().is_empty() {
-            return Err(format!(
-                "invalid configuration: heuristic takes no configuration, got {:?}",
-                info.config.as_str()
-            ));
-        }
+        // No keys: any setting is refused, so a typo never passes silently.
+        plugins_sdk::PluginConfig::parse(Self::NAME, info.config.as_str(), &[])?;
         let params = info.params;
         let enemy_x = enemy_spawn_x(&params, info.side);
         let evolution = Evolution::default();

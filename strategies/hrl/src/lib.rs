@@ -26,7 +26,6 @@ use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
-use serde::Deserialize;
 
 /// One shipped network: its manifest and weights.
 struct Net {
@@ -96,8 +95,7 @@ const SHIPPED: [Shipped; 6] = [
 ];
 
 /// The plugin's configuration (TOML).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[derive(Debug, Default)]
 struct Config {
     variant: Option<String>,
     scale: Option<u32>,
@@ -206,14 +204,15 @@ impl Strategy for Hrl {
     const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\"";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        let config: Config = if info.config.trim().is_empty() {
-            Config::default()
-        } else {
-            toml::from_str(info.config.as_str()).map_err(|e| {
-                format!(
-                    "invalid hrl configuration (keys: variant = \"hrl\"|\"hrl-fb\", scale = 5|7|9, model = \"path/stem\"): {e}"
-                )
-            })?
+        let cfg = plugins_sdk::PluginConfig::parse(
+            Self::NAME,
+            info.config.as_str(),
+            &["variant", "scale", "model"],
+        )?;
+        let config = Config {
+            variant: cfg.get_opt("variant")?,
+            scale: cfg.get_opt("scale")?,
+            model: cfg.get_opt("model")?,
         };
         let device = Device::flex();
         let (upper, lower) = load(&config, info.scale, &device)?;

@@ -1,7 +1,7 @@
 //! `idle`: every agent stands still, facing where it spawned facing. The naive floor every real
 //! strategy must crush.
 
-use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
+use plugins_sdk::{Command, MatchInfo, PluginConfig, RVec, Strategy, TeamView};
 
 /// Stands still.
 pub struct Idle;
@@ -11,7 +11,9 @@ impl Strategy for Idle {
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const DESCRIPTION: &'static str = "every agent stands still (naive baseline)";
 
-    fn new(_info: &MatchInfo) -> Result<Self, String> {
+    fn new(info: &MatchInfo) -> Result<Self, String> {
+        // No keys: any setting is refused, so a typo never passes silently.
+        PluginConfig::parse(Self::NAME, info.config.as_str(), &[])?;
         Ok(Idle)
     }
 

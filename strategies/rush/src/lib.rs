@@ -1,7 +1,9 @@
 //! `rush`: every agent heads straight for the nearest known enemy at full speed, with no
 //! planning and no obstacle avoidance. The naive baseline every real strategy must crush.
 
-use plugins_sdk::{Command, EnemyInfo, MatchInfo, RVec, Strategy, Task, TeamView, Vec2f};
+use plugins_sdk::{
+    Command, EnemyInfo, MatchInfo, PluginConfig, RVec, Strategy, Task, TeamView, Vec2f,
+};
 
 /// Heads for the nearest known enemy.
 pub struct Rush {
@@ -16,6 +18,8 @@ impl Strategy for Rush {
         "every agent heads straight for the nearest known enemy (naive baseline)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
+        // No keys: any setting is refused, so a typo never passes silently.
+        PluginConfig::parse(Self::NAME, info.config.as_str(), &[])?;
         Ok(Rush {
             max_speed: info.params.max_speed,
             centre: Vec2f::new(0.5 * info.map.width, 0.5 * info.map.height),

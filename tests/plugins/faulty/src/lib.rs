@@ -11,7 +11,7 @@
 
 use std::time::Duration;
 
-use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
+use plugins_sdk::{Command, MatchInfo, PluginConfig, RVec, Strategy, TeamView};
 
 /// A strategy that faults on purpose.
 pub struct Faulty {
@@ -20,30 +20,23 @@ pub struct Faulty {
     sleep_ms: u64,
 }
 
-fn value<'a>(config: &'a str, key: &str) -> Option<&'a str> {
-    config.lines().find_map(|l| {
-        let (k, v) = l.split_once('=')?;
-        (k.trim() == key).then(|| v.trim().trim_matches('"'))
-    })
-}
-
 impl Strategy for Faulty {
     const NAME: &'static str = "faulty";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
     const DESCRIPTION: &'static str = "test-only plugin that faults on purpose";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        let cfg = info.config.as_str();
-        let fault = value(cfg, "fault").unwrap_or("panic").to_owned();
+        let cfg = PluginConfig::parse(
+            Self::NAME,
+            info.config.as_str(),
+            &["fault", "at_step", "sleep_ms"],
+        )?;
+        let fault: String = cfg.get("fault", "panic".to_owned())?;
         if fault == "bad_config" {
             return Err("invalid configuration: fault = \"bad_config\"".to_owned());
         }
-        let at_step = value(cfg, "at_step")
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(0);
-        let sleep_ms = value(cfg, "sleep_ms")
-            .and_then(|v| v.parse().ok())
-            .unwrap_or(50);
+        let at_step = cfg.get("at_step", 0)?;
+        let sleep_ms = cfg.get("sleep_ms", 50)?;
         Ok(Faulty {
             fault,
             at_step,
