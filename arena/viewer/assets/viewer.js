@@ -3,8 +3,10 @@
 //
 // Test hooks: the URL hash `#step=N` scrubs to step N (through the slider's own input event),
 // `&play` starts playback, `&layers=a,b` turns layers on (subgoals, trails, shots, sectors,
-// windows, covers, collisions, ids). After every redraw, #viewer-state carries data-step,
-// data-index, data-drawn (agents drawn), data-blue and data-red (agents drawn per team).
+// windows, covers, collisions, ids, debug) and `&hide=a,b` off. After every redraw,
+// #viewer-state carries data-step, data-index, data-drawn (agents drawn), data-blue and data-red
+// (agents drawn per team), data-labels (debug labels drawn) and data-marks (debug marks in the
+// frame).
 "use strict";
 (function () {
   const D = JSON.parse(document.getElementById("replay-data").textContent);
@@ -231,6 +233,58 @@
     }
   }
 
+  // A strategy's debug marks (Strategy::debug): dashed lines and small diamonds in a darker team
+  // colour, the label in a white box above the agent. Returns the number of labels drawn.
+  const MARK = ["#0b3a80", "#8a1510"];
+  function drawDebug(f) {
+    let labels = 0;
+    ctx.save();
+    for (const m of f.dbg || []) {
+      const color = MARK[m[0]];
+      ctx.strokeStyle = color;
+      ctx.fillStyle = color;
+      ctx.globalAlpha = 0.85;
+      ctx.lineWidth = 1.5;
+      ctx.setLineDash([6, 3]);
+      for (const l of m[4]) {
+        ctx.beginPath();
+        ctx.moveTo(X(l[0]), Y(l[1]));
+        ctx.lineTo(X(l[2]), Y(l[3]));
+        ctx.stroke();
+      }
+      ctx.setLineDash([]);
+      for (const p of m[3]) {
+        const x = X(p[0]);
+        const y = Y(p[1]);
+        ctx.beginPath();
+        ctx.moveTo(x, y - 4);
+        ctx.lineTo(x + 4, y);
+        ctx.lineTo(x, y + 4);
+        ctx.lineTo(x - 4, y);
+        ctx.closePath();
+        ctx.fill();
+      }
+      const at = posAt(index, m[0], m[1]);
+      if (m[2] && at) {
+        ctx.globalAlpha = 1;
+        ctx.font = "11px system-ui, sans-serif";
+        ctx.textAlign = "center";
+        ctx.textBaseline = "bottom";
+        const r = Math.max(P.body_radius * k, 4);
+        const w = ctx.measureText(m[2]).width + 6;
+        const x = X(at[0]);
+        const y = Y(at[1]) - r * 2.4;
+        ctx.fillStyle = "rgba(255,255,255,0.85)";
+        ctx.fillRect(x - w / 2, y - 14, w, 15);
+        ctx.fillStyle = color;
+        ctx.fillText(m[2], x, y);
+        labels += 1;
+      }
+    }
+    ctx.restore();
+    return labels;
+  }
+
   function drawCross(x, y, size, color, width) {
     ctx.strokeStyle = color;
     ctx.lineWidth = width;
@@ -352,8 +406,11 @@
       drawn[a[0]] += 1;
     }
     if (layers.shots) drawShots();
+    const labels = layers.debug ? drawDebug(f) : 0;
     drawTimeline();
     updatePanel(f, drawn, focus);
+    state.dataset.labels = String(labels);
+    state.dataset.marks = String((f.dbg || []).length);
   }
 
   // ---- timeline strip: alive agents per team over the match, eliminations, cursor -------------
@@ -399,7 +456,9 @@
   }
 
   function agentText(a) {
+    const mark = (frames[index].dbg || []).find((m) => m[0] === a[0] && m[1] === a[1]);
     return (
+      (mark && mark[2] ? "debug: " + mark[2] + "\n" : "") +
       SIDE_NAME[a[0]] + " #" + a[1] + "\n" +
       "pos (" + fmt(a[2], 2) + ", " + fmt(a[3], 2) + ") m\n" +
       "heading " + fmt((a[4] * 180) / Math.PI, 1) + "\u00b0, speed " + fmt(a[5], 2) + " m/s\n" +
@@ -540,6 +599,23 @@
       g.arc(14, 8, 5, 0, 2 * Math.PI);
       g.stroke();
     }, "covering circle (radius " + P.cover_radius + " m)");
+    item((g) => {
+      g.strokeStyle = MARK[0];
+      g.fillStyle = MARK[0];
+      g.lineWidth = 1.5;
+      g.setLineDash([6, 3]);
+      g.beginPath();
+      g.moveTo(2, 8);
+      g.lineTo(20, 8);
+      g.stroke();
+      g.beginPath();
+      g.moveTo(23, 4);
+      g.lineTo(27, 8);
+      g.lineTo(23, 12);
+      g.lineTo(19, 8);
+      g.closePath();
+      g.fill();
+    }, "debug marks: a strategy's own lines, points and labels");
   }
 
   function summary() {
@@ -681,12 +757,13 @@
   // `#step=N&play&layers=a,b`: scrub through the slider's own input path, as a user would.
   function applyHash() {
     const h = new URLSearchParams(location.hash.replace(/^#/, ""));
-    if (h.has("layers")) {
-      for (const name of h.get("layers").split(",")) {
+    for (const [param, on] of [["layers", true], ["hide", false]]) {
+      if (!h.has(param)) continue;
+      for (const name of h.get(param).split(",")) {
         const box = document.querySelector('input[data-layer="' + name + '"]');
         if (box) {
-          box.checked = true;
-          layers[name] = true;
+          box.checked = on;
+          layers[name] = on;
         }
       }
     }

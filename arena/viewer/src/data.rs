@@ -52,6 +52,10 @@ pub type ViewShot = (u8, u32, u32, u8);
 /// An agent eliminated in the step that led to a frame: `[side, id, x, y]`.
 pub type ViewDead = (u8, u32, f32, f32);
 
+/// A strategy's debug mark on one agent's command: `[side, id, label, [[x, y], …] points,
+/// [[x0, y0, x1, y1], …] lines]` (see [`plugins_sdk::Strategy::debug`]).
+pub type ViewMark = (u8, u32, String, Vec<[f32; 2]>, Vec<[f32; 4]>);
+
 /// One state.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ViewFrame {
@@ -68,6 +72,9 @@ pub struct ViewFrame {
     /// Agents with a collision event in that step: `[side, id]`.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub coll: Vec<(u8, u32)>,
+    /// The strategies' debug marks on the commands of that step.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub dbg: Vec<ViewMark>,
 }
 
 /// Everything the viewer page needs.
@@ -173,6 +180,22 @@ impl ViewerData {
                     .iter()
                     .map(|&(side, id)| (side_index(side), id))
                     .collect(),
+                dbg: f
+                    .debug
+                    .iter()
+                    .map(|m| {
+                        (
+                            side_index(m.side),
+                            m.id,
+                            m.label.clone(),
+                            m.points.iter().map(|p| [mm(p[0]), mm(p[1])]).collect(),
+                            m.lines
+                                .iter()
+                                .map(|[a, b]| [mm(a[0]), mm(a[1]), mm(b[0]), mm(b[1])])
+                                .collect(),
+                        )
+                    })
+                    .collect(),
             });
             previous = f
                 .agents
@@ -219,7 +242,7 @@ impl ViewerData {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use arena_host::replay::{Frame, Header};
+    use arena_host::replay::{Frame, FrameMark, Header};
     use arena_world::{StepEvents, combat::Shot};
     use plugins_sdk::Params;
 
@@ -268,12 +291,20 @@ mod tests {
                     agents: vec![agent(Side::Blue, 0, 1.0), agent(Side::Red, 0, 2.0)],
                     events: StepEvents::default(),
                     fallen: vec![],
+                    debug: vec![],
                 },
                 Frame {
                     step: 1,
                     agents: vec![agent(Side::Blue, 0, 1.1)],
                     events,
                     fallen,
+                    debug: vec![FrameMark {
+                        side: Side::Blue,
+                        id: 0,
+                        label: "focus → #0".into(),
+                        points: vec![[2.0, 1.0]],
+                        lines: vec![[[1.1, 1.0], [2.000_4, 1.0]]],
+                    }],
                 },
             ],
             end: None,
@@ -290,6 +321,17 @@ mod tests {
         assert_eq!(old.frames[1].shots, vec![(0, 0, 0, 1)]);
         assert_eq!(old.frames[1].a.len(), 1);
         assert!(old.end.is_none());
+        assert!(old.frames[0].dbg.is_empty());
+        assert_eq!(
+            old.frames[1].dbg,
+            vec![(
+                0,
+                0,
+                "focus → #0".to_owned(),
+                vec![[2.0, 1.0]],
+                vec![[1.1, 1.0, 2.0, 1.0]]
+            )]
+        );
     }
 
     #[test]
