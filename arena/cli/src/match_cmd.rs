@@ -3,7 +3,7 @@
 use std::{path::PathBuf, process::ExitCode};
 
 use anyhow::{Context, Result, bail};
-use arena_host::game::{Entrant, MatchResult, MatchSpec, TeamReport, play_guarded};
+use arena_host::game::{Entrant, Extras, MatchResult, MatchSpec, TeamReport, play_guarded_with};
 use arena_host::plugin::PluginHost;
 use arena_world::{Params, load_params};
 use clap::Args;
@@ -36,6 +36,10 @@ pub struct MatchArgs {
     /// Write the match's replay (JSON Lines) to this file.
     #[arg(long, value_name = "FILE")]
     replay: Option<PathBuf>,
+    /// Write what each strategy saw and answered at every step (its view, commands and debug
+    /// marks) to this file, one JSON object per line (see docs/authoring-plugins.md).
+    #[arg(long, value_name = "FILE")]
+    trace: Option<PathBuf>,
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
@@ -67,11 +71,13 @@ pub fn run(host: &PluginHost, args: MatchArgs) -> Result<ExitCode> {
     };
     let blue = entrant(host, &args.blue, &args.blue_config).context("blue strategy")?;
     let red = entrant(host, &args.red, &args.red_config).context("red strategy")?;
-    if let Some(p) = &args.replay
-        && let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        bail!("replay directory {} does not exist", dir.display());
+    for (what, file) in [("replay", &args.replay), ("trace", &args.trace)] {
+        if let Some(p) = file
+            && let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty())
+            && !dir.is_dir()
+        {
+            bail!("{what} directory {} does not exist", dir.display());
+        }
     }
     let spec = MatchSpec {
         seed: args.seed,
@@ -79,13 +85,20 @@ pub fn run(host: &PluginHost, args: MatchArgs) -> Result<ExitCode> {
         params,
         replay: args.replay.clone(),
     };
-    let result = play_guarded(&spec, &blue, &red)?;
+    let extras = Extras {
+        trace: args.trace.clone(),
+        ..Extras::default()
+    };
+    let result = play_guarded_with(&spec, &blue, &red, extras)?;
     if args.json {
         outln!("{}", serde_json::to_string_pretty(&result)?)?;
     } else {
         print_table(&result, &params)?;
         if let Some(p) = &args.replay {
             outln!("replay written to {}", p.display())?;
+        }
+        if let Some(p) = &args.trace {
+            outln!("trace written to {}", p.display())?;
         }
     }
     // Exit at once: a strategy thread abandoned by the watchdog must not keep the process alive.

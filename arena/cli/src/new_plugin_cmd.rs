@@ -94,7 +94,7 @@ fn validate_name(name: &str) -> Result<(), String> {
 
 /// Names the generated code already uses (SDK imports, the prelude, its own helper type): a
 /// strategy type spelled like one of them gets a `Strategy` suffix.
-const TAKEN: [&str; 27] = [
+const TAKEN: [&str; 29] = [
     "AgentState",
     "AgentView",
     "Box",
@@ -102,6 +102,7 @@ const TAKEN: [&str; 27] = [
     "Command",
     "Copy",
     "Default",
+    "DebugSink",
     "EnemyInfo",
     "Err",
     "Iterator",
@@ -111,6 +112,7 @@ const TAKEN: [&str; 27] = [
     "Ok",
     "Option",
     "Params",
+    "PluginConfig",
     "RVec",
     "Result",
     "Send",

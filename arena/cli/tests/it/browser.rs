@@ -9,6 +9,11 @@
 //! `#report-state` counts the frames whose `#viewer-state` reports a drawn step, and the agents
 //! drawn), and a screenshot is saved.
 //!
+//! A scaffolded plugin's debug labels: `arena new-plugin` makes a crate, cargo builds it (in the
+//! newcomer test's shared target directory), it plays a match with a replay, and in Chromium the
+//! viewer reports as many labels drawn as the replay holds for that step, and none once the
+//! "debug marks" layer is turned off.
+//!
 //! Without Chromium the test prints why it is skipped and passes, unless `CI` or
 //! `ARENA_REQUIRE_BROWSER` is set (to anything but `0`/`false`), where it fails. `ARENA_CHROMIUM`
 //! names the browser executable when it is not `chromium`/`chromium-browser`/`google-chrome` on
@@ -20,7 +25,7 @@ use std::{
     time::{Duration, Instant},
 };
 
-use crate::common::{arena_output, faulty_plugin, png_size};
+use crate::common::{arena_output, errors, faulty_plugin, png_size};
 use arena_host::replay::read_replay;
 
 fn arena(args: &[&str]) -> Output {
@@ -316,5 +321,74 @@ fn tournament_html_report_renders_its_viewers_in_chromium() {
         "screenshot looks blank ({} bytes)",
         bytes.len()
     );
+    eprintln!("screenshot saved to {}", png.display());
+}
+
+#[test]
+fn a_scaffolded_plugins_debug_labels_are_drawn_in_chromium() {
+    let Some(exe) = chromium_or_skip() else {
+        return;
+    };
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let s = |p: &Path| p.to_str().expect("utf-8 path").to_owned();
+    let name = format!("{}-labels", crate::newcomer::plugin_name());
+    let crate_dir = tmp.path().join(&name);
+    arena(&["new-plugin", &name, "--path", &s(&crate_dir)]);
+    let out = crate::newcomer::cargo(&crate_dir, &["build"]);
+    assert!(out.status.success(), "cargo build: {}", errors(&out));
+    let file = arena_host::plugin::file_name(&name);
+    let lib = tmp.path().join(&file);
+    std::fs::copy(
+        crate::newcomer::target_dir().join("debug").join(&file),
+        &lib,
+    )
+    .expect("built library");
+
+    let jsonl = tmp.path().join("labels.jsonl");
+    let html = tmp.path().join("labels.html");
+    // In-process: the worker protocol does not carry debug marks yet.
+    arena(&[
+        "match",
+        "--in-process",
+        "--blue",
+        &s(&lib),
+        "--red",
+        "idle",
+        "--scale",
+        "3",
+        "--seed",
+        "0",
+        "--replay",
+        &s(&jsonl),
+    ]);
+    arena(&["replay", &s(&jsonl), "--out", &s(&html)]);
+    let replay = read_replay(&jsonl).expect("replay reads");
+    let frame = replay.frames.iter().find(|f| f.step == 1).expect("step 1");
+    let labelled = frame.debug.iter().filter(|m| !m.label.is_empty()).count() as u32;
+    // The scaffold labels every agent ("chase #k" or "search").
+    assert_eq!(labelled, 3, "{:?}", frame.debug);
+
+    let profile = tempfile::tempdir().expect("profile dir");
+    for (hash, want) in [("#step=1", labelled), ("#step=1&hide=debug", 0)] {
+        let url = format!("file://{}{hash}", html.display());
+        let out = chromium(&exe, profile.path(), &["--dump-dom".to_owned()], &url);
+        assert!(out.ok, "chromium --dump-dom failed: {}", out.stderr);
+        let state = viewer_state(&out.stdout);
+        assert_eq!(attr(&state, "step"), 1, "{state:?}");
+        assert_eq!(attr(&state, "marks"), frame.debug.len() as u32, "{state:?}");
+        assert_eq!(attr(&state, "labels"), want, "{hash}: {state:?}");
+    }
+    let png = screenshot_dir().join("viewer-labels.png");
+    let _ = std::fs::remove_file(&png);
+    let out = chromium(
+        &exe,
+        profile.path(),
+        &[
+            format!("--screenshot={}", png.display()),
+            "--window-size=1300,1000".to_owned(),
+        ],
+        &format!("file://{}#step=20", html.display()),
+    );
+    assert!(out.ok, "chromium --screenshot failed: {}", out.stderr);
     eprintln!("screenshot saved to {}", png.display());
 }

@@ -1,5 +1,5 @@
-//! The `arena` binary end to end: `match` (table and `--json`), `plugins`, and the errors a user
-//! sees for an unknown plugin or a bad parameter file.
+//! The `arena` binary end to end: `match` (table, `--json` and `--trace`), `plugins`, and the
+//! errors a user sees for an unknown plugin or a bad parameter file.
 
 use crate::common::arena_output as arena;
 
@@ -94,5 +94,65 @@ fn plugins_lists_idle_and_rush() {
     assert!(
         text.contains("idle") && text.contains("rush") && text.contains("0.1.0"),
         "{text}"
+    );
+    // The path column starts at the same place on every row, however long the descriptions.
+    let header = text
+        .lines()
+        .find(|l| l.starts_with("name "))
+        .unwrap_or_else(|| panic!("no header: {text}"));
+    let col = header.find("path").expect("path column");
+    let rows: Vec<&str> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("name "))
+        .skip(1)
+        .filter(|l| !l.contains("REFUSED"))
+        .collect();
+    assert!(rows.len() >= 2, "{text}");
+    for row in rows {
+        assert!(
+            row.get(col - 2..col) == Some("  ") && row[col..].starts_with('/'),
+            "path not at column {col}: {row:?}"
+        );
+    }
+}
+
+#[test]
+fn match_trace_holds_every_decide_call() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let trace = dir.path().join("t.jsonl");
+    let out = arena(&[
+        "match",
+        "--blue",
+        "rush",
+        "--red",
+        "idle",
+        "--scale",
+        "3",
+        "--seed",
+        "2",
+        "--json",
+        "--trace",
+        trace.to_str().expect("utf-8"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let steps = v["steps"].as_u64().expect("steps") as usize;
+    let lines = arena_host::trace::read_trace(&trace).expect("trace reads");
+    assert_eq!(lines.len(), 2 * steps);
+    for l in &lines {
+        assert_eq!(l.commands.len(), l.view.agents.len(), "step {}", l.step);
+    }
+    let first = &lines[0];
+    assert_eq!((first.step, first.side), (0, plugins_sdk::Side::Blue));
+    assert_eq!(first.view.agents.len(), 3);
+    // rush chases the nearest enemy of the team intel: its subgoal is one of them.
+    let intel: Vec<_> = first.view.intel.iter().map(|e| e.pos).collect();
+    assert!(
+        first.commands.iter().all(|c| intel.contains(&c.subgoal)),
+        "{first:?}"
     );
 }

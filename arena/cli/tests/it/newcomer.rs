@@ -13,7 +13,7 @@ use std::{
 use crate::common::{arena_cmd, errors, faulty_plugin, text};
 
 /// Where the scaffolded crates are built: `/tmp/swarm-arena-newcomer-target` on Linux.
-fn target_dir() -> PathBuf {
+pub(crate) fn target_dir() -> PathBuf {
     std::env::temp_dir().join("swarm-arena-newcomer-target")
 }
 
@@ -31,7 +31,7 @@ fn arena(args: &[&str]) -> Output {
     run(arena_cmd().args(args))
 }
 
-fn cargo(dir: &Path, args: &[&str]) -> Output {
+pub(crate) fn cargo(dir: &Path, args: &[&str]) -> Output {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     run(Command::new(cargo)
         .args(args)
@@ -45,7 +45,7 @@ fn utf8(p: &Path) -> &str {
 
 /// A plugin name of this checkout: concurrent runs from other checkouts (each with its own SDK
 /// path) never overwrite each other's library in the shared target directory.
-fn plugin_name() -> String {
+pub(crate) fn plugin_name() -> String {
     let hash = arena_host::game::config_hash(env!("CARGO_MANIFEST_DIR"));
     format!("newbie-{}", &hash[..8])
 }
@@ -79,7 +79,7 @@ fn scaffold_build_check_and_play() {
     let out = cargo(&crate_dir, &["test", "--quiet"]);
     assert!(out.status.success(), "cargo test: {}", errors(&out));
     assert!(
-        text(&out).contains("4 passed"),
+        text(&out).contains("5 passed"),
         "the scaffold's tests ran: {}",
         text(&out)
     );
@@ -99,7 +99,7 @@ fn scaffold_build_check_and_play() {
         report.contains(&format!("plugin   {name} 0.1.0")),
         "{report}"
     );
-    assert!(report.contains("PASS: 20 checks, 0 failed"), "{report}");
+    assert!(report.contains("PASS: 22 checks, 0 failed"), "{report}");
 
     // 4. It plays a match by path, and by name from a plugin directory.
     let out = arena(&[
@@ -269,6 +269,41 @@ fn check_plugin_fails_a_faulty_plugin_with_exit_code_1() {
     assert_eq!(v["max_steps"], 20);
     let checks = v["checks"].as_array().expect("checks");
     assert!(checks.iter().all(|c| c["status"] != "fail"), "{v}");
+}
+
+#[test]
+fn check_plugin_refuses_a_bad_configuration_once_and_warns_idle() {
+    // A key the plugin does not know: one row, one message, exit 1, no match played.
+    let out = arena(&[
+        "check-plugin",
+        utf8(&faulty_plugin()),
+        "--config",
+        "speed = 0.8",
+        "--scales",
+        "3,9,20",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", errors(&out));
+    let report = text(&out);
+    assert_eq!(report.matches("unknown key `speed`").count(), 1, "{report}");
+    assert!(report.contains("config  FAIL"), "{report}");
+    assert!(report.contains("FAIL: 2 checks, 1 failed"), "{report}");
+    assert!(
+        !report.contains("decide calls"),
+        "nothing was played: {report}"
+    );
+
+    // The idle baseline passes, with a warning that it never fired.
+    let out = arena(&["check-plugin", "idle", "--steps", "60", "--scales", "3"]);
+    assert_eq!(out.status.code(), Some(0), "{}", errors(&out));
+    let report = text(&out);
+    let row = report
+        .lines()
+        .find(|l| l.starts_with("behaviour vs idle"))
+        .unwrap_or_else(|| panic!("no behaviour row: {report}"));
+    assert!(
+        row.contains("WARN") && row.contains("never fired a shot"),
+        "{row}"
+    );
 }
 
 #[test]
