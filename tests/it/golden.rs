@@ -10,7 +10,7 @@
 use std::{collections::BTreeMap, path::PathBuf, sync::Arc};
 
 use arena_host::{game::Entrant, plugin::StrategySource};
-use arena_results::TIMING_COLUMNS;
+use arena_results::{PROVENANCE_COLUMNS, TIMING_COLUMNS};
 use arena_tests::host;
 use arena_tournament::{config, runner, schedule};
 
@@ -48,7 +48,8 @@ fn play(name: &str) -> (Vec<String>, BTreeMap<String, Vec<String>>) {
     records(&String::from_utf8(text).expect("utf-8"))
 }
 
-/// The header and the rows of a CSV text, timing columns dropped, keyed by `match_id`.
+/// The header and the rows of a CSV text, timing and provenance columns (the tournament id,
+/// added after the golden files were recorded) dropped, keyed by `match_id`.
 fn records(text: &str) -> (Vec<String>, BTreeMap<String, Vec<String>>) {
     let mut r = csv::Reader::from_reader(text.as_bytes());
     let header: Vec<String> = r
@@ -58,7 +59,10 @@ fn records(text: &str) -> (Vec<String>, BTreeMap<String, Vec<String>>) {
         .map(str::to_owned)
         .collect();
     let keep: Vec<usize> = (0..header.len())
-        .filter(|&i| !TIMING_COLUMNS.contains(&header[i].as_str()))
+        .filter(|&i| {
+            let c = header[i].as_str();
+            !TIMING_COLUMNS.contains(&c) && !PROVENANCE_COLUMNS.contains(&c)
+        })
         .collect();
     let mut rows = BTreeMap::new();
     for rec in r.records() {

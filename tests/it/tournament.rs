@@ -183,6 +183,7 @@ fn a_session_stopped_and_resumed_records_what_one_uninterrupted_run_does() {
     let options = StartOptions {
         jobs: 2,
         skip_missing: false,
+        ..StartOptions::default()
     };
 
     let stopped_dir = tmp.path().join("stopped");
@@ -286,6 +287,7 @@ fn a_session_names_missing_plugins_and_writes_nothing() {
     let options = StartOptions {
         jobs: 1,
         skip_missing: true,
+        ..StartOptions::default()
     };
     let mut notices = Notices(Vec::new());
     let s = session::start(&cfg, Some(&out), &options, &host, &mut notices)

@@ -10,8 +10,8 @@ use std::{
 use anyhow::Result;
 
 use crate::{
-    check_plugin_cmd, match_cmd, new_plugin_cmd, plugins_cmd, replay_cmd, report_cmd, results_cmd,
-    tournament_cmd,
+    bench_cmd, check_plugin_cmd, match_cmd, merge_cmd, new_plugin_cmd, plugins_cmd, replay_cmd,
+    report_cmd, results_cmd, tournament_cmd,
 };
 use clap::{Parser, Subcommand};
 
@@ -47,6 +47,13 @@ enum Command {
     /// Write the report (report.md, tidy CSVs, plots; with --html also report.html with replay
     /// viewers) of a tournament directory.
     Report(report_cmd::ReportArgs),
+    /// Join the directories of a tournament's shards (`tournament --shard K/N`) into one that
+    /// `report` reads and `tournament --resume` completes; refuses shards of different
+    /// configurations, libraries or arenas, and overlapping shards.
+    Merge(merge_cmd::MergeArgs),
+    /// Self-benchmark of this machine (world steps/s, matches/s and decide time per strategy,
+    /// thread scaling) to size a tournament for a cluster; --json for scripts.
+    Bench(bench_cmd::BenchArgs),
     /// Write the paper-reproduction page (Table I beside the paper's numbers, Fig. 5, Fig. 5_0)
     /// from finished table1 / generalization / robustness runs.
     Results(results_cmd::ResultsArgs),
@@ -72,6 +79,8 @@ pub fn run() -> Result<ExitCode> {
         Command::Report(args) => report_cmd::run(&host, args),
         Command::Results(args) => results_cmd::run(args),
         Command::Worker => crate::worker_cmd::serve(),
+        Command::Merge(args) => merge_cmd::run(args),
+        Command::Bench(args) => bench_cmd::run(&host, args),
     }
 }
 

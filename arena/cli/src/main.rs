@@ -1,8 +1,10 @@
 //! Entry point of the `arena` command-line tool: parses arguments and runs a subcommand.
 
+mod bench_cmd;
 mod check_plugin_cmd;
 mod commands;
 mod match_cmd;
+mod merge_cmd;
 mod new_plugin_cmd;
 mod plugins_cmd;
 mod replay_cmd;

@@ -15,7 +15,9 @@ use serde::{Deserialize, Serialize};
 pub use plugins_sdk::{EndReason, FaultKind, Winner};
 
 /// Version of the per-match CSV schema ([`MatchRow`]); bump it when a column changes.
-pub const MATCH_CSV_SCHEMA: u32 = 2;
+/// Schema 3 added the `tournament` column ([`MatchRow::tournament`]); files of schema 2 still
+/// read (the column is then empty) but cannot be resumed.
+pub const MATCH_CSV_SCHEMA: u32 = 3;
 
 /// File names inside a tournament directory.
 pub mod files {
@@ -27,6 +29,8 @@ pub mod files {
     pub const MANIFEST: &str = "manifest.json";
     /// The resolved tournament configuration, TOML.
     pub const CONFIG: &str = "tournament.toml";
+    /// The lock an arena process holds on a tournament directory while it writes to it.
+    pub const LOCK: &str = ".arena.lock";
     /// The Markdown report.
     pub const REPORT: &str = "report.md";
     /// The self-contained HTML report (`arena report DIR --html`).
@@ -124,6 +128,10 @@ pub struct MatchRow {
     pub blue_calls: u32,
     /// Red's decide calls.
     pub red_calls: u32,
+    /// The id of the tournament that played the row ([`Identity::tournament_id`]), so that rows
+    /// of another tournament are refused on resume and merge. Empty in files of schema 2.
+    #[serde(default)]
+    pub tournament: String,
     /// Blue's mean decision time per team-step (one decide call), s. Wall clock.
     pub blue_ti_mean_s: f64,
     /// Red's mean decision time per team-step, s. Wall clock.
@@ -141,6 +149,9 @@ pub const TIMING_COLUMNS: [&str; 4] = [
     "blue_ti_max_s",
     "red_ti_max_s",
 ];
+
+/// The columns that say which tournament a row belongs to rather than how the match went.
+pub const PROVENANCE_COLUMNS: [&str; 1] = ["tournament"];
 
 /// The header line of `matches.csv` (without the newline).
 pub fn match_csv_header() -> String {
@@ -299,6 +310,10 @@ pub struct EntrantInfo {
     pub path: String,
     /// FNV-1a hash of its configuration text.
     pub config_hash: String,
+    /// SHA-256 of the library file, hex (`None` for an in-process strategy, and in manifests
+    /// written before it was recorded).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sha256: Option<String>,
 }
 
 /// The machine a session ran on.
@@ -354,10 +369,49 @@ pub struct Manifest {
     pub sweep_axes: Vec<String>,
     /// Name of the seed set played.
     pub seed_set: String,
-    /// Matches the schedule holds.
+    /// Matches the schedule holds (the shard's slice in a shard directory).
     pub matches_total: usize,
-    /// Every run on this directory.
+    /// Every run on this directory (of every shard, in a merged directory).
     pub sessions: Vec<Session>,
+    /// What fixes the tournament's results, recorded before its first row (empty in manifests
+    /// written before it was recorded).
+    #[serde(default)]
+    pub identity: Identity,
+    /// The slice of the schedule this directory plays (`None`: all of it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// Entrants left out on resume with `--exclude`: their pending matches are not played.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub excluded: Vec<String>,
+}
+
+/// What fixes a tournament's results: the resolved configuration, the arena and the entrants'
+/// libraries (their SHA-256 is in [`EntrantInfo::sha256`]), hashed into the tournament's id.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Identity {
+    /// The tournament's id: a hash of the other fields and of every entrant's plugin version,
+    /// library SHA-256 and configuration hash. Every row carries it ([`MatchRow::tournament`]);
+    /// the shards of one tournament share it.
+    pub tournament_id: String,
+    /// SHA-256 of the resolved configuration (`tournament.toml`), hex.
+    pub config_sha256: String,
+    /// Version of the arena that started the tournament.
+    pub arena_version: String,
+}
+
+/// One slice of a tournament's schedule: shard `index` of `count` (0-based).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// This shard, `0 ..= count - 1`.
+    pub index: u32,
+    /// How many shards the schedule is cut into (≥ 1).
+    pub count: u32,
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
 }
 
 #[cfg(test)]
@@ -370,7 +424,22 @@ mod tests {
         let cols: Vec<&str> = header.split(',').collect();
         assert_eq!(cols[0], "match_id");
         assert_eq!(&cols[cols.len() - 4..], &TIMING_COLUMNS);
-        assert_eq!(cols.len(), 29);
+        assert_eq!(cols[cols.len() - 5], PROVENANCE_COLUMNS[0]);
+        assert_eq!(cols.len(), 30);
+    }
+
+    /// A `matches.csv` of schema 2 (no `tournament` column) still reads, with an empty id.
+    #[test]
+    fn rows_of_schema_2_still_read() {
+        let old_header = match_csv_header().replace(",tournament", "");
+        let text = format!(
+            "{old_header}\nm,a,b,3,base,1,a_blue,9,a,b,blue,elimination,10,3,0,3,0,1.5,-1.5,0,0,0,0,10,10,1e-6,1e-6,2e-6,2e-6\n"
+        );
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let rows: Vec<MatchRow> = r.deserialize().collect::<Result<_, _>>().expect("reads");
+        assert_eq!(rows.len(), 1);
+        assert_eq!((rows[0].steps, rows[0].tournament.as_str()), (10, ""));
+        assert_eq!(rows[0].blue_ti_max_s, 2e-6);
     }
 
     #[test]

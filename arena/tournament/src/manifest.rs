@@ -1,9 +1,10 @@
-//! `manifest.json`: the arena and plugin versions, the git commit, the machine and the start
-//! and end of every session (the first run and each resume) of a tournament directory.
+//! `manifest.json`: the tournament's identity (the SHA-256 of its configuration and libraries,
+//! see [`crate::identity`]), the arena and plugin versions, the git commit, the machine and the
+//! start and end of every session (the first run and each resume) of a tournament directory.
 
 use std::{path::Path, process::Command};
 
-use arena_results::{EntrantInfo, Machine, Manifest, Session, files};
+use arena_results::{EntrantInfo, Identity, Machine, Manifest, Session, Shard, files};
 
 use arena_host::game::{Entrant, config_hash};
 
@@ -54,11 +55,12 @@ pub fn session(jobs: usize) -> Session {
         matches_played: 0,
         machine: machine(),
         git_commit: git_commit(),
-        arena_version: env!("CARGO_PKG_VERSION").to_owned(),
+        arena_version: crate::identity::ARENA_VERSION.to_owned(),
     }
 }
 
-/// The entrant records of loaded entrants.
+/// The entrant records of loaded entrants, with each library's SHA-256 (a library that can no
+/// longer be read gets none, and so never matches a recorded one).
 pub fn entrant_infos(t: &Tournament, entrants: &[Entrant]) -> Vec<EntrantInfo> {
     t.config
         .entrants
@@ -77,15 +79,21 @@ pub fn entrant_infos(t: &Tournament, entrants: &[Entrant]) -> Vec<EntrantInfo> {
                     .map(|p| p.display().to_string())
                     .unwrap_or_else(|| "(in-process)".to_owned()),
                 config_hash: config_hash(&e.config),
+                sha256: e
+                    .source
+                    .path()
+                    .and_then(|p| crate::identity::sha256_file(p).ok()),
             }
         })
         .collect()
 }
 
-/// The manifest of a new tournament.
+/// The manifest of a new tournament (or of one shard of it).
 pub fn new_manifest(
     t: &Tournament,
-    entrants: &[Entrant],
+    entrants: Vec<EntrantInfo>,
+    identity: Identity,
+    shard: Option<Shard>,
     skipped: Vec<String>,
     matches_total: usize,
 ) -> Manifest {
@@ -93,7 +101,7 @@ pub fn new_manifest(
         schema: reports::MATCH_CSV_SCHEMA,
         tournament: t.name.clone(),
         format: t.config.format.as_str().to_owned(),
-        entrants: entrant_infos(t, entrants),
+        entrants,
         candidates: t.config.candidates.clone(),
         skipped,
         scales: t.config.scales.clone(),
@@ -101,6 +109,9 @@ pub fn new_manifest(
         seed_set: t.config.play.clone(),
         matches_total,
         sessions: Vec::new(),
+        identity,
+        shard,
+        excluded: Vec::new(),
     }
 }
 

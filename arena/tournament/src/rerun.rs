@@ -14,7 +14,7 @@ use arena_host::{
     plugin::PluginHost,
     replay::{Replay, read_replay},
 };
-use arena_results::{FaultRecord, MatchRow, TIMING_COLUMNS, files};
+use arena_results::{FaultRecord, MatchRow, PROVENANCE_COLUMNS, TIMING_COLUMNS, files};
 use reports::highlights::{self, Highlight};
 
 use crate::{ConfigError, ScheduledMatch, Tournament, config, runner, schedule::schedule};
@@ -84,8 +84,8 @@ pub fn safe_key(match_id: &str) -> String {
     s
 }
 
-/// The columns in which a re-played row differs from the recorded one (wall-clock columns
-/// left out), as `column: recorded X, re-played Y`.
+/// The columns in which a re-played row differs from the recorded one (wall-clock and
+/// provenance columns left out), as `column: recorded X, re-played Y`.
 pub fn differences(recorded: &MatchRow, replayed: &MatchRow) -> Vec<String> {
     let as_map = |r: &MatchRow| match serde_json::to_value(r) {
         Ok(serde_json::Value::Object(m)) => m,
@@ -94,7 +94,7 @@ pub fn differences(recorded: &MatchRow, replayed: &MatchRow) -> Vec<String> {
     let (a, b) = (as_map(recorded), as_map(replayed));
     let mut out = Vec::new();
     for (k, va) in &a {
-        if TIMING_COLUMNS.contains(&k.as_str()) {
+        if TIMING_COLUMNS.contains(&k.as_str()) || PROVENANCE_COLUMNS.contains(&k.as_str()) {
             continue;
         }
         let vb = b.get(k).unwrap_or(&serde_json::Value::Null);
@@ -310,6 +310,7 @@ mod tests {
         let mut b = a.clone();
         b.blue_ti_mean_s = 3e-5;
         b.red_ti_max_s = 1.0;
+        b.tournament = "0123456789abcdef".into();
         assert!(differences(&a, &b).is_empty());
         b.steps = 118;
         b.winner = arena_results::Winner::Red;

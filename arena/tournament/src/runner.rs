@@ -34,7 +34,7 @@ pub fn play_match(
     play_guarded(&match_spec(t, m), &entrants[blue], &entrants[red])
 }
 
-/// The CSV row of a played match.
+/// The CSV row of a played match, without the tournament id (the session stamps it).
 pub fn row_of(t: &Tournament, m: &ScheduledMatch, r: &MatchResult) -> MatchRow {
     let names = t.entrant_names();
     let (blue, red) = m.sides();
@@ -66,6 +66,7 @@ pub fn row_of(t: &Tournament, m: &ScheduledMatch, r: &MatchResult) -> MatchRow {
         red_faults: faults(plugins_sdk::Side::Red),
         blue_calls: r.blue.decision.calls,
         red_calls: r.red.decision.calls,
+        tournament: String::new(),
         blue_ti_mean_s: r.blue.decision.mean_s,
         red_ti_mean_s: r.red.decision.mean_s,
         blue_ti_max_s: r.blue.decision.max_s,

@@ -3,7 +3,9 @@
 //! change with the job order, and both colours (and every sweep point) of an instance share the
 //! same map: the colour swap and the sweep are paired comparisons.
 
-use arena_results::{Colour, match_id};
+use std::{cmp::Reverse, collections::BinaryHeap};
+
+use arena_results::{Colour, Shard, match_id};
 
 use arena_world::rng::mix64;
 
@@ -72,6 +74,50 @@ pub fn schedule(t: &Tournament) -> Vec<ScheduledMatch> {
         }
     }
     out
+}
+
+/// The expected cost of a match relative to others: perception, combat and most strategies
+/// grow with the square of the agents per team, so a V20 match weighs 44 V3 matches.
+pub fn expected_cost(m: &ScheduledMatch) -> u64 {
+    u64::from(m.scale) * u64::from(m.scale)
+}
+
+/// The shard (0-based) of each match of `all`, for `count` shards: matches in decreasing
+/// [`expected_cost`] (ties by match id) each go to the shard with the least cost so far (ties
+/// to the lowest index). A pure function of the match ids and scales, so every shard of a
+/// tournament computes the same partition on its own, and the shards' costs differ by at most
+/// one match's.
+pub fn shard_assignment(all: &[ScheduledMatch], count: u32) -> Vec<u32> {
+    let count = count.max(1);
+    let mut order: Vec<usize> = (0..all.len()).collect();
+    order.sort_by(|&i, &j| {
+        expected_cost(&all[j])
+            .cmp(&expected_cost(&all[i]))
+            .then_with(|| all[i].id.cmp(&all[j].id))
+    });
+    let mut loads: BinaryHeap<(Reverse<u64>, Reverse<u32>)> =
+        (0..count).map(|k| (Reverse(0), Reverse(k))).collect();
+    let mut out = vec![0; all.len()];
+    for i in order {
+        if let Some((Reverse(load), Reverse(k))) = loads.pop() {
+            out[i] = k;
+            loads.push((Reverse(load + expected_cost(&all[i])), Reverse(k)));
+        }
+    }
+    out
+}
+
+/// The matches of `all` that shard `shard` plays (in schedule order); `None` is all of them.
+pub fn slice(all: &[ScheduledMatch], shard: Option<Shard>) -> Vec<ScheduledMatch> {
+    match shard {
+        None => all.to_vec(),
+        Some(s) => all
+            .iter()
+            .zip(shard_assignment(all, s.count))
+            .filter(|(_, k)| *k == s.index)
+            .map(|(m, _)| m.clone())
+            .collect(),
+    }
 }
 
 #[cfg(test)]
@@ -143,6 +189,40 @@ config = { speed = 1.0 }
         }
         // Different scales of the same instance get different seeds.
         assert_ne!(match_seed(500, 3), match_seed(500, 7));
+    }
+
+    #[test]
+    fn shards_partition_the_schedule_with_balanced_cost() {
+        let t = parse(RR, "rr").expect("valid");
+        let all = schedule(&t);
+        let total: u64 = all.iter().map(expected_cost).sum();
+        let max_cost = all.iter().map(expected_cost).max().unwrap_or(0);
+        for n in [1u32, 2, 3, 7] {
+            let mut seen = BTreeSet::new();
+            let mut costs = Vec::new();
+            for k in 0..n {
+                let part = slice(&all, Some(Shard { index: k, count: n }));
+                costs.push(part.iter().map(expected_cost).sum::<u64>());
+                for m in part {
+                    assert!(seen.insert(m.id), "a match in two shards");
+                }
+            }
+            assert_eq!(seen.len(), all.len(), "every match in some shard ({n})");
+            assert_eq!(costs.iter().sum::<u64>(), total);
+            let (lo, hi) = (costs.iter().min(), costs.iter().max());
+            assert!(
+                hi.zip(lo).is_some_and(|(h, l)| h - l <= max_cost),
+                "{n} shards: costs {costs:?}"
+            );
+        }
+        // The same partition whatever the schedule's order.
+        let mut rev = all.clone();
+        rev.reverse();
+        let s = Shard { index: 1, count: 3 };
+        let a: BTreeSet<String> = slice(&all, Some(s)).into_iter().map(|m| m.id).collect();
+        let b: BTreeSet<String> = slice(&rev, Some(s)).into_iter().map(|m| m.id).collect();
+        assert_eq!(a, b);
+        assert_eq!(slice(&all, None), all);
     }
 
     #[test]

@@ -18,15 +18,15 @@ use std::{
 
 use arena_host::game::{Entrant, GameError};
 use arena_host::plugin::{PluginError, PluginHost};
-use arena_results::{EntrantInfo, MatchRow, Outcome, files};
+use arena_results::{MatchRow, Outcome, Shard, files};
 use arena_world::{ScenarioError, World};
 use plugins_sdk::{MatchInfo, Side};
 
 use crate::{
-    ConfigError, Tournament, config, isolation, manifest,
+    ConfigError, ScheduledMatch, Tournament, config, identity, isolation, manifest,
     runner::{self, PoolError},
     schedule,
-    store::{Store, StoreError},
+    store::{DirLock, Store, StoreError},
 };
 
 /// Where a new tournament goes when no output directory is given: `runs/<name>`.
@@ -109,24 +109,51 @@ pub enum SessionError {
         /// The plugin's message.
         message: String,
     },
-    /// An entrant's plugin or configuration changed since the tournament started.
+    /// The configuration, a library or the arena changed since the tournament started.
     #[error(
-        "cannot resume {}: entrant `{}` is now {} {} (config {}), but the tournament started with {} (config {})\n  hint: results of different versions must not be mixed; start a new tournament",
+        "cannot resume {}: it is not the tournament that was started there\n{}\n  hint: results of different configurations, libraries or arenas must not be mixed; restore what changed, leave a changed entrant out with --exclude, or start a new tournament in another directory",
         dir.display(),
-        now.name,
-        now.plugin_name,
-        now.version,
-        now.config_hash,
-        then.version,
-        then.config_hash
+        identity::describe(differences)
     )]
     Changed {
         /// The directory.
         dir: PathBuf,
-        /// The entrant as loaded now.
-        now: Box<EntrantInfo>,
-        /// The entrant as the manifest recorded it when the tournament started.
-        then: Box<EntrantInfo>,
+        /// What changed.
+        differences: Vec<identity::Difference>,
+    },
+    /// Nothing was recorded in the directory before it was interrupted, and what it needs to
+    /// resume is not there.
+    #[error(
+        "cannot resume {}: the run was interrupted before it recorded anything ({} is missing)\n  hint: start it again: arena tournament CONFIG --out {}",
+        dir.display(),
+        missing,
+        dir.display()
+    )]
+    NothingRecorded {
+        /// The directory.
+        dir: PathBuf,
+        /// The file that is missing.
+        missing: String,
+    },
+    /// `--exclude` names no entrant of the tournament.
+    #[error(
+        "--exclude {name}: not an entrant of the tournament in {}; its entrants are: {}",
+        dir.display(),
+        entrants.join(", ")
+    )]
+    NoSuchEntrant {
+        /// The directory.
+        dir: PathBuf,
+        /// The name given.
+        name: String,
+        /// The tournament's entrants.
+        entrants: Vec<String>,
+    },
+    /// `--shard K/N` with K ≥ N or N = 0.
+    #[error("--shard {shard}: the index must be below the count (0 ..= {})", shard.count.saturating_sub(1))]
+    BadShard {
+        /// What was asked.
+        shard: Shard,
     },
     /// The resolved configuration could not be written into the directory.
     #[error("writing {}", path.display())]
@@ -326,6 +353,23 @@ pub struct Plan<'a> {
     pub jobs: usize,
     /// The tally of the matches already recorded.
     pub tally: &'a Tally,
+    /// The slice of the schedule this directory plays (`None`: all of it).
+    pub shard: Option<Shard>,
+    /// Entrants left out with `--exclude`, and how many of the pending matches that leaves out.
+    pub excluded: (&'a [String], usize),
+    /// The estimated wall time of the matches to play, when asked for ([`StartOptions::estimate`]).
+    pub estimate: Option<Estimate>,
+}
+
+/// How long the matches to play are expected to take, from one sample match per scale played
+/// before the session starts (and not recorded).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Estimate {
+    /// Seconds of one match at each scale, as sampled on one thread.
+    pub per_scale_s: Vec<(u32, f64)>,
+    /// Expected wall time of the pending matches on the session's threads (assuming they
+    /// scale linearly, which `arena bench` measures).
+    pub wall: Duration,
 }
 
 /// Whether a session goes on after a match.
@@ -367,6 +411,23 @@ pub struct StartOptions {
     pub jobs: usize,
     /// Leave out entrants whose plugin is not installed and play the rest, rather than refuse.
     pub skip_missing: bool,
+    /// Play only this slice of the schedule ([`schedule::slice`]); `arena merge` joins the
+    /// shards' directories.
+    pub shard: Option<Shard>,
+    /// Estimate the wall time before play ([`Plan::estimate`]).
+    pub estimate: bool,
+}
+
+/// How to resume a tournament.
+#[derive(Clone, Debug, Default)]
+pub struct ResumeOptions {
+    /// Worker threads (0 counts as 1).
+    pub jobs: usize,
+    /// Entrants (display names) whose pending matches are not played; their plugins need not be
+    /// installed nor unchanged. The summary says what was left out.
+    pub exclude: Vec<String>,
+    /// Estimate the wall time before play ([`Plan::estimate`]).
+    pub estimate: bool,
 }
 
 /// What a session did.
@@ -386,6 +447,12 @@ pub struct SessionSummary {
     pub elapsed: Duration,
     /// Wins, draws and losses over every recorded match.
     pub tally: Tally,
+    /// Entrants left out with `--exclude`.
+    pub excluded: Vec<String>,
+    /// Matches of the directory not recorded because they involve an excluded entrant.
+    pub left_out: usize,
+    /// The slice of the schedule the directory plays.
+    pub shard: Option<Shard>,
 }
 
 impl SessionSummary {
@@ -416,9 +483,12 @@ impl SessionSummary {
 }
 
 /// Starts the tournament of the configuration file `config` in `out` (default
-/// `runs/<name>`, see [`DEFAULT_RUNS_DIR`]) and plays it. Nothing is written before every
-/// entrant's plugin is loaded and has accepted its configuration; a directory that already holds
-/// results is refused ([`StoreError::Exists`]).
+/// `runs/<name>`, see [`DEFAULT_RUNS_DIR`]) and plays it (or its shard,
+/// [`StartOptions::shard`]). Nothing is written before every entrant's plugin is loaded and has
+/// accepted its configuration. The directory is locked ([`DirLock`]) for the session; its
+/// manifest with the tournament's identity is written before its first row. A directory that
+/// already holds rows is refused ([`StoreError::Exists`]); one killed before its first row is
+/// started again.
 pub fn start(
     config: &Path,
     out: Option<&Path>,
@@ -426,6 +496,11 @@ pub fn start(
     host: &PluginHost,
     progress: &mut dyn Progress,
 ) -> Result<SessionSummary, SessionError> {
+    if let Some(shard) = options.shard
+        && shard.index >= shard.count
+    {
+        return Err(SessionError::BadShard { shard });
+    }
     let mut t = config::load(config)?;
     let dir = out.map_or_else(|| Path::new(DEFAULT_RUNS_DIR).join(&t.name), Path::to_owned);
     let (loaded, missing) = load_entrants(host, &t, &dir)?;
@@ -442,14 +517,30 @@ pub fn start(
     }
     let entrants: Vec<Entrant> = loaded.into_iter().flatten().collect();
     preflight(&t, &entrants)?;
-    let store = Store::create(&dir)?;
-    let config_path = dir.join(files::CONFIG);
-    std::fs::write(&config_path, t.to_toml()).map_err(|source| SessionError::WriteConfig {
-        path: config_path,
+    std::fs::create_dir_all(&dir).map_err(|source| StoreError::Io {
+        path: dir.clone(),
         source,
     })?;
-    let total = schedule::schedule(&t).len();
-    let mf = manifest::new_manifest(&t, &entrants, skipped, total);
+    let lock = DirLock::acquire(&dir)?;
+    if crate::store::holds_rows(&dir) {
+        return Err(StoreError::Exists {
+            path: dir.join(files::MATCHES),
+            dir: dir.display().to_string(),
+        }
+        .into());
+    }
+    let text = t.to_toml();
+    let infos = manifest::entrant_infos(&t, &entrants);
+    let id = identity::of(&text, &infos);
+    let scope = schedule::slice(&schedule::schedule(&t), options.shard);
+    let mf = manifest::new_manifest(&t, infos, id, options.shard, skipped, scope.len());
+    // The manifest (with the identity) first, then the configuration, then the rows: a run
+    // killed in between leaves no row, so it can be started again, and resumed once both
+    // files are there.
+    manifest::write(&dir, &mf)?;
+    let config_path = dir.join(files::CONFIG);
+    crate::store::replace(&config_path, text.as_bytes())?;
+    let store = Store::create(&dir)?;
     play(
         Session {
             t,
@@ -458,29 +549,103 @@ pub fn start(
             store,
             mf,
             recovered: Vec::new(),
+            scope,
+            excluded: Vec::new(),
+            left_out: 0,
+            _lock: lock,
         },
         options.jobs,
+        options.estimate,
         progress,
     )
 }
 
 /// Resumes the interrupted tournament in `dir` (its configuration is read from there) on `jobs`
 /// threads (0 counts as 1) and plays the matches it has not recorded; a finished tournament
-/// plays nothing. Refused when a plugin is missing, or when an entrant's plugin version or
-/// configuration differs from the one it started with.
+/// plays nothing. See [`resume_with`].
 pub fn resume(
     dir: &Path,
     jobs: usize,
     host: &PluginHost,
     progress: &mut dyn Progress,
 ) -> Result<SessionSummary, SessionError> {
-    let t =
-        config::load(&dir.join(files::CONFIG)).map_err(|source| SessionError::NotATournament {
+    let options = ResumeOptions {
+        jobs,
+        ..ResumeOptions::default()
+    };
+    resume_with(dir, &options, host, progress)
+}
+
+/// Resumes the interrupted tournament (or shard) in `dir` and plays the matches it has not
+/// recorded. Refused while another process holds the directory's lock, when a plugin is
+/// missing, when `tournament.toml`, an entrant's library (SHA-256), plugin version or
+/// configuration, or the arena's version differ from those the tournament started with (the
+/// message names each), and when `matches.csv` holds rows of another tournament. Entrants in
+/// [`ResumeOptions::exclude`] are neither loaded nor checked, and their pending matches are
+/// left out.
+pub fn resume_with(
+    dir: &Path,
+    options: &ResumeOptions,
+    host: &PluginHost,
+    progress: &mut dyn Progress,
+) -> Result<SessionSummary, SessionError> {
+    if !dir.is_dir() {
+        return Err(SessionError::NotATournament {
             dir: dir.to_owned(),
-            source,
+            source: ConfigError::Read {
+                path: dir.display().to_string(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such directory"),
+            },
+        });
+    }
+    let lock = DirLock::acquire(dir)?;
+    let config_path = dir.join(files::CONFIG);
+    let nothing_recorded = |missing: &str| SessionError::NothingRecorded {
+        dir: dir.to_owned(),
+        missing: missing.to_owned(),
+    };
+    let have_rows = crate::store::holds_rows(dir);
+    if !dir.join(files::MANIFEST).is_file() && !have_rows {
+        return Err(nothing_recorded(files::MANIFEST));
+    }
+    if !config_path.is_file() && !have_rows {
+        return Err(nothing_recorded(files::CONFIG));
+    }
+    let text =
+        std::fs::read_to_string(&config_path).map_err(|source| SessionError::NotATournament {
+            dir: dir.to_owned(),
+            source: ConfigError::Read {
+                path: config_path.display().to_string(),
+                source,
+            },
         })?;
-    let mf = manifest::read(dir)?;
-    let (loaded, missing) = load_entrants(host, &t, dir)?;
+    let t = config::load(&config_path).map_err(|source| SessionError::NotATournament {
+        dir: dir.to_owned(),
+        source,
+    })?;
+    let mut mf = manifest::read(dir)?;
+    let names: Vec<String> = t.entrant_names().iter().map(|s| (*s).to_owned()).collect();
+    let mut excluded = mf.excluded.clone();
+    for name in &options.exclude {
+        if !names.contains(name) {
+            return Err(SessionError::NoSuchEntrant {
+                dir: dir.to_owned(),
+                name: name.clone(),
+                entrants: names,
+            });
+        }
+        if !excluded.contains(name) {
+            excluded.push(name.clone());
+        }
+    }
+    // Only this session's exclusions spare an entrant the checks; earlier ones are recorded.
+    let play_t = if options.exclude.is_empty() {
+        t.clone()
+    } else {
+        t.without(&options.exclude)
+            .map_err(|source| SessionError::NothingLeft { source })?
+    };
+    let (loaded, missing) = load_entrants(host, &play_t, dir)?;
     if !missing.missing.is_empty() {
         return Err(SessionError::MissingOnResume {
             dir: dir.to_owned(),
@@ -488,19 +653,22 @@ pub fn resume(
         });
     }
     let entrants: Vec<Entrant> = loaded.into_iter().flatten().collect();
-    for (now, then) in manifest::entrant_infos(&t, &entrants)
-        .into_iter()
-        .zip(&mf.entrants)
-    {
-        if now.version != then.version || now.config_hash != then.config_hash {
-            return Err(SessionError::Changed {
-                dir: dir.to_owned(),
-                now: Box::new(now),
-                then: Box::new(then.clone()),
-            });
-        }
+    let now_infos = manifest::entrant_infos(&play_t, &entrants);
+    let now_id = identity::of(&text, &now_infos);
+    let differences = identity::compare(
+        (&mf.identity, &mf.entrants),
+        (&now_id, &now_infos),
+        &options.exclude,
+    );
+    if !differences.is_empty() {
+        return Err(SessionError::Changed {
+            dir: dir.to_owned(),
+            differences,
+        });
     }
-    let (store, rec) = Store::resume(dir)?;
+    let full = schedule::slice(&schedule::schedule(&t), mf.shard);
+    let ids: BTreeSet<&str> = full.iter().map(|m| m.id.as_str()).collect();
+    let (store, rec) = Store::resume(dir, &mf.identity.tournament_id, &ids)?;
     if rec.torn_bytes > 0 || rec.dropped_rows > 0 || rec.dropped_faults > 0 {
         progress.notice(&Notice::Repaired {
             dir: dir.to_owned(),
@@ -509,28 +677,55 @@ pub fn resume(
             dropped_faults: rec.dropped_faults,
         });
     }
+    // The matches to hold: the directory's slice, less those of excluded entrants.
+    let playable: BTreeSet<String> = schedule::schedule(&play_t)
+        .into_iter()
+        .map(|m| m.id)
+        .collect();
+    let scope: Vec<ScheduledMatch> = schedule::schedule(&play_t)
+        .into_iter()
+        .filter(|m| ids.contains(m.id.as_str()))
+        .collect();
+    let done: BTreeSet<&str> = rec.rows.iter().map(|r| r.match_id.as_str()).collect();
+    let left_out = full
+        .iter()
+        .filter(|m| !playable.contains(&m.id) && !done.contains(m.id.as_str()))
+        .count();
+    mf.excluded = excluded.clone();
+    mf.matches_total = full.len();
     play(
         Session {
-            t,
+            t: play_t,
             dir: dir.to_owned(),
             entrants,
             store,
             mf,
             recovered: rec.rows,
+            scope,
+            excluded,
+            left_out,
+            _lock: lock,
         },
-        jobs,
+        options.jobs,
+        options.estimate,
         progress,
     )
 }
 
 /// A tournament ready to play: loaded, checked, its files open.
 struct Session {
+    /// The tournament as played (without entrants excluded on resume).
     t: Tournament,
     dir: PathBuf,
     entrants: Vec<Entrant>,
     store: Store,
     mf: arena_results::Manifest,
     recovered: Vec<MatchRow>,
+    /// The matches of `t` this directory holds (its shard).
+    scope: Vec<ScheduledMatch>,
+    excluded: Vec<String>,
+    left_out: usize,
+    _lock: DirLock,
 }
 
 /// Why play ended before every pending match was recorded.
@@ -555,6 +750,7 @@ impl From<PoolError> for Halt {
 fn play(
     s: Session,
     jobs: usize,
+    estimate: bool,
     progress: &mut dyn Progress,
 ) -> Result<SessionSummary, SessionError> {
     let Session {
@@ -564,16 +760,20 @@ fn play(
         mut store,
         mut mf,
         recovered,
+        scope,
+        excluded,
+        left_out,
+        _lock,
     } = s;
     let jobs = jobs.max(1);
-    let all = schedule::schedule(&t);
     let done: BTreeSet<&str> = recovered.iter().map(|r| r.match_id.as_str()).collect();
-    let pending: Vec<_> = all
+    let pending: Vec<_> = scope
         .iter()
         .filter(|m| !done.contains(m.id.as_str()))
         .cloned()
         .collect();
-    mf.matches_total = all.len();
+    let matches_total = mf.matches_total;
+    let id = mf.identity.tournament_id.clone();
     mf.sessions.push(manifest::session(jobs));
     manifest::write(&dir, &mf)?;
 
@@ -581,14 +781,22 @@ fn play(
     for r in &recovered {
         tally.add(r);
     }
+    let estimate = if estimate && !pending.is_empty() {
+        Some(estimate_wall(&t, &entrants, &pending, jobs))
+    } else {
+        None
+    };
     progress.started(&Plan {
         name: &t.name,
         dir: &dir,
-        matches_total: all.len(),
+        matches_total,
         done: done.len(),
         to_play: pending.len(),
         jobs,
         tally: &tally,
+        shard: mf.shard,
+        excluded: (&excluded, left_out),
+        estimate,
     });
 
     let start = Instant::now();
@@ -598,7 +806,8 @@ fn play(
             id: m.id.clone(),
             source,
         })?;
-        let row = runner::row_of(&t, m, &r);
+        let mut row = runner::row_of(&t, m, &r);
+        row.tournament.clone_from(&id);
         store
             .append(&row, &runner::faults_of(&t, m, &r))
             .map_err(SessionError::from)?;
@@ -618,21 +827,49 @@ fn play(
     let summary = SessionSummary {
         name: t.name.clone(),
         dir,
-        matches_total: all.len(),
+        matches_total,
         done_before: done.len(),
         played,
         elapsed,
         tally,
+        excluded,
+        left_out,
+        shard: mf.shard,
     };
     if let Some(s) = mf.sessions.last_mut() {
         // A stopped session is an interrupted one: no end, as after a kill.
-        if summary.complete() {
+        if summary.complete() || summary.recorded() + left_out >= matches_total {
             s.finished = Some(manifest::now());
         }
         s.matches_played = played;
     }
     manifest::write(&summary.dir, &mf)?;
     Ok(summary)
+}
+
+/// Plays the first pending match of each scale once on this thread (not recorded) and scales
+/// the times up to the pending matches on `jobs` threads.
+fn estimate_wall(
+    t: &Tournament,
+    entrants: &[Entrant],
+    pending: &[ScheduledMatch],
+    jobs: usize,
+) -> Estimate {
+    let mut per_scale_s = Vec::new();
+    let mut total = 0.0;
+    for &scale in &t.config.scales {
+        let at: Vec<&ScheduledMatch> = pending.iter().filter(|m| m.scale == scale).collect();
+        let Some(first) = at.first() else { continue };
+        let clock = Instant::now();
+        let _ = runner::play_match(t, entrants, first);
+        let secs = clock.elapsed().as_secs_f64();
+        per_scale_s.push((scale, secs));
+        total += secs * at.len() as f64;
+    }
+    Estimate {
+        per_scale_s,
+        wall: Duration::from_secs_f64(total / jobs.max(1) as f64),
+    }
 }
 
 /// Loads every entrant's plugin; returns the loaded ones (`None` where missing) and the missing.

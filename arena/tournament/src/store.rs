@@ -43,6 +43,30 @@ pub enum StoreError {
         /// Its directory.
         dir: String,
     },
+    /// Another arena process is writing to the directory.
+    #[error(
+        "{dir} is in use by another arena process (it holds the lock {lock})\n  hint: wait for that run to end; two runs must never write one directory"
+    )]
+    Locked {
+        /// The directory.
+        dir: String,
+        /// Its lock file.
+        lock: PathBuf,
+    },
+    /// Rows of another tournament, or of matches this directory does not play, are in the file.
+    #[error(
+        "{path} holds {count} row(s) that do not belong to this tournament (id {expected}), e.g. `{example}`\n  hint: they came from another tournament or another shard; remove them, or start a new tournament in another directory"
+    )]
+    Foreign {
+        /// The file.
+        path: PathBuf,
+        /// This tournament's id.
+        expected: String,
+        /// How many rows are foreign.
+        count: usize,
+        /// The first one: its match id and tournament id.
+        example: String,
+    },
     /// The CSV header is not this arena's schema.
     #[error(
         "{path} has a different column layout (schema {expected} expected)\n  hint: it was written by another arena version; start a new tournament in another directory"
@@ -60,6 +84,46 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StoreError + '_ {
         path: path.to_owned(),
         source,
     }
+}
+
+/// An exclusive lock on a tournament directory, held while a process writes to it (released
+/// when dropped, or when the process dies). The lock is `flock(2)` on [`files::LOCK`], so it
+/// holds between processes of one machine and on file systems that support it across machines.
+#[derive(Debug)]
+pub struct DirLock {
+    _file: File,
+}
+
+impl DirLock {
+    /// Locks `dir` (which must exist), or fails with [`StoreError::Locked`] at once when
+    /// another process holds it.
+    pub fn acquire(dir: &Path) -> Result<DirLock, StoreError> {
+        let lock = dir.join(files::LOCK);
+        let file = OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&lock)
+            .map_err(io(&lock))?;
+        match file.try_lock() {
+            Ok(()) => Ok(DirLock { _file: file }),
+            Err(std::fs::TryLockError::WouldBlock) => Err(StoreError::Locked {
+                dir: dir.display().to_string(),
+                lock,
+            }),
+            Err(std::fs::TryLockError::Error(e)) => Err(io(&lock)(e)),
+        }
+    }
+}
+
+/// Whether `dir` holds at least one committed row (a complete line after the header of its
+/// `matches.csv`). A directory killed before its first row holds none and may be restarted.
+pub fn holds_rows(dir: &Path) -> bool {
+    std::fs::read(dir.join(files::MATCHES)).is_ok_and(|b| {
+        b.iter()
+            .position(|c| *c == b'\n')
+            .is_some_and(|i| b[i + 1..].contains(&b'\n'))
+    })
 }
 
 /// The open result files.
@@ -104,11 +168,12 @@ pub struct Recovered {
 }
 
 impl Store {
-    /// Starts the result files of a new tournament in `dir` (created if needed).
+    /// Starts the result files of a new tournament in `dir` (created if needed); a
+    /// `matches.csv` without rows (a run killed before its first) is started again.
     pub fn create(dir: &Path) -> Result<Store, StoreError> {
         std::fs::create_dir_all(dir).map_err(io(dir))?;
         let matches_path = dir.join(files::MATCHES);
-        if matches_path.exists() {
+        if holds_rows(dir) {
             return Err(StoreError::Exists {
                 path: matches_path,
                 dir: dir.display().to_string(),
@@ -127,11 +192,22 @@ impl Store {
         })
     }
 
-    /// Reopens the result files of `dir` after an interruption, repairing them.
-    pub fn resume(dir: &Path) -> Result<(Store, Recovered), StoreError> {
+    /// Reopens the result files of `dir` after an interruption, repairing them. Every row must
+    /// carry `tournament_id` and be one of `scope` (the match ids the directory plays), or the
+    /// resume is refused ([`StoreError::Foreign`]). A missing `matches.csv` (a run killed
+    /// before it wrote one) is started empty.
+    pub fn resume(
+        dir: &Path,
+        tournament_id: &str,
+        scope: &BTreeSet<&str>,
+    ) -> Result<(Store, Recovered), StoreError> {
         let matches_path = dir.join(files::MATCHES);
         let faults_path = dir.join(files::FAULTS);
-        let bytes = std::fs::read(&matches_path).map_err(io(&matches_path))?;
+        let bytes = match std::fs::read(&matches_path) {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Vec::new(),
+            Err(e) => return Err(io(&matches_path)(e)),
+        };
         let header = match_csv_header();
         let mut rec = Recovered::default();
         let keep = bytes.iter().rposition(|b| *b == b'\n').map_or(0, |i| i + 1);
@@ -149,6 +225,7 @@ impl Store {
             }
         }
         let (rows, bad) = reports::data::parse_rows(&text);
+        check_rows(&matches_path, &rows, tournament_id, scope)?;
         let mut seen = BTreeSet::new();
         for r in rows {
             if seen.insert(r.match_id.clone()) {
@@ -230,6 +307,36 @@ impl Store {
     }
 }
 
+/// Refuses rows that carry another tournament's id or a match id outside `scope`.
+pub fn check_rows(
+    path: &Path,
+    rows: &[MatchRow],
+    tournament_id: &str,
+    scope: &BTreeSet<&str>,
+) -> Result<(), StoreError> {
+    let foreign: Vec<&MatchRow> = rows
+        .iter()
+        .filter(|r| r.tournament != tournament_id || !scope.contains(r.match_id.as_str()))
+        .collect();
+    match foreign.first() {
+        None => Ok(()),
+        Some(r) => Err(StoreError::Foreign {
+            path: path.to_owned(),
+            expected: tournament_id.to_owned(),
+            count: foreign.len(),
+            example: format!(
+                "{}` of tournament `{}",
+                r.match_id,
+                if r.tournament.is_empty() {
+                    "(none)"
+                } else {
+                    &r.tournament
+                }
+            ),
+        }),
+    }
+}
+
 /// Replaces a file's contents atomically (write a sibling, then rename).
 pub fn replace(path: &Path, contents: &[u8]) -> Result<(), StoreError> {
     let tmp = path.with_extension("tmp");
@@ -248,7 +355,7 @@ mod tests {
 
     fn row(id: &str) -> MatchRow {
         let (rows, _) = reports::data::parse_rows(&format!(
-            "{}\n{id},a,b,3,base,1,a_blue,9,a,b,blue,elimination,10,3,0,3,0,1.5,-1.5,0,0,0,0,10,10,1e-6,1e-6,2e-6,2e-6\n",
+            "{}\n{id},a,b,3,base,1,a_blue,9,a,b,blue,elimination,10,3,0,3,0,1.5,-1.5,0,0,0,0,10,10,T1,1e-6,1e-6,2e-6,2e-6\n",
             match_csv_header()
         ));
         rows.into_iter().next().expect("a row")
@@ -289,7 +396,17 @@ mod tests {
         write!(f, "{{\"match_id\":\"m4").expect("torn fault");
         drop((m, f));
 
-        let (mut s, rec) = Store::resume(dir.path()).expect("resume");
+        let scope: BTreeSet<&str> = ["m1", "m2", "m3"].into();
+        assert!(matches!(
+            Store::resume(dir.path(), "T2", &scope),
+            Err(StoreError::Foreign { count: 2, .. })
+        ));
+        let narrow: BTreeSet<&str> = ["m1"].into();
+        assert!(matches!(
+            Store::resume(dir.path(), "T1", &narrow),
+            Err(StoreError::Foreign { count: 1, .. })
+        ));
+        let (mut s, rec) = Store::resume(dir.path(), "T1", &scope).expect("resume");
         assert_eq!(rec.rows.len(), 2);
         assert_eq!(rec.rows[1].match_id, "m2");
         assert_eq!(rec.torn_bytes, line.len() / 2);
@@ -306,5 +423,32 @@ mod tests {
         let faults = std::fs::read_to_string(&fpath).expect("read");
         assert_eq!(faults.lines().count(), 2, "{faults}");
         assert!(faults.ends_with('\n'));
+    }
+
+    #[test]
+    fn a_locked_directory_is_refused_and_a_rowless_one_restarts() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let held = DirLock::acquire(dir.path()).expect("lock");
+        let e = DirLock::acquire(dir.path()).expect_err("held");
+        assert!(
+            e.to_string().contains("in use by another arena process"),
+            "{e}"
+        );
+        drop(held);
+        DirLock::acquire(dir.path()).expect("free again");
+
+        // A header and a torn first row: nothing committed, so a new start may overwrite it.
+        let line = csv_line(&row("m1"));
+        let mut text = format!("{}\n", match_csv_header()).into_bytes();
+        text.extend(&line[..10]);
+        std::fs::write(dir.path().join(files::MATCHES), &text).expect("write");
+        assert!(!holds_rows(dir.path()));
+        let mut s = Store::create(dir.path()).expect("restart");
+        s.append(&row("m1"), &[]).expect("append");
+        assert!(holds_rows(dir.path()));
+        assert!(matches!(
+            Store::create(dir.path()),
+            Err(StoreError::Exists { .. })
+        ));
     }
 }
