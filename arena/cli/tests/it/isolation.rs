@@ -108,6 +108,8 @@ fn canonical(mut rows: Vec<MatchRow>) -> Vec<MatchRow> {
         r.red_ti_mean_s = 0.0;
         r.blue_ti_max_s = 0.0;
         r.red_ti_max_s = 0.0;
+        // Rows of different tournaments carry different tournament ids.
+        r.tournament.clear();
     }
     rows
 }
