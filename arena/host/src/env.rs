@@ -15,7 +15,7 @@ use plugins_sdk::{Command, MapInfo, MatchInfo, Params, RVec, Side, StrategyBox, 
 use crate::{game::Entrant, plugin::StrategySource, stepper::Stepper};
 
 use arena_world::{
-    ScenarioError, World, combat::Outcome, reward::agent_rl, rng::strategy_seed,
+    ScenarioError, StepEvents, World, combat::Outcome, reward::agent_rl, rng::strategy_seed,
     world::CommandFault,
 };
 
@@ -225,47 +225,7 @@ impl TrainEnv {
             });
         }
         let outcome = stepper.advance();
-        let (world, events) = (stepper.world(), stepper.events());
-        let s = me as usize;
-        let p = world.params;
-        let mut agents: Vec<AgentStep> = commands
-            .iter()
-            .map(|c| {
-                let a = &world.agents[s][c.id as usize];
-                let collided = events
-                    .collisions
-                    .iter()
-                    .any(|&(sd, id)| sd == me && id == c.id);
-                let start = world.rewards[s].window_start[c.id as usize];
-                AgentStep {
-                    id: c.id,
-                    collided,
-                    r_l: agent_rl(
-                        collided,
-                        a.subgoal,
-                        a.pos,
-                        start,
-                        p.avoidance_weight as f64,
-                        p.body_radius,
-                    ),
-                    kills: 0,
-                    eliminated: !a.alive,
-                }
-            })
-            .collect();
-        agents.sort_by_key(|a| a.id);
-        // Each elimination is credited to the shot the world credits it to.
-        for shot in events.kills().filter(|s| s.side == me) {
-            if let Some(a) = agents.iter_mut().find(|a| a.id == shot.shooter) {
-                a.kills += 1;
-            }
-        }
-        let lost = events.eliminated.iter().filter(|(sd, _)| *sd == me).count() as f64;
-        let won = events
-            .eliminated
-            .iter()
-            .filter(|(sd, _)| *sd == other)
-            .count() as f64;
+        let (agents, r_env) = team_step(stepper.world(), stepper.events(), me, commands);
         let done = outcome.is_some();
         if done {
             self.running = false;
@@ -274,11 +234,66 @@ impl TrainEnv {
         }
         Ok(StepOutcome {
             agents,
-            r_env: won - lost,
+            r_env,
             done,
             outcome,
         })
     }
+}
+
+/// The reward terms of `side`'s agents for the step that `world` and `events` just played with
+/// `side`'s `commands` (one [`AgentStep`] per commanded agent, in id order), and `side`'s share of
+/// r_env for the step (enemies eliminated minus allies lost). [`TrainEnv::step`] uses it for the
+/// learner; a caller stepping a [`Stepper`] itself (both teams from outside) uses it per side.
+pub fn team_step(
+    world: &World,
+    events: &StepEvents,
+    side: Side,
+    commands: &[Command],
+) -> (Vec<AgentStep>, f64) {
+    let me = side;
+    let other = me.other();
+    let s = me as usize;
+    let p = world.params;
+    let mut agents: Vec<AgentStep> = commands
+        .iter()
+        .map(|c| {
+            let a = &world.agents[s][c.id as usize];
+            let collided = events
+                .collisions
+                .iter()
+                .any(|&(sd, id)| sd == me && id == c.id);
+            let start = world.rewards[s].window_start[c.id as usize];
+            AgentStep {
+                id: c.id,
+                collided,
+                r_l: agent_rl(
+                    collided,
+                    a.subgoal,
+                    a.pos,
+                    start,
+                    p.avoidance_weight as f64,
+                    p.body_radius,
+                ),
+                kills: 0,
+                eliminated: !a.alive,
+            }
+        })
+        .collect();
+    agents.sort_by_key(|a| a.id);
+    // Each elimination is credited to the shot the world credits it to.
+    for shot in events.kills().filter(|s| s.side == me) {
+        if let Some(a) = agents.iter_mut().find(|a| a.id == shot.shooter) {
+            a.kills += 1;
+        }
+    }
+    let lost = events.eliminated.iter().filter(|(sd, _)| *sd == me).count() as f64;
+    let won = events
+        .eliminated
+        .iter()
+        .filter(|(sd, _)| *sd == other)
+        .count() as f64;
+    (agents, won - lost)
 }
 
 #[cfg(test)]

@@ -8,6 +8,9 @@
 
 use std::f32::consts::PI;
 
+/// Outputs of the actor per agent: `u = (u₀, u₁)`.
+pub const ACTION_DIM: usize = 2;
+
 /// Wraps an angle to [−π, π], [−π, π] kept as it is: the SDK's definition, the arena's own
 /// wrap of commanded headings.
 pub use plugins_sdk::wrap_angle;

@@ -12,8 +12,7 @@
 
 use plugins_sdk::{AgentView, Command, EnemyInfo, MapInfo, Params, Task, TeamView, Vec2f};
 
-use crate::action::to_command;
-use crate::maddpg::ACTION_DIM;
+use crate::action::{ACTION_DIM, to_command};
 use crate::obs::{OBS_DIM, ObsEncoder, to_local};
 
 /// Intel enemies in the critic-only features.

@@ -10,16 +10,24 @@
 //! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
 //!
 //! The crate depends on the plugin SDK, the strategy toolkit and burn only (not on the arena), so strategy plugins can
-//! use it for inference. See `docs/learning.md` for the design.
+//! use it for inference. Without its default feature `burn`, only [`obs`], [`action`], [`drl`]
+//! and [`replay`] are built (no burn): what the Python front and the `mlp` plugin need.
+//! See `docs/learning.md` for the design.
 #![deny(missing_docs)]
 
 pub mod action;
+#[cfg(feature = "burn")]
 pub mod dqn;
 pub mod drl;
+#[cfg(feature = "burn")]
 pub mod hrl;
+#[cfg(feature = "burn")]
 pub mod maddpg;
+#[cfg(feature = "burn")]
 pub mod mlp;
 pub mod obs;
 pub mod replay;
+#[cfg(feature = "burn")]
 pub mod store;
+#[cfg(feature = "burn")]
 pub use burn;

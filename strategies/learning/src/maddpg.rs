@@ -29,8 +29,8 @@ use crate::replay::Replay;
 use crate::store::{StoreError, load_weights, save_weights};
 use std::path::Path;
 
-/// Action width (speed, relative heading).
-pub const ACTION_DIM: usize = 2;
+/// Action width (speed, relative heading), defined with the action mapping.
+pub use crate::action::ACTION_DIM;
 
 /// Hyper-parameters (defaults are SPEC §8's and the authors' τ).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
