@@ -21,7 +21,7 @@
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
-use learning::hrl::{HrlRuntime, LOWER_DIM, TASK_COUNT, UPPER_DIM};
+use learning::hrl::{HrlRuntime, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM};
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
@@ -123,6 +123,12 @@ fn shipped_for(variant: &str, scale: u32) -> Option<&'static Shipped> {
 }
 
 fn check(m: &Manifest, dim: usize, outputs: usize, what: &str) -> Result<(), String> {
+    // A lower network says its layout by its input width (the paper's or with the engagement
+    // block); any other width is refused below, naming the one the paper's layout needs.
+    let dim = match LowerLayout::from_dim(m.input_dim) {
+        Some(l) if dim == LOWER_DIM => l.dim(),
+        _ => dim,
+    };
     m.check_layout_dim(dim)
         .map_err(|e| format!("{what}: {e}"))?;
     if m.output_dim != outputs {
@@ -217,8 +223,9 @@ impl Strategy for Hrl {
         };
         let device = Device::flex();
         let (upper, lower) = load(&config, info.scale, &device)?;
+        let layout = LowerLayout::from_dim(lower.input_dim()).unwrap_or_default();
         Ok(Hrl {
-            runtime: HrlRuntime::new(info),
+            runtime: HrlRuntime::new(info).with_lower_layout(layout),
             upper,
             lower: Actor::new(lower, device.clone()),
             device,

@@ -305,6 +305,55 @@ impl Dqn {
         self.replay.push(t);
     }
 
+    /// One supervised step toward a teacher's choices (DQfD's large-margin loss, Hester et al.
+    /// 2018): for each of `n` observations with allowed actions `masks` (`n × actions`) and the
+    /// teacher's action `labels[r]` (which must be allowed), the loss is
+    /// `max_{a allowed} [Q(s, a) + margin·(a ≠ a_E)] − Q(s, a_E)`, zero once the teacher's action
+    /// leads every other allowed one by `margin`; the step is weighted by `weight`. The target
+    /// network follows by polyak averaging. Returns the unweighted mean loss.
+    pub fn imitate(
+        &mut self,
+        obs: &[f32],
+        masks: &[bool],
+        labels: &[usize],
+        weight: f32,
+        margin: f32,
+    ) -> f32 {
+        let n = labels.len();
+        if n == 0 {
+            return 0.0;
+        }
+        let (d, na) = (self.cfg.obs_dim, self.cfg.actions);
+        let mut onehot = vec![0.0f32; n * na];
+        let mut offset = vec![0.0f32; n * na];
+        for (r, &l) in labels.iter().enumerate() {
+            onehot[r * na + l] = 1.0;
+            for a in 0..na {
+                offset[r * na + a] = if !masks[r * na + a] {
+                    -1e6
+                } else if a == l {
+                    0.0
+                } else {
+                    margin
+                };
+            }
+        }
+        let q = self
+            .q
+            .forward(rows(obs.to_vec(), n, d, &self.dev), Head::Linear);
+        let q_e = (q.clone() * rows(onehot, n, na, &self.dev)).sum_dim(1);
+        let top = (q + rows(offset, n, na, &self.dev)).max_dim(1);
+        let loss = (top - q_e).mean();
+        let loss_v = to_vec(loss.clone().inner())[0];
+        let grads = GradientsParams::from_grads(loss.mul_scalar(weight).backward(), &self.q);
+        let q = std::mem::replace(&mut self.q, self.infer.clone());
+        self.q = self.opt.step(self.cfg.lr, q, grads);
+        let t = std::mem::replace(&mut self.target, self.infer.clone());
+        self.target = t.soft_update(&self.q, self.cfg.tau);
+        self.infer = self.q.valid();
+        loss_v
+    }
+
     /// One gradient step on a mini-batch; `None` during warm-up. Returns the TD loss.
     pub fn update(&mut self) -> Option<f32> {
         if self.replay.len() < self.cfg.warmup.max(1) {
@@ -370,5 +419,31 @@ mod tests {
         );
         assert_eq!(masked_argmax(&[2.0, 2.0], &[true, true]), Some(0));
         assert_eq!(masked_argmax(&[2.0, 2.0], &[false, false]), None);
+    }
+}
+
+#[cfg(test)]
+mod imitation_tests {
+    use super::*;
+
+    /// The margin loss makes the teacher's allowed choice the greedy one, and goes to zero once
+    /// it leads by the margin.
+    #[test]
+    fn imitation_makes_the_teachers_choice_greedy() {
+        let mut cfg = DqnConfig::new(2, 3);
+        cfg.hidden = vec![16];
+        let mut q = Dqn::new(cfg, 2);
+        let obs = [1.0, 0.0, 0.0, 1.0];
+        // State 0: the teacher picks 2; state 1: it picks 0 with action 2 masked.
+        let masks = [true, true, true, true, true, false];
+        let labels = [2, 0];
+        let first = q.imitate(&obs, &masks, &labels, 1.0, 0.5);
+        let mut last = first;
+        for _ in 0..300 {
+            last = q.imitate(&obs, &masks, &labels, 1.0, 0.5);
+        }
+        assert!(last < 0.01, "loss {first} -> {last}");
+        assert_eq!(q.act(&obs[..2], &masks[..3]), Some(2));
+        assert_eq!(q.act(&obs[2..], &masks[3..]), Some(0));
     }
 }

@@ -26,14 +26,14 @@ use glam::Vec2;
 use plugins_sdk::{AgentView, Command, MatchInfo, Params, Side, Task, TeamView, Vec2f};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use toolkit::geometry::{advantage, enemy_spawn_x, heading_of, to_glam, to_sdk};
+use toolkit::geometry::{advantage, enemy_spawn_x, heading_of, in_sector, to_glam, to_sdk};
 use toolkit::planner::Planner;
 use toolkit::predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale};
 
 use crate::action::to_command;
 use crate::drl::DrlCodec;
 use crate::maddpg::ACTION_DIM;
-use crate::obs::{GOAL_SCALE, K_ALLIES, OBS_DIM, ObsEncoder, to_local};
+use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
 
 /// Number of tasks (SPEC §5).
 pub const TASK_COUNT: usize = 4;
@@ -53,8 +53,47 @@ pub const UPPER_DIM: usize = UPPER_MARGIN_OFFSET + 1;
 pub const LOWER_TASK_OFFSET: usize = OBS_DIM;
 /// Offset of the subgoal (own frame, / [`GOAL_SCALE`]) and its distance in the lower observation.
 pub const LOWER_SUBGOAL_OFFSET: usize = LOWER_TASK_OFFSET + TASK_COUNT;
-/// Width of the lower layer's observation.
+/// Width of the lower layer's observation (the paper's layout, [`LowerLayout::Paper`]).
 pub const LOWER_DIM: usize = LOWER_SUBGOAL_OFFSET + 3;
+/// Floats per enemy slot in the engagement block ([`LowerLayout::Engage`]).
+pub const ENGAGE_FEATURES: usize = 8;
+/// Offset of the engagement block in the lower observation of [`LowerLayout::Engage`].
+pub const LOWER_ENGAGE_OFFSET: usize = LOWER_DIM;
+/// Width of the lower observation of [`LowerLayout::Engage`].
+pub const LOWER_DIM_ENGAGE: usize = LOWER_ENGAGE_OFFSET + K_ENEMIES * ENGAGE_FEATURES;
+
+/// Which lower observation the actor takes; a model's lower manifest says which by its input
+/// width ([`LowerLayout::from_dim`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum LowerLayout {
+    /// The paper's eq. 5 with the subgoal ([`LOWER_DIM`] floats).
+    #[default]
+    Paper,
+    /// The paper's, then an engagement block (ours, [`LOWER_DIM_ENGAGE`] floats): for each
+    /// enemy slot of the base observation (nearest first) its mask, its bearing relative to the
+    /// reference heading (cos, sin: the heading that faces it is u₁ = bearing/π), its distance /
+    /// the attack radius (at most 4), my advantage over it and its advantage over me (cos θ, SPEC
+    /// §8), and whether it is in my attack sector and I in its (1/0): who faces whom, in the
+    /// frame the action is in.
+    Engage,
+}
+
+impl LowerLayout {
+    /// Floats per agent.
+    pub fn dim(self) -> usize {
+        match self {
+            LowerLayout::Paper => LOWER_DIM,
+            LowerLayout::Engage => LOWER_DIM_ENGAGE,
+        }
+    }
+
+    /// The layout of a lower network with `dim` inputs.
+    pub fn from_dim(dim: usize) -> Option<Self> {
+        [LowerLayout::Paper, LowerLayout::Engage]
+            .into_iter()
+            .find(|l| l.dim() == dim)
+    }
+}
 
 /// The output index of a task.
 pub fn task_index(t: Task) -> usize {
@@ -108,6 +147,7 @@ pub struct HrlRuntime {
     assigned: Vec<Option<Assignment>>,
     /// The waypoint toward each agent's subgoal at the last [`HrlRuntime::lower_obs`], by id.
     waypoints: Vec<Option<Vec2>>,
+    lower_layout: LowerLayout,
 }
 
 /// The visible enemy agent `a` would chase: the largest own advantage minus the enemy's
@@ -180,7 +220,19 @@ impl HrlRuntime {
             scale: info.scale,
             assigned: vec![None; n],
             waypoints: vec![None; n],
+            lower_layout: LowerLayout::Paper,
         }
+    }
+
+    /// The same runtime writing lower observations of `layout`.
+    pub fn with_lower_layout(mut self, layout: LowerLayout) -> Self {
+        self.lower_layout = layout;
+        self
+    }
+
+    /// The lower observation's layout.
+    pub fn lower_layout(&self) -> LowerLayout {
+        self.lower_layout
     }
 
     /// A runtime for the learner of a training match (`side`, `seed` as the arena would pass).
@@ -322,11 +374,11 @@ impl HrlRuntime {
     }
 
     /// Every agent without an assignment, or all of them at a decision step, picks a task with
-    /// `choose(upper_obs, mask) → task index`. Returns the decisions made.
+    /// `choose(agent id, upper_obs, mask) → task index`. Returns the decisions made.
     pub fn decide_tasks(
         &mut self,
         view: &TeamView,
-        choose: &mut dyn FnMut(&[f32], &[bool; TASK_COUNT]) -> usize,
+        choose: &mut dyn FnMut(u32, &[f32], &[bool; TASK_COUNT]) -> usize,
     ) -> Vec<Decision> {
         let all = self.decision_step(view.step);
         let mut out = Vec::new();
@@ -337,7 +389,7 @@ impl HrlRuntime {
             }
             self.upper_obs(view, a, &mut obs);
             let mask = feasible(a);
-            let k = choose(&obs, &mask);
+            let k = choose(a.me.id, &obs, &mask);
             self.assign(a, k);
             out.push(Decision {
                 id: a.me.id,
@@ -408,12 +460,13 @@ impl HrlRuntime {
     }
 
     /// The lower observations of every living agent, row by row in `view.agents` order
-    /// ([`LOWER_DIM`] each).
+    /// ([`LowerLayout::dim`] each: [`LOWER_DIM`] in the paper's layout).
     pub fn lower_obs(&mut self, view: &TeamView, out: &mut Vec<f32>) {
+        let dim = self.lower_layout.dim();
         out.clear();
-        out.resize(view.agents.len() * LOWER_DIM, 0.0);
+        out.resize(view.agents.len() * dim, 0.0);
         for (i, a) in view.agents.iter().enumerate() {
-            let row = &mut out[i * LOWER_DIM..(i + 1) * LOWER_DIM];
+            let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
             let s = self.assignment(a.me.id);
             let wp = s.map(|s| self.planner.next_waypoint(me, s.goal));
@@ -430,6 +483,33 @@ impl HrlRuntime {
                 row[LOWER_SUBGOAL_OFFSET + 1] = d.y / GOAL_SCALE;
                 row[LOWER_SUBGOAL_OFFSET + 2] = d.length() / GOAL_SCALE;
             }
+            if self.lower_layout == LowerLayout::Engage {
+                let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
+                self.engagement(a, psi, &mut row[LOWER_ENGAGE_OFFSET..]);
+            }
+        }
+    }
+
+    /// The engagement block of agent `a` whose reference heading is `psi`
+    /// ([`LowerLayout::Engage`]).
+    fn engagement(&self, a: &AgentView, psi: f32, out: &mut [f32]) {
+        let me = to_glam(a.me.pos);
+        let (r, half) = (self.params.attack_radius, 0.5 * self.params.attack_angle);
+        for (slot, id) in self.encoder.enemy_slots(a).into_iter().enumerate() {
+            let Some(e) = a.enemies.iter().find(|e| e.id == id) else {
+                continue;
+            };
+            let p = to_glam(e.pos);
+            let bearing = heading_of(p - me, a.me.heading) - psi;
+            let s = &mut out[slot * ENGAGE_FEATURES..(slot + 1) * ENGAGE_FEATURES];
+            s[0] = 1.0;
+            s[1] = bearing.cos();
+            s[2] = bearing.sin();
+            s[3] = (me.distance(p) / r.max(1e-3)).min(4.0);
+            s[4] = advantage(me, a.me.heading, p);
+            s[5] = advantage(p, e.heading, me);
+            s[6] = f32::from(u8::from(in_sector(me, a.me.heading, p, r, half)));
+            s[7] = f32::from(u8::from(in_sector(p, e.heading, me, r, half)));
         }
     }
 
@@ -618,7 +698,7 @@ mod tests {
         let lone = agent(0, 5.0, 5.0, 0.0);
         let mut v = view(vec![lone], vec![enemy(0, 25.0, 5.0, 0.0)]);
         rt.observe(&v);
-        let masked = |_: &[f32], m: &[bool; TASK_COUNT]| {
+        let masked = |_: u32, _: &[f32], m: &[bool; TASK_COUNT]| {
             crate::dqn::masked_argmax(&[0.0, 5.0, 9.0, 7.0], m).unwrap_or(0)
         };
         let d = rt.decide_tasks(&v, &mut { masked });
@@ -655,7 +735,7 @@ mod tests {
         let prefs = [0.0, 1.0, 2.0, 3.0];
         let mut one = HrlRuntime::new(&info());
         one.observe(&v);
-        one.decide_tasks(&v, &mut |_, m| {
+        one.decide_tasks(&v, &mut |_, _, m| {
             crate::dqn::masked_argmax(&prefs, m).unwrap_or(0)
         });
         let mut batch = HrlRuntime::new(&info());
@@ -666,6 +746,52 @@ mod tests {
         }
         assert_eq!(batch.assignment(0).map(|s| s.task), Some(Task::Chase));
         assert_eq!(batch.assignment(1).map(|s| s.task), Some(Task::Search));
+    }
+
+    #[test]
+    fn the_engagement_block_says_who_faces_whom_in_the_action_frame() {
+        use std::f32::consts::PI;
+        let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Engage);
+        assert_eq!(rt.lower_layout().dim(), LOWER_DIM_ENGAGE);
+        assert_eq!(LowerLayout::from_dim(LOWER_DIM), Some(LowerLayout::Paper));
+        assert_eq!(
+            LowerLayout::from_dim(LOWER_DIM_ENGAGE),
+            Some(LowerLayout::Engage)
+        );
+        assert_eq!(LowerLayout::from_dim(LOWER_DIM + 1), None);
+        // I head east; the enemy 0.8 m north of me faces me (heading south): it can shoot me, I
+        // cannot shoot it; my subgoal (search) lies east, so the enemy's bearing from the
+        // reference heading is +90°.
+        let mut a = agent(0, 5.0, 5.0, 0.0);
+        a.enemies.push(enemy(4, 5.0, 5.8, -PI / 2.0));
+        let v = view(vec![a.clone()], vec![enemy(4, 5.0, 5.8, -PI / 2.0)]);
+        rt.observe(&v);
+        rt.assigned[0] = Some(Assignment {
+            task: Task::Search,
+            target: None,
+            goal: Vec2::new(15.0, 5.0),
+        });
+        let mut out = Vec::new();
+        rt.lower_obs(&v, &mut out);
+        assert_eq!(out.len(), LOWER_DIM_ENGAGE);
+        let s = &out[LOWER_ENGAGE_OFFSET..LOWER_ENGAGE_OFFSET + ENGAGE_FEATURES];
+        let r = Params::default().attack_radius;
+        let want = [1.0, 0.0, 1.0, 0.8 / r, 0.0, 1.0, 0.0, 1.0];
+        for (k, (x, y)) in s.iter().zip(want).enumerate() {
+            assert!((x - y).abs() < 1e-5, "feature {k}: {s:?}");
+        }
+        // Empty slots stay zero; the paper's part is the paper's layout.
+        assert!(
+            out[LOWER_ENGAGE_OFFSET + ENGAGE_FEATURES..]
+                .iter()
+                .all(|&x| x == 0.0)
+        );
+        let mut paper = HrlRuntime::new(&info());
+        paper.observe(&v);
+        paper.assigned[0] = rt.assigned[0];
+        let mut base = Vec::new();
+        paper.lower_obs(&v, &mut base);
+        assert_eq!(base[..], out[..LOWER_DIM]);
     }
 
     #[test]

@@ -403,7 +403,14 @@ impl Maddpg {
     /// Actions with Gaussian exploration noise (σ = [`Maddpg::noise`]), clamped to [−1, 1];
     /// advances the noise schedule by one step.
     pub fn explore(&mut self, obs: &[f32], n: usize) -> Vec<f32> {
-        let mut a = self.act(obs, n);
+        let a = self.act(obs, n);
+        self.perturb(a)
+    }
+
+    /// Adds Gaussian exploration noise (σ = [`Maddpg::noise`]) to deterministic actions `a`,
+    /// clamped to [−1, 1]; advances the noise schedule by one step (what [`Maddpg::explore`]
+    /// does after [`Maddpg::act`], for callers that also need the greedy actions).
+    pub fn perturb(&mut self, mut a: Vec<f32>) -> Vec<f32> {
         let sigma = self.noise();
         if sigma > 0.0 {
             let normal = Normal::new(0.0f32, sigma)
@@ -431,6 +438,51 @@ impl Maddpg {
     /// One critic and one actor update on a mini-batch (eq. 23–25), then the polyak step.
     /// Returns `None` while the buffer is too small.
     pub fn update(&mut self) -> Option<UpdateStats> {
+        self.update_parts(true)
+    }
+
+    /// One update of the critic alone (the actor is left as it is; the targets still follow by
+    /// polyak averaging): used while the actor is being cloned from a teacher
+    /// ([`Maddpg::imitate`]), so that the critic has learned the values of the cloned policy
+    /// when the actor's own updates start.
+    pub fn update_critic(&mut self) -> Option<UpdateStats> {
+        self.update_parts(false)
+    }
+
+    /// One supervised step of the actor toward the actor outputs `targets` of `n` observation
+    /// rows (behaviour cloning, DAgger), loss `weight × mean[(u₀ − u₀*)² + (1 − cos π(u₁ − u₁*))]`:
+    /// squared error on the speed output, and on the heading output a loss periodic in 2 (u₁ = ±1
+    /// are the same heading, ψ ± π), so that a teacher turning about is not averaged into going
+    /// straight. Then the polyak step of the target actor. Returns the unweighted loss.
+    pub fn imitate(&mut self, obs: &[f32], targets: &[f32], n: usize, weight: f32) -> f32 {
+        if n == 0 {
+            return 0.0;
+        }
+        let d = self.cfg.obs_dim;
+        let t = rows(targets.to_vec(), n, ACTION_DIM, &self.dev);
+        let a = self
+            .actor
+            .forward(rows(obs.to_vec(), n, d, &self.dev), Head::Tanh);
+        let diff = a - t;
+        let speed = diff.clone().slice([0..n, 0..1]).square();
+        let heading = diff
+            .slice([0..n, 1..2])
+            .mul_scalar(std::f32::consts::PI)
+            .cos()
+            .neg()
+            .add_scalar(1.0);
+        let loss = (speed + heading).mean();
+        let loss_v = to_vec(loss.clone().inner())[0];
+        let grads = GradientsParams::from_grads(loss.mul_scalar(weight).backward(), &self.actor);
+        let actor = std::mem::replace(&mut self.actor, self.actor_target.clone());
+        self.actor = self.actor_opt.step(self.cfg.lr_actor, actor, grads);
+        let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());
+        self.actor_target = at.soft_update(&self.actor, self.cfg.tau);
+        self.actor_infer = self.actor.valid();
+        loss_v
+    }
+
+    fn update_parts(&mut self, actor_step: bool) -> Option<UpdateStats> {
         if !self.ready() {
             return None;
         }
@@ -536,6 +588,18 @@ impl Maddpg {
         let critic = std::mem::replace(&mut self.critic, self.critic_target.clone());
         self.critic = self.critic_opt.step(c.lr_critic, critic, grads);
 
+        if !actor_step {
+            let ct = std::mem::replace(&mut self.critic_target, self.actor_infer.clone());
+            self.critic_target = ct.soft_update(&self.critic, c.tau);
+            let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());
+            self.actor_target = at.soft_update(&self.actor, c.tau);
+            self.updates += 1;
+            return Some(UpdateStats {
+                critic_loss: critic_loss_v,
+                actor_loss: 0.0,
+            });
+        }
+
         // Actor step (eq. 25): maximise Q(z, e, π(z), a_allies).
         let a = self.actor.forward(obs_t.clone(), Head::Tanh);
         let mut parts = vec![obs_t];
@@ -564,5 +628,60 @@ impl Maddpg {
             critic_loss: critic_loss_v,
             actor_loss: actor_loss_v,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Behaviour cloning reaches its targets, a teacher turning about (u₁ = ±1) included, and
+    /// the critic-only update leaves the actor as it is.
+    #[test]
+    fn imitation_fits_the_targets_and_critic_updates_leave_the_actor() {
+        let mut cfg = MaddpgConfig::new(3, 0, 0);
+        cfg.hidden = vec![32, 32];
+        cfg.warmup = 1;
+        cfg.batch = 8;
+        let mut m = Maddpg::new(cfg, 4);
+        // Three states, three commands: slow straight on, full speed turning about, half left.
+        let obs = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+        let targets = [-0.8, 0.0, 0.9, 0.99, 0.0, 0.5];
+        let first = m.imitate(&obs, &targets, 3, 1.0);
+        let mut last = first;
+        for _ in 0..300 {
+            last = m.imitate(&obs, &targets, 3, 1.0);
+        }
+        assert!(last < 0.05 * first, "loss {first} -> {last}");
+        let a = m.act(&obs, 3);
+        let heading_err =
+            |x: f32, y: f32| crate::action::wrap_angle(std::f32::consts::PI * (x - y)).abs();
+        for r in 0..3 {
+            assert!(
+                (a[2 * r] - targets[2 * r]).abs() < 0.1,
+                "speed row {r}: {a:?}"
+            );
+            assert!(
+                heading_err(a[2 * r + 1], targets[2 * r + 1]) < 0.3,
+                "heading row {r}: {a:?}"
+            );
+        }
+        m.remember(TeamTransition {
+            obs: obs[..3].to_vec(),
+            extra: vec![],
+            actions: vec![0.0, 0.0],
+            rewards: vec![1.0],
+            acted: vec![true],
+            done: vec![true],
+            allies: vec![],
+            next_obs: vec![0.0; 3],
+            next_extra: vec![],
+            next_allies: vec![],
+        });
+        let before = m.actor().net.flat_params();
+        let critic = m.critic().flat_params();
+        assert!(m.update_critic().is_some());
+        assert_eq!(m.actor().net.flat_params(), before);
+        assert_ne!(m.critic().flat_params(), critic);
     }
 }

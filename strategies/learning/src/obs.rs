@@ -184,6 +184,19 @@ impl ObsEncoder {
         .collect()
     }
 
+    /// The ids of the enemies in the enemy slots of `view`'s observation, nearest first (the
+    /// same order [`ObsEncoder::encode`] uses), at most [`K_ENEMIES`].
+    pub fn enemy_slots(&self, view: &AgentView) -> Vec<u32> {
+        nearest(
+            view.enemies.iter().map(|e| (e.id, e.pos, e.vel, e.heading)),
+            view.me.pos,
+            K_ENEMIES,
+        )
+        .iter()
+        .map(|n| n.0)
+        .collect()
+    }
+
     fn neighbour(&self, pos: Vec2f, vel: Vec2f, psi: f32, n: &Neighbour, s: &mut [f32]) {
         let (_, q, w, h) = *n;
         let d = to_local(q - pos, psi);

@@ -145,6 +145,38 @@ fn every_argument_reaches_the_run() {
     assert_eq!((cfg.shaping, cfg.combat, cfg.sector), (0.25, 0.5, 2.0));
     assert_eq!(cfg.max_env_steps, Some(99));
     assert_eq!(cfg.init, Some(PathBuf::from("models/hrl/v9")));
+    assert_eq!(cfg.imitation, None);
+    assert_eq!((cfg.dqn.epsilon_start, cfg.maddpg.noise_start), (1.0, 0.3));
+
+    let a = hrl(
+        "--imitate heuristic --dagger-episodes 40 --imitation-weight 0.5 \
+         --imitation-fade-episodes 60 --curriculum idle/rush --promote-at 0.6 \
+         --epsilon-start 0.1 --noise-start 0.05",
+    );
+    assert_eq!(
+        (a.curriculum.as_deref(), a.promote_at),
+        (Some("idle/rush"), 0.6)
+    );
+    let cfg = hrl_cli::train_config(&a);
+    let im = cfg.imitation.expect("imitation");
+    assert_eq!(im.teacher, "heuristic");
+    assert_eq!(
+        (im.dagger_episodes, im.weight, im.fade_episodes),
+        (40, 0.5, 60)
+    );
+    assert_eq!((cfg.dqn.epsilon_start, cfg.maddpg.noise_start), (0.1, 0.05));
+    assert!(
+        Cli::try_parse_from([
+            "arena-train",
+            "hrl",
+            "--vs",
+            "rush",
+            "--curriculum",
+            "idle/rush"
+        ])
+        .is_err(),
+        "--vs and --curriculum exclude each other"
+    );
 }
 
 #[test]

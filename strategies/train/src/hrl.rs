@@ -1,6 +1,7 @@
 //! Cross-training HRL and HRL/FB (paper Algorithm 1, SPEC §5 and §8).
 //!
-//! Every step the lower layer (shared MADDPG actor over [`learning::hrl::LOWER_DIM`] inputs)
+//! Every step the lower layer (shared MADDPG actor over [`learning::hrl::LOWER_DIM`] inputs, or
+//! [`learning::hrl::LOWER_DIM_ENGAGE`] with the engagement block)
 //! acts with exploration noise and learns from its per-agent reward; every h steps each agent's
 //! upper layer (shared double DQN over [`learning::hrl::UPPER_DIM`] inputs) picks a task with
 //! ε-greedy among the feasible ones and learns from the window's reward:
@@ -31,19 +32,24 @@ use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
 use arena_host::game::Entrant;
 use learning::{
-    dqn::{Dqn, DqnConfig, DqnTransition},
+    dqn::{Dqn, DqnConfig},
     drl::EXTRA_DIM,
-    hrl::{HrlRuntime, LOWER_DIM, TASK_COUNT, UPPER_DIM},
-    maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
+    hrl::{LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM},
+    maddpg::{ACTION_DIM, Maddpg, MaddpgConfig},
     obs::{K_ALLIES, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, load_weights, manifest_path, save_weights},
 };
-use plugins_sdk::{AgentView, Command, Params, Side, TeamView};
+use plugins_sdk::{AgentView, Params, Side};
 use serde::{Deserialize, Serialize};
 use toolkit::geometry::{in_sector, to_glam};
 
 use crate::common::{EVAL_SEED0, EvalCounts, RunConfig, schedule, write_curve};
+use crate::curriculum::Curriculum;
 use crate::drl::CurvePoint;
+use crate::hrl_episode::{EpisodeStats, Learn, Live, TeachSpec, episode};
+use crate::imitation::{FitStats, Imitation, ImitationConfig};
+use crate::rollout::{Frozen, apply, episode_seed};
+use rayon::prelude::*;
 
 /// What to train.
 #[derive(Clone, Debug)]
@@ -75,6 +81,19 @@ pub struct HrlTrainConfig {
     pub maddpg: MaddpgConfig,
     /// Upper layer hyper-parameters.
     pub dqn: DqnConfig,
+    /// The imitation warm start ([`crate::imitation`]); `None`: RL from scratch (the paper's).
+    pub imitation: Option<ImitationConfig>,
+    /// A curriculum of opponents over the run's opponent list ([`crate::curriculum`]); `None`:
+    /// every episode against the whole list (the paper's cross-training).
+    pub curriculum: Option<Curriculum>,
+    /// Parallel rollouts ([`crate::rollout`]): episodes played K at a time with frozen networks,
+    /// their updates applied afterwards in episode order; 0: one episode at a time with live
+    /// updates (the paper's loop).
+    pub envs: usize,
+    /// Threads of the rollout and validation pool (0: one per core). Results do not depend on it.
+    pub threads: usize,
+    /// The lower layer's observation ([`LowerLayout::Paper`]: the paper's).
+    pub lower_layout: LowerLayout,
 }
 
 impl HrlTrainConfig {
@@ -99,6 +118,11 @@ impl HrlTrainConfig {
             opponent_names: Vec::new(),
             maddpg,
             dqn,
+            imitation: None,
+            curriculum: None,
+            envs: 0,
+            threads: 0,
+            lower_layout: LowerLayout::Paper,
         }
     }
 
@@ -128,6 +152,12 @@ impl HrlTrainConfig {
     pub fn curve_path(&self) -> PathBuf {
         self.path(".curve.csv")
     }
+
+    /// The training log (one row per validation point: curriculum stage, β, λ and the fit to
+    /// the teacher, [`crate::imitation::FitStats`]).
+    pub fn log_path(&self) -> PathBuf {
+        self.path(".train.csv")
+    }
 }
 
 /// Both layers of a learner.
@@ -136,16 +166,6 @@ pub struct Learners {
     pub lower: Maddpg,
     /// Upper layer (task allocation).
     pub upper: Dqn,
-}
-
-/// How an episode learns.
-#[derive(Clone, Copy, Debug)]
-struct Learn {
-    update_every: u64,
-    feedback: bool,
-    shaping: f32,
-    combat: f32,
-    sector: f32,
 }
 
 /// What a finished run reports.
@@ -174,6 +194,11 @@ struct RunState {
     train_wall_s: f64,
     curve: Vec<CurvePoint>,
     best: Option<(f64, u64)>,
+    /// Current curriculum stage and the episode it started at.
+    #[serde(default)]
+    stage: usize,
+    #[serde(default)]
+    stage_start: u64,
 }
 
 /// One step's share of an agent's upper-layer reward (eq. 13): the team's r_env of the step plus,
@@ -204,233 +229,46 @@ pub fn sector_reward(a: &AgentView, params: &Params) -> f32 {
     f32::from(u8::from(can_hit)) - SECTOR_EXPOSURE * exposed as f32
 }
 
-/// Per-id rows of the lower layer's inputs.
-struct Rows {
-    obs: Vec<f32>,
-    extra: Vec<f32>,
-    allies: Vec<i32>,
-    dist: Vec<f32>,
-}
-
-fn rows_by_id(rt: &mut HrlRuntime, view: &TeamView, n: usize) -> (Rows, Vec<f32>) {
-    let mut lo = Vec::new();
-    rt.lower_obs(view, &mut lo);
-    let mut extra = Vec::new();
-    rt.drl_codec().extra(view, &mut extra);
-    let slots = rt.drl_codec().ally_slots(view, K_ALLIES);
-    let mut r = Rows {
-        obs: vec![0.0; n * LOWER_DIM],
-        extra: vec![0.0; n * EXTRA_DIM],
-        allies: vec![-1; n * K_ALLIES],
-        dist: vec![0.0; n],
-    };
-    for (i, a) in view.agents.iter().enumerate() {
-        let id = a.me.id as usize;
-        r.obs[id * LOWER_DIM..(id + 1) * LOWER_DIM]
-            .copy_from_slice(&lo[i * LOWER_DIM..(i + 1) * LOWER_DIM]);
-        r.extra[id * EXTRA_DIM..(id + 1) * EXTRA_DIM]
-            .copy_from_slice(&extra[i * EXTRA_DIM..(i + 1) * EXTRA_DIM]);
-        r.allies[id * K_ALLIES..(id + 1) * K_ALLIES]
-            .copy_from_slice(&slots[i * K_ALLIES..(i + 1) * K_ALLIES]);
-        r.dist[id] = rt.goal_distance(a);
-    }
-    (r, lo)
-}
-
-/// An upper-layer decision waiting for its window to end.
-struct Pending {
-    obs: Vec<f32>,
-    action: usize,
-    reward: f32,
-}
-
-/// What one episode gave the learner.
-#[derive(Clone, Copy, Debug, Default)]
-struct EpisodeStats {
-    /// Σ per step of r_env + the mean over agents of R_l,i.
-    ret: f64,
-    /// +1 win, 0 draw, −1 loss.
-    result: f64,
-    /// Σ over agent-steps of the approach to the subgoal d(t) − d(t+1), m.
-    approach: f64,
-    /// Agent-steps summed in `approach` (the agent alive after the step).
-    approach_steps: u64,
-}
-
-/// Plays one episode; with `learn = Some`, explores, stores transitions of both layers and
-/// updates them.
-fn episode(
-    env: &mut TrainEnv,
-    seed: u64,
-    l: &mut Learners,
-    learn: Option<Learn>,
-    steps_so_far: &mut u64,
-) -> Result<EpisodeStats> {
-    let n = env.scale() as usize;
-    let params = *env.params();
-    let mut view = env.reset(seed).context("reset")?.clone();
-    let mut rt = HrlRuntime::new(&env.match_info());
-    let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
-    let mut cmds: Vec<Command> = Vec::new();
-    let mut stats = EpisodeStats::default();
-    loop {
-        rt.observe(&view);
-        let upper = &mut l.upper;
-        let decisions = rt.decide_tasks(&view, &mut |o, m| {
-            let pick = if learn.is_some() {
-                upper.explore(o, m)
-            } else {
-                upper.act(o, m)
-            };
-            pick.unwrap_or(0)
-        });
-        if learn.is_some() {
-            for d in &decisions {
-                let id = d.id as usize;
-                if let Some(p) = pending[id].take() {
-                    l.upper.remember(DqnTransition {
-                        obs: p.obs,
-                        action: p.action,
-                        reward: p.reward,
-                        next_obs: d.obs.clone(),
-                        next_mask: d.mask.to_vec(),
-                        done: false,
-                    });
-                }
-                pending[id] = Some(Pending {
-                    obs: d.obs.clone(),
-                    action: d.action,
-                    reward: 0.0,
-                });
-            }
-            if !decisions.is_empty() {
-                l.upper.update();
-            }
-        }
-        rt.follow_targets(&view);
-        let (cur, lo) = rows_by_id(&mut rt, &view, n);
-        let k = view.agents.len();
-        let acts = if learn.is_some() {
-            l.lower.explore(&lo, k)
-        } else {
-            l.lower.act(&lo, k)
-        };
-        rt.commands(&view, &acts, &mut cmds);
-        let out = env.step(&cmds).context("step")?;
-        *steps_so_far += 1;
-        let next_view = (!out.done).then(|| env.view().clone());
-        let next = next_view.as_ref().map(|v| {
-            rt.follow_targets(v);
-            rows_by_id(&mut rt, v, n).0
-        });
-        let mut rewards = vec![0.0f32; n];
-        let mut acted = vec![false; n];
-        let mut done = vec![true; n];
-        let mut actions = vec![0.0f32; n * ACTION_DIM];
-        for (i, a) in view.agents.iter().enumerate() {
-            let id = a.me.id as usize;
-            actions[id * ACTION_DIM..(id + 1) * ACTION_DIM]
-                .copy_from_slice(&acts[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
-        }
-        let mut r_l_sum = 0.0f64;
-        for s in &out.agents {
-            let id = s.id as usize;
-            acted[id] = true;
-            let alive_next = !s.eliminated && !out.done;
-            done[id] = !alive_next;
-            if let (Some(nx), true) = (&next, alive_next) {
-                stats.approach += f64::from(cur.dist[id] - nx.dist[id]);
-                stats.approach_steps += 1;
-            }
-            let shaping = match (&next, learn) {
-                (Some(nx), Some(c)) if alive_next => c.shaping * (cur.dist[id] - nx.dist[id]),
-                _ => 0.0,
-            };
-            let combat = learn.map_or(0.0, |c| {
-                c.combat * (s.kills as f32 - if s.eliminated { 1.0 } else { 0.0 })
-            });
-            let sector = match (&next_view, learn) {
-                (Some(v), Some(c)) if alive_next && c.sector != 0.0 => v
-                    .agents
-                    .iter()
-                    .find(|x| x.me.id == s.id)
-                    .map_or(0.0, |x| c.sector * sector_reward(x, &params)),
-                _ => 0.0,
-            };
-            rewards[id] = s.r_l as f32 + shaping + combat + sector;
-            r_l_sum += s.r_l;
-            if let (Some(c), Some(p)) = (learn, pending[id].as_mut()) {
-                p.reward += upper_reward(out.r_env as f32, s.r_l as f32, c.feedback);
-                if !alive_next {
-                    let p = pending[id].take().expect("pending decision");
-                    l.upper.remember(DqnTransition {
-                        obs: p.obs,
-                        action: p.action,
-                        reward: p.reward,
-                        next_obs: vec![0.0; UPPER_DIM],
-                        next_mask: vec![true; TASK_COUNT],
-                        done: true,
-                    });
-                }
-            }
-        }
-        stats.ret += out.r_env + r_l_sum / out.agents.len().max(1) as f64;
-        if let Some(c) = learn {
-            let (next_obs, next_extra, next_allies) = match &next {
-                Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
-                None => (
-                    vec![0.0; n * LOWER_DIM],
-                    vec![0.0; n * EXTRA_DIM],
-                    vec![-1; n * K_ALLIES],
-                ),
-            };
-            l.lower.remember(TeamTransition {
-                obs: cur.obs,
-                extra: cur.extra,
-                actions,
-                rewards,
-                acted,
-                done,
-                allies: cur.allies,
-                next_obs,
-                next_extra,
-                next_allies,
-            });
-            if (*steps_so_far).is_multiple_of(c.update_every.max(1)) {
-                l.lower.update();
-            }
-        }
-        match next_view {
-            Some(v) => view = v,
-            None => {
-                stats.result = out.result_for(env.side());
-                return Ok(stats);
-            }
-        }
-    }
-}
-
 /// Plays the deterministic learner on instances `seed0 .. seed0 + instances` against every
-/// opponent, both colours, handing each episode's stats to `f`.
+/// opponent, both colours (with `teacher`, which only watches, its fit to the learner's states),
+/// the matches in parallel on the current rayon pool, each with frozen copies of the networks;
+/// the episodes' stats in a fixed order (opponent, instance, colour), whatever the thread count.
 fn play_greedy(
-    l: &mut Learners,
+    l: &Learners,
     scale: u32,
     params: Params,
     opponents: &[&Entrant],
     seed0: u64,
     instances: u64,
-    mut f: impl FnMut(EpisodeStats),
-) -> Result<()> {
-    let mut dummy = 0;
+    teacher: Option<&Entrant>,
+    pool: Option<&rayon::ThreadPool>,
+) -> Result<Vec<(EpisodeStats, FitStats)>> {
+    let mut jobs = Vec::new();
     for opp in opponents {
         for i in 0..instances {
             for side in [Side::Blue, Side::Red] {
-                let mut env = TrainEnv::new(scale, params, side, (*opp).clone());
-                f(episode(&mut env, seed0 + i, l, None, &mut dummy)?);
+                jobs.push(((*opp).clone(), seed0 + i, side, Frozen::new(l, 0)));
             }
         }
     }
-    Ok(())
+    let play = move || {
+        jobs.into_par_iter()
+            .map(|(opp, seed, side, mut brain)| {
+                let mut env = TrainEnv::new(scale, params, side, opp);
+                let teach = teacher.map(|t| TeachSpec {
+                    teacher: t,
+                    beta: 0.0,
+                    dagger: false,
+                });
+                let e = episode(&mut env, seed, &mut brain, None, teach)?;
+                Ok((e, *crate::hrl_episode::Brain::fit(&mut brain)))
+            })
+            .collect()
+    };
+    match pool {
+        Some(p) => p.install(play),
+        None => play(),
+    }
 }
 
 /// The deterministic learner on `instances` validation instances from [`EVAL_SEED0`] against
@@ -443,12 +281,24 @@ pub fn evaluate(
     opponents: &[Entrant],
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
+    evaluate_in(None, l, scale, params, opponents, instances)
+}
+
+/// [`evaluate`] on `pool` (`None`: the current rayon pool).
+fn evaluate_in(
+    pool: Option<&rayon::ThreadPool>,
+    l: &Learners,
+    scale: u32,
+    params: Params,
+    opponents: &[Entrant],
+    instances: u64,
+) -> Result<(f64, f64, f64)> {
     let (mut score, mut returns) = (0.0, Vec::new());
     let opps: Vec<&Entrant> = opponents.iter().collect();
-    play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, |e| {
+    for (e, _) in play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, None, pool)? {
         score += 0.5 * (e.result + 1.0);
         returns.push(e.ret);
-    })?;
+    }
     let k = returns.len().max(1) as f64;
     let mean = returns.iter().sum::<f64>() / k;
     let var = returns.iter().map(|r| (r - mean).powi(2)).sum::<f64>() / k;
@@ -468,11 +318,42 @@ pub fn evaluate_approach(
 ) -> Result<f64> {
     let (mut sum, mut n) = (0.0, 0u64);
     let opps: Vec<&Entrant> = opponents.iter().collect();
-    play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, |e| {
+    for (e, _) in play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, None, None)? {
         sum += e.approach;
         n += e.approach_steps;
-    })?;
+    }
     Ok(sum / n.max(1) as f64)
+}
+
+/// How close the deterministic learner's choices are to `teacher`'s on the states the learner
+/// itself visits ([`crate::imitation::FitStats`]: heading and speed error of the lower layer,
+/// task agreement of the upper one, and how often the teacher's task is one the HRL mask does
+/// not allow), on instances `seed0 .. seed0 + instances` against every opponent, both colours.
+/// The teacher only watches: the learner's own actions are played.
+pub fn evaluate_fit(
+    l: &mut Learners,
+    scale: u32,
+    params: Params,
+    opponents: &[Entrant],
+    teacher: &Entrant,
+    seed0: u64,
+    instances: u64,
+) -> Result<crate::imitation::FitStats> {
+    let opps: Vec<&Entrant> = opponents.iter().collect();
+    let mut fit = FitStats::default();
+    for (_, f) in play_greedy(
+        l,
+        scale,
+        params,
+        &opps,
+        seed0,
+        instances,
+        Some(teacher),
+        None,
+    )? {
+        fit.add(&f);
+    }
+    Ok(fit)
 }
 
 /// Win / draw / loss counts of the deterministic learner on instances `seed0 ..`, both colours.
@@ -485,15 +366,16 @@ pub fn evaluate_detailed(
     instances: u64,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
-    play_greedy(l, scale, params, &[opponent], seed0, instances, |e| {
-        c.add(e.result)
-    })?;
+    for (e, _) in play_greedy(l, scale, params, &[opponent], seed0, instances, None, None)? {
+        c.add(e.result);
+    }
     Ok(c)
 }
 
 /// Fresh learners for `cfg` (the lower buffer holds 1e5 agent transitions, SPEC §8).
 pub fn learners(cfg: &HrlTrainConfig) -> Learners {
     let mut mcfg = cfg.maddpg.clone();
+    mcfg.obs_dim = cfg.lower_layout.dim();
     mcfg.buffer = mcfg.buffer.div_ceil(cfg.run.scale.max(1) as usize);
     Learners {
         lower: Maddpg::new(mcfg, cfg.run.seed),
@@ -503,15 +385,35 @@ pub fn learners(cfg: &HrlTrainConfig) -> Learners {
 
 /// Loads shipped or saved weights (`stem.upper.safetensors`, `stem.lower.safetensors`) into
 /// learners for evaluation.
+/// The lower layer's layout is the one its manifest's input width says, when it has one
+/// (else `cfg`'s).
 pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
-    let mut l = learners(cfg);
-    let dev = l.lower.actor().device().clone();
     let up = PathBuf::from(format!("{}.upper.safetensors", stem.display()));
     let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
+    let mut cfg = cfg.clone();
+    if let Ok(m) = Manifest::read(&manifest_path(&lo)) {
+        cfg.lower_layout = LowerLayout::from_dim(m.input_dim).with_context(|| {
+            format!(
+                "{}: {} inputs is no lower layout of this build ({LOWER_DIM} or {})",
+                lo.display(),
+                m.input_dim,
+                LowerLayout::Engage.dim()
+            )
+        })?;
+    }
+    let cfg = &cfg;
+    let mut l = learners(cfg);
+    let dev = l.lower.actor().device().clone();
     let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
         .with_context(|| format!("reading {}", up.display()))?;
-    let a = load_weights(&lo, LOWER_DIM, &cfg.maddpg.hidden, ACTION_DIM, &dev)
-        .with_context(|| format!("reading {}", lo.display()))?;
+    let a = load_weights(
+        &lo,
+        cfg.lower_layout.dim(),
+        &cfg.maddpg.hidden,
+        ACTION_DIM,
+        &dev,
+    )
+    .with_context(|| format!("reading {}", lo.display()))?;
     l.upper.set_network(q);
     l.lower.set_actor(a);
     Ok(l)
@@ -519,6 +421,60 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
 
 /// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
 pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
+    train_with(cfg, opponents, None)
+}
+
+/// One row of the training log ([`HrlTrainConfig::log_path`]).
+fn log_row(
+    path: &Path,
+    p: &CurvePoint,
+    stage: usize,
+    stage_names: &str,
+    beta: f32,
+    weight: f32,
+    fit: &crate::imitation::FitStats,
+) -> Result<()> {
+    use std::io::Write;
+    let fresh = !path.exists();
+    let mut f = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))?;
+    if fresh {
+        writeln!(
+            f,
+            "episode,env_steps,wall_s,stage,opponents,win_rate,beta,imitation_weight,heading_err_deg,heading_within_30deg,engaged_share,engaged_heading_err_deg,speed_err,task_agreement,teacher_task_masked,lower_imitation_loss,upper_imitation_loss"
+        )?;
+    }
+    writeln!(
+        f,
+        "{},{},{:.1},{stage},{stage_names},{:.4},{beta:.3},{weight:.3},{:.2},{:.4},{:.4},{:.2},{:.4},{:.4},{:.4},{:.5},{:.5}",
+        p.episode,
+        p.env_steps,
+        p.wall_s,
+        p.win_rate,
+        fit.heading_err_deg(),
+        fit.heading_close(),
+        fit.engaged_share(),
+        fit.engaged_heading_err_deg(),
+        fit.speed_err(),
+        fit.agreement(),
+        fit.infeasible_rate(),
+        fit.lower_loss / fit.updates.max(1) as f64,
+        fit.upper_loss / fit.upper_updates.max(1) as f64,
+    )
+    .with_context(|| format!("writing {}", path.display()))
+}
+
+/// As [`train`], with the imitation warm start's teacher (required when
+/// [`HrlTrainConfig::imitation`] is set). With a curriculum, `opponents` is the list its stages
+/// index.
+pub fn train_with(
+    cfg: &HrlTrainConfig,
+    opponents: &[Entrant],
+    teacher: Option<Entrant>,
+) -> Result<HrlReport> {
     let run = &cfg.run;
     if cfg.max_env_steps == Some(0) {
         bail!("--max-env-steps must be at least 1 (leave it out for no step budget)");
@@ -526,7 +482,31 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     if opponents.is_empty() {
         bail!("no opponent: pass --vs NAME[,NAME…]");
     }
+    let curriculum = cfg
+        .curriculum
+        .clone()
+        .unwrap_or_else(|| Curriculum::single(opponents.len()));
+    if let Some(i) = curriculum
+        .stages
+        .iter()
+        .flatten()
+        .find(|&&i| i >= opponents.len())
+    {
+        bail!(
+            "the curriculum names opponent {i}, but only {} are given",
+            opponents.len()
+        );
+    }
+    let mut imitation = match (&cfg.imitation, teacher) {
+        (Some(c), Some(t)) => Some(Imitation::new(c.clone(), t, run.seed)),
+        (Some(c), None) => bail!("imitation of {} asked for without a teacher", c.teacher),
+        (None, _) => None,
+    };
     run.prepare()?;
+    if !run.resume && cfg.log_path().exists() {
+        std::fs::remove_file(cfg.log_path())
+            .with_context(|| format!("removing the old {}", cfg.log_path().display()))?;
+    }
     let commit = git_commit();
     let mut l = match (&cfg.init, run.resume) {
         (Some(stem), false) => {
@@ -540,6 +520,8 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         train_wall_s: 0.0,
         curve: Vec::new(),
         best: None,
+        stage: 0,
+        stage_start: 0,
     };
     let ck = cfg.checkpoint_dir();
     if run.resume {
@@ -568,59 +550,192 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         Ok(())
     };
     let learn = Learn {
-        update_every: run.update_every,
         feedback: cfg.feedback,
         shaping: cfg.shaping,
         combat: cfg.combat,
         sector: cfg.sector,
     };
-    let k = opponents.len() as u64;
+    let stage_names = |stage: usize| -> String {
+        curriculum
+            .opponents(stage)
+            .iter()
+            .map(|&i| {
+                cfg.opponent_names
+                    .get(i)
+                    .cloned()
+                    .unwrap_or_else(|| opponents[i].id().name)
+            })
+            .collect::<Vec<_>>()
+            .join("+")
+    };
     let budget_left = |steps: u64| cfg.max_env_steps.is_none_or(|b| steps < b);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(cfg.threads)
+        .build()
+        .context("starting the rollout threads")?;
+    let teacher_entrant = imitation.as_ref().map(|im| im.teacher.clone());
+    let im_cfg = imitation.as_ref().map(|im| im.cfg.clone());
     while state.episode < run.episodes && budget_left(state.env_steps) {
-        let ep = state.episode;
-        let side = RunConfig::side(ep);
-        let (o, instance) = schedule(ep, k, run.instances);
-        let opp = &opponents[o];
-        let seed = run.train_seed0 + instance;
-        let mut env = TrainEnv::new(run.scale, run.params, side, opp.clone());
+        // The episodes of this round: one (live updates), or K played at once.
+        let ep0 = state.episode;
+        let count = if cfg.envs == 0 {
+            1
+        } else {
+            (cfg.envs as u64).min(run.episodes - ep0)
+        };
+        let stage_opps = curriculum.opponents(state.stage).to_vec();
+        let k = stage_opps.len() as u64;
+        let jobs: Vec<(u64, Side, Entrant, u64)> = (ep0..ep0 + count)
+            .map(|ep| {
+                let (o, instance) = schedule(ep - state.stage_start, k, run.instances);
+                (
+                    ep,
+                    RunConfig::side(ep),
+                    opponents[stage_opps[o]].clone(),
+                    run.train_seed0 + instance,
+                )
+            })
+            .collect();
+        let schedule_of = |ep: u64| {
+            im_cfg
+                .as_ref()
+                .filter(|c| c.active(ep))
+                .map(|c| (c.beta(ep), c.weight_at(ep), c.dagger(ep)))
+        };
+        let spec = |ep: u64| {
+            schedule_of(ep)
+                .zip(teacher_entrant.as_ref())
+                .map(|((beta, _, dagger), t)| TeachSpec {
+                    teacher: t,
+                    beta,
+                    dagger,
+                })
+        };
         let t0 = Instant::now();
-        episode(&mut env, seed, &mut l, Some(learn), &mut state.env_steps)
-            .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
-        state.train_wall_s += t0.elapsed().as_secs_f64();
-        state.episode += 1;
-        bar.inc(1);
-        let last = state.episode == run.episodes || !budget_left(state.env_steps);
-        if run.evaluates_after(state.episode, last) {
-            let (wr, mean, sd) =
-                evaluate(&mut l, run.scale, run.params, opponents, run.eval_instances)?;
-            state.curve.push(CurvePoint {
-                episode: state.episode,
-                env_steps: state.env_steps,
-                updates: l.lower.updates,
-                wall_s: state.train_wall_s,
-                win_rate: wr,
-                return_mean: mean,
-                return_sd: sd,
-                noise: l.upper.epsilon(),
+        let recorded: Vec<Option<Frozen>> = if cfg.envs == 0 {
+            let (ep, side, opp, seed) = jobs[0].clone();
+            let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
+            let mut env = TrainEnv::new(run.scale, run.params, side, opp);
+            let mut live = Live {
+                l: &mut l,
+                im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
+                weight,
+                dagger,
+                update_every: run.update_every,
+                steps: &mut state.env_steps,
+                scratch: FitStats::default(),
+            };
+            episode(&mut env, seed, &mut live, Some(learn), spec(ep))
+                .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
+            vec![None]
+        } else {
+            let brains: Vec<Frozen> = jobs
+                .iter()
+                .map(|j| Frozen::new(&l, episode_seed(run.seed, j.0)))
+                .collect();
+            let played: Vec<Result<Frozen>> = pool.install(|| {
+                jobs.par_iter()
+                    .zip(brains)
+                    .map(|((ep, side, opp, seed), mut brain)| {
+                        let mut env = TrainEnv::new(run.scale, run.params, *side, opp.clone());
+                        episode(&mut env, *seed, &mut brain, Some(learn), spec(*ep)).with_context(
+                            || format!("training episode {ep} (seed {seed}, {side:?})"),
+                        )?;
+                        Ok(brain)
+                    })
+                    .collect()
             });
-            bar.set_message(format!(
-                "val win {:.0}% return {mean:.1}±{sd:.1} ε {:.2}",
-                100.0 * wr,
-                l.upper.epsilon()
-            ));
-            write_curve(&cfg.curve_path(), &state.curve, &[], &[])?;
-            if run.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
-                state.best = Some((wr, state.episode));
-                std::fs::create_dir_all(&ck)
-                    .with_context(|| format!("creating {}", ck.display()))?;
-                save_weights(l.upper.network(), &ck.join("best_upper.safetensors"))
-                    .context("writing the best upper network")?;
-                save_weights(&l.lower.actor().net, &ck.join("best_lower.safetensors"))
-                    .context("writing the best lower network")?;
+            played
+                .into_iter()
+                .map(|r| r.map(Some))
+                .collect::<Result<_>>()?
+        };
+        state.train_wall_s += t0.elapsed().as_secs_f64();
+        for (job, rec) in jobs.iter().zip(recorded) {
+            let ep = job.0;
+            if let Some(f) = rec {
+                let t1 = Instant::now();
+                let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
+                let mut live = Live {
+                    l: &mut l,
+                    im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
+                    weight,
+                    dagger,
+                    update_every: run.update_every,
+                    steps: &mut state.env_steps,
+                    scratch: FitStats::default(),
+                };
+                apply(f, &mut live);
+                state.train_wall_s += t1.elapsed().as_secs_f64();
             }
-        }
-        if run.checkpoints_after(state.episode, last) {
-            save_checkpoint(&l, &state)?;
+            state.episode += 1;
+            bar.inc(1);
+            let last = state.episode == run.episodes || !budget_left(state.env_steps);
+            if run.evaluates_after(state.episode, last) {
+                let eval_opps: Vec<Entrant> =
+                    stage_opps.iter().map(|&i| opponents[i].clone()).collect();
+                let (wr, mean, sd) = evaluate_in(
+                    Some(&pool),
+                    &l,
+                    run.scale,
+                    run.params,
+                    &eval_opps,
+                    run.eval_instances,
+                )?;
+                let point = CurvePoint {
+                    episode: state.episode,
+                    env_steps: state.env_steps,
+                    updates: l.lower.updates,
+                    wall_s: state.train_wall_s,
+                    win_rate: wr,
+                    return_mean: mean,
+                    return_sd: sd,
+                    noise: l.upper.epsilon(),
+                };
+                let (beta, weight) = schedule_of(ep).map_or((0.0, 0.0), |(b, w, _)| (b, w));
+                let fit = imitation
+                    .as_mut()
+                    .map(|im| im.stats.take())
+                    .unwrap_or_default();
+                log_row(
+                    &cfg.log_path(),
+                    &point,
+                    state.stage,
+                    &stage_names(state.stage),
+                    beta,
+                    weight,
+                    &fit,
+                )?;
+                state.curve.push(point);
+                bar.set_message(format!(
+                    "stage {} val win {:.0}% return {mean:.1}±{sd:.1} ε {:.2} heading err {:.0}°",
+                    state.stage,
+                    100.0 * wr,
+                    l.upper.epsilon(),
+                    fit.heading_err_deg()
+                ));
+                write_curve(&cfg.curve_path(), &state.curve, &[], &[])?;
+                // Only points against the final stage compete for the shipped networks.
+                if run.keep_best
+                    && curriculum.last(state.stage)
+                    && state.best.is_none_or(|(b, _)| wr > b)
+                {
+                    state.best = Some((wr, state.episode));
+                    std::fs::create_dir_all(&ck)
+                        .with_context(|| format!("creating {}", ck.display()))?;
+                    save_weights(l.upper.network(), &ck.join("best_upper.safetensors"))
+                        .context("writing the best upper network")?;
+                    save_weights(&l.lower.actor().net, &ck.join("best_lower.safetensors"))
+                        .context("writing the best lower network")?;
+                }
+                if curriculum.promotes(state.stage, wr) {
+                    state.stage += 1;
+                    state.stage_start = state.episode;
+                }
+            }
+            if run.checkpoints_after(state.episode, last) {
+                save_checkpoint(&l, &state)?;
+            }
         }
     }
     bar.finish();
@@ -632,14 +747,38 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         let lo = ck.join("best_lower.safetensors");
         let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
             .with_context(|| format!("reading {}", up.display()))?;
-        let a = load_weights(&lo, LOWER_DIM, &cfg.maddpg.hidden, ACTION_DIM, &dev)
-            .with_context(|| format!("reading {}", lo.display()))?;
+        let a = load_weights(
+            &lo,
+            cfg.lower_layout.dim(),
+            &cfg.maddpg.hidden,
+            ACTION_DIM,
+            &dev,
+        )
+        .with_context(|| format!("reading {}", lo.display()))?;
         l.upper.set_network(q);
         l.lower.set_actor(a);
         shipped_win_rate = Some(wr);
         shipped_episode = ep;
     }
     let algorithm = if cfg.feedback { "hrl" } else { "hrl-fb" };
+    // The opponents as trained: the mix, or the curriculum's stages, and the teacher.
+    let mut opponent_label = match &cfg.curriculum {
+        Some(c) => format!(
+            "curriculum {} (promote at {})",
+            (0..c.stages.len())
+                .map(|i| stage_names(i).replace('+', ","))
+                .collect::<Vec<_>>()
+                .join("/"),
+            c.threshold
+        ),
+        None => cfg.opponent_names.join(","),
+    };
+    if let Some(im) = &cfg.imitation {
+        opponent_label.push_str(&format!(
+            "; imitating {} ({} DAgger episodes, λ {} fading over {})",
+            im.teacher, im.dagger_episodes, im.weight, im.fade_episodes
+        ));
+    }
     let manifest = |network: &str, input_dim, hidden: &[usize], output_dim, updates| Manifest {
         algorithm: algorithm.into(),
         network: network.into(),
@@ -648,7 +787,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
         hidden: hidden.to_vec(),
         output_dim,
         scale: run.scale,
-        opponent: cfg.opponent_names.join(","),
+        opponent: opponent_label.clone(),
         seed: run.seed,
         train_seeds: run.train_seeds(),
         eval_seeds: run.eval_seeds(),
@@ -678,7 +817,7 @@ pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
             &actor.net,
             manifest(
                 "lower",
-                LOWER_DIM,
+                cfg.lower_layout.dim(),
                 &cfg.maddpg.hidden,
                 ACTION_DIM,
                 l.lower.updates,

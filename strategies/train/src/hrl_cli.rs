@@ -3,7 +3,12 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use arena_train::hrl::{HrlTrainConfig, evaluate_detailed, load_learners, train};
+use arena_train::curriculum::Curriculum;
+use arena_train::hrl::{
+    HrlTrainConfig, evaluate_detailed, evaluate_fit, load_learners, train_with,
+};
+use arena_train::imitation::ImitationConfig;
+use learning::hrl::LowerLayout;
 
 use crate::common_cli::{CommonEvalArgs, CommonTrainArgs};
 
@@ -62,6 +67,56 @@ pub struct HrlArgs {
     /// fine-tuned at another scale.
     #[arg(long, value_name = "STEM")]
     pub(crate) init: Option<PathBuf>,
+    /// Imitation warm start (DAgger) from this teacher (`heuristic`, any plugin name): both
+    /// layers regressed onto the teacher run for the learner's own side (docs/hrl.md).
+    #[arg(long, value_name = "TEACHER")]
+    pub(crate) imitate: Option<String>,
+    /// DAgger episodes: β (the chance an agent executes the teacher's action) decays 1 → 0
+    /// over them, and the actor learns only by imitation during them.
+    #[arg(long, default_value_t = 300)]
+    pub(crate) dagger_episodes: u64,
+    /// Weight λ of the imitation term when RL fine-tuning starts (it fades linearly to 0).
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) imitation_weight: f32,
+    /// RL episodes over which the imitation weight fades to 0.
+    #[arg(long, default_value_t = 1000)]
+    pub(crate) imitation_fade_episodes: u64,
+    /// A curriculum of opponents instead of --vs: stages separated by `/`, opponents of a stage
+    /// by `,` (e.g. `idle/rush/expert-paper/heuristic-paper/expert,heuristic`).
+    #[arg(long, value_name = "STAGES", conflicts_with = "vs")]
+    pub(crate) curriculum: Option<String>,
+    /// Validation win rate (draws ½) against the current stage that promotes to the next.
+    #[arg(long, default_value_t = 0.7)]
+    pub(crate) promote_at: f64,
+    /// Upper-layer ε at the start of its decay (lower it to fine-tune trained or imitated
+    /// networks).
+    #[arg(long, default_value_t = 1.0)]
+    pub(crate) epsilon_start: f32,
+    /// Lower-layer exploration σ at the start of its decay.
+    #[arg(long, default_value_t = 0.3)]
+    pub(crate) noise_start: f32,
+    /// Parallel rollouts: play K episodes at once with frozen networks and apply their updates
+    /// afterwards in episode order (0: one episode at a time with live updates, the paper's
+    /// loop). A run is fixed by its seed and K, whatever --threads.
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub(crate) envs: usize,
+    /// Threads for the rollouts and the validation matches (0: one per core).
+    #[arg(long, default_value_t = 0)]
+    pub(crate) threads: usize,
+    /// The lower layer's observation: `paper` (eq. 5 with the subgoal) or `engage` (the same
+    /// with an engagement block per enemy slot: bearing from the reference heading, distance,
+    /// both advantages, both sector flags; docs/hrl.md).
+    #[arg(long, value_enum, default_value_t = LowerObs::Paper)]
+    pub(crate) lower_obs: LowerObs,
+}
+
+/// `--lower-obs`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LowerObs {
+    /// The paper's lower observation.
+    Paper,
+    /// With the engagement block.
+    Engage,
 }
 
 /// The run `a` describes (without its opponents).
@@ -82,15 +137,45 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
     cfg.sector = a.sector;
     cfg.max_env_steps = a.max_env_steps;
     cfg.init = a.init.clone();
+    cfg.dqn.epsilon_start = a.epsilon_start;
+    cfg.maddpg.noise_start = a.noise_start;
+    cfg.envs = a.envs;
+    cfg.threads = a.threads;
+    cfg.lower_layout = match a.lower_obs {
+        LowerObs::Paper => LowerLayout::Paper,
+        LowerObs::Engage => LowerLayout::Engage,
+    };
+    cfg.imitation = a.imitate.as_ref().map(|t| {
+        let mut im = ImitationConfig::new(t);
+        im.dagger_episodes = a.dagger_episodes;
+        im.weight = a.imitation_weight;
+        im.fade_episodes = a.imitation_fade_episodes;
+        im
+    });
     cfg
 }
 
 /// Runs `arena-train hrl`.
 pub fn run_train(a: HrlArgs) -> Result<()> {
     let mut cfg = train_config(&a);
-    let (names, opps) = opponents(&a.common.host(), &a.vs)?;
+    let host = a.common.host();
+    let (names, opps) = match &a.curriculum {
+        Some(spec) => {
+            let (names, c) = Curriculum::parse(spec, a.promote_at)?;
+            cfg.curriculum = Some(c);
+            opponents(&host, &names.join(","))?
+        }
+        None => opponents(&host, &a.vs)?,
+    };
     cfg.opponent_names = names;
-    let r = train(&cfg, &opps)?;
+    let teacher = match &a.imitate {
+        Some(t) => Some(
+            arena_train::drl::opponent(&host, t, String::new())
+                .with_context(|| format!("loading the teacher {t:?}"))?,
+        ),
+        None => None,
+    };
+    let r = train_with(&cfg, &opps, teacher)?;
     let sps = r.env_steps as f64 / r.train_wall_s.max(1e-9);
     println!(
         "trained {} episodes, {} team steps, {} lower and {} upper updates in {:.1} s ({sps:.0} team steps/s incl. updates)",
@@ -123,6 +208,10 @@ pub struct EvalHrlArgs {
     /// Model stem (STEM.upper.safetensors, STEM.lower.safetensors). Default: models/hrl/v<scale>.
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
+    /// Also measure, on the same matches, how close the model's own choices are to this
+    /// teacher's on the states it visits (heading and speed error, task agreement).
+    #[arg(long, value_name = "TEACHER")]
+    pub(crate) fit_to: Option<String>,
 }
 
 /// Runs `arena-train eval-hrl`.
@@ -152,6 +241,47 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
             name,
             t0.elapsed().as_secs_f64()
         );
+        if let Some(t) = &a.fit_to {
+            let teacher = arena_train::drl::opponent(&c.host(), t, String::new())
+                .with_context(|| format!("loading the teacher {t:?}"))?;
+            let f = evaluate_fit(
+                &mut l,
+                c.scale,
+                cfg.run.params,
+                std::slice::from_ref(opp),
+                &teacher,
+                c.seed0,
+                c.instances,
+            )?;
+            let noise = arena_train::imitation::teacher_noise(
+                &teacher,
+                opp,
+                c.scale,
+                cfg.run.params,
+                c.seed0,
+                c.instances,
+            )?;
+            println!(
+                "  {t} against itself with another seed vs {name} (its own states): heading error {:.1}° (within 30°: {:.1}%; {:.1}° over the {:.1}% with an enemy in view), speed error {:.3} m/s",
+                noise.heading_err_deg(),
+                100.0 * noise.heading_close(),
+                noise.engaged_heading_err_deg(),
+                100.0 * noise.engaged_share(),
+                noise.speed_err()
+            );
+            println!(
+                "  fit to {t} vs {name}: {} agent-steps, heading error {:.1}° (within 30°: {:.1}%; {:.1}° over the {:.1}% with an enemy in view), speed error {:.3} m/s, task agreement {:.1}% of {} decisions, teacher's task masked in {:.1}%",
+                f.steps,
+                f.heading_err_deg(),
+                100.0 * f.heading_close(),
+                f.engaged_heading_err_deg(),
+                100.0 * f.engaged_share(),
+                f.speed_err(),
+                100.0 * f.agreement(),
+                f.decisions,
+                100.0 * f.infeasible_rate()
+            );
+        }
     }
     Ok(())
 }

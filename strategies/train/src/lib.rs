@@ -9,5 +9,9 @@
 #![deny(missing_docs)]
 
 pub mod common;
+pub mod curriculum;
 pub mod drl;
 pub mod hrl;
+mod hrl_episode;
+pub mod imitation;
+mod rollout;

@@ -193,3 +193,122 @@ fn short_cross_training_beats_its_untrained_start() {
         "return Re. {r0:.2} untrained -> {r1:.2} trained"
     );
 }
+
+/// The imitation warm start: a few DAgger episodes with `rush` as the teacher (V2 against idle
+/// on an empty field) bring the learner's own greedy choices close to the teacher's on
+/// validation states it visits itself, far closer than its untrained start; the data set and
+/// the log are written, and the run without a teacher is refused.
+#[test]
+fn dagger_clones_the_teacher() {
+    use arena_train::hrl::{evaluate_fit, learners, load_learners, train_with};
+    use arena_train::imitation::ImitationConfig;
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = HrlTrainConfig::new(2, dir.path().join("dagger"));
+    cfg.run.params.max_steps = 60;
+    cfg.run.params.obstacles_min = 0;
+    cfg.run.params.obstacles_max = 0;
+    cfg.run.episodes = 8;
+    cfg.run.instances = 4;
+    cfg.run.eval_instances = 1;
+    cfg.run.eval_every = 4;
+    cfg.run.checkpoint_every = 0;
+    cfg.run.keep_best = false;
+    cfg.run.update_every = 1;
+    cfg.maddpg.warmup = 20;
+    cfg.dqn.warmup = 10;
+    let mut im = ImitationConfig::new("rush");
+    im.dagger_episodes = 8;
+    im.batch = 32;
+    cfg.imitation = Some(im);
+    cfg.opponent_names = vec!["idle".into()];
+    let opp = [named("idle")];
+    let (n, params) = (cfg.run.scale, cfg.run.params);
+    let e = train_with(&cfg, &opp, None).expect_err("no teacher");
+    assert!(e.to_string().contains("teacher"), "{e}");
+
+    let mut before = learners(&cfg);
+    let f0 = evaluate_fit(&mut before, n, params, &opp, &named("rush"), 1_000_000, 2).expect("fit");
+    train_with(&cfg, &opp, Some(named("rush"))).expect("train");
+    let mut after = load_learners(&cfg, &cfg.run.out).expect("trained networks");
+    let f1 = evaluate_fit(&mut after, n, params, &opp, &named("rush"), 1_000_000, 2).expect("fit");
+    assert!(f1.steps > 0 && f0.steps > 0);
+    assert!(
+        f1.heading_err_deg() < 0.5 * f0.heading_err_deg() && f1.heading_err_deg() < 20.0,
+        "heading error {:.1}° untrained -> {:.1}° after DAgger",
+        f0.heading_err_deg(),
+        f1.heading_err_deg()
+    );
+    assert!(
+        f1.speed_err() < 0.5 * f0.speed_err(),
+        "speed error {:.3} -> {:.3} m/s",
+        f0.speed_err(),
+        f1.speed_err()
+    );
+    let log = std::fs::read_to_string(cfg.log_path()).expect("training log");
+    assert_eq!(log.lines().count(), 1 + 2, "{log}");
+}
+
+/// A curriculum promotes once the validation win rate against its stage reaches the threshold
+/// (0 here: at the first evaluation), trains and validates against the next stage from then on,
+/// and says so in the log and the manifest.
+#[test]
+fn a_curriculum_promotes_at_its_threshold() {
+    use arena_train::curriculum::Curriculum;
+    use arena_train::hrl::train_with;
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = short(dir.path(), 2);
+    cfg.run.episodes = 4;
+    cfg.run.eval_every = 2;
+    let (names, c) = Curriculum::parse("idle/rush", 0.0).expect("curriculum");
+    cfg.curriculum = Some(c);
+    cfg.opponent_names = names;
+    train_with(&cfg, &[named("idle"), named("rush")], None).expect("train");
+    let log = std::fs::read_to_string(cfg.log_path()).expect("log");
+    let stages: Vec<(String, String)> = log
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            (f[3].to_owned(), f[4].to_owned())
+        })
+        .collect();
+    assert_eq!(
+        stages,
+        [("0".into(), "idle".into()), ("1".into(), "rush".into())]
+    );
+    let m = Manifest::read(&manifest_path(&cfg.upper_path())).expect("manifest");
+    assert!(
+        m.opponent.starts_with("curriculum idle/rush"),
+        "{}",
+        m.opponent
+    );
+}
+
+/// Parallel rollouts: a run is fixed by its seed and K whatever the thread count, and it
+/// learns (both layers update, as many team steps as the episodes played).
+#[test]
+fn parallel_rollouts_do_not_depend_on_the_thread_count() {
+    let (a, b) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let run = |dir: &std::path::Path, threads| {
+        let mut cfg = short(dir, 5);
+        cfg.run.episodes = 4;
+        cfg.run.eval_every = 2;
+        cfg.envs = 2;
+        cfg.threads = threads;
+        train(&cfg, &[named("rush")]).expect("train")
+    };
+    let (r1, r2) = (run(a.path(), 1), run(b.path(), 2));
+    assert!(r1.lower_updates > 0 && r1.upper_updates > 0);
+    assert_eq!(r1.params, r2.params, "same seed and K, same weights");
+    let points = |r: &arena_train::hrl::HrlReport| {
+        r.curve
+            .iter()
+            .map(|p| (p.episode, p.env_steps, p.win_rate, p.return_mean))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!((r1.env_steps, points(&r1)), (r2.env_steps, points(&r2)));
+    assert_eq!(r1.episodes, 4);
+}

@@ -1,0 +1,421 @@
+//! One HRL episode (paper Algorithm 1's inner loop) against a [`Brain`]: what plays and what
+//! learns are behind one trait, so the same loop trains with live updates ([`Live`]: the
+//! learners themselves, updated as the episode goes), collects with frozen networks on another
+//! thread ([`crate::rollout::Frozen`]: parallel rollouts, the updates applied afterwards in
+//! episode order) and evaluates.
+
+use anyhow::{Context, Result};
+use arena_host::env::TrainEnv;
+use arena_host::game::Entrant;
+use learning::{
+    dqn::DqnTransition,
+    drl::EXTRA_DIM,
+    hrl::{HrlRuntime, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
+    maddpg::{ACTION_DIM, TeamTransition},
+    obs::K_ALLIES,
+};
+use plugins_sdk::{Command, RVec, TeamView};
+
+use crate::hrl::{Learners, sector_reward, upper_reward};
+use crate::imitation::{
+    FitStats, Imitation, command_for, create_teacher, target_of, teach as teach_commands,
+};
+
+/// How an episode learns.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Learn {
+    pub feedback: bool,
+    pub shaping: f32,
+    pub combat: f32,
+    pub sector: f32,
+}
+
+/// The teacher side of one episode.
+#[derive(Clone, Copy)]
+pub(crate) struct TeachSpec<'a> {
+    /// The teacher.
+    pub teacher: &'a Entrant,
+    /// Probability that an agent executes the teacher's action.
+    pub beta: f32,
+    /// A DAgger episode: the actor explores only through the mixing with the teacher.
+    pub dagger: bool,
+}
+
+/// What plays an episode and what becomes of what it learns.
+pub(crate) trait Brain {
+    /// The greedy allowed task.
+    fn upper_greedy(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize>;
+    /// An ε-greedy allowed task (advances ε's schedule).
+    fn upper_explore(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize>;
+    /// The lower observation the actor takes.
+    fn lower_layout(&self) -> LowerLayout;
+    /// Greedy actor outputs of `n` rows.
+    fn lower_greedy(&mut self, obs: &[f32], n: usize) -> Vec<f32>;
+    /// Exploration noise on actor outputs (advances σ's schedule).
+    fn lower_perturb(&mut self, a: Vec<f32>) -> Vec<f32>;
+    /// True with probability `beta` (the agent executes the teacher's action).
+    fn coin(&mut self, beta: f32) -> bool;
+    /// The fit to the teacher so far.
+    fn fit(&mut self) -> &mut FitStats;
+    /// A finished upper-layer window.
+    fn upper_transition(&mut self, t: DqnTransition);
+    /// Tasks were decided this step (the upper layer's update point).
+    fn decided(&mut self);
+    /// One team step of the lower layer (its update point).
+    fn lower_transition(&mut self, t: TeamTransition);
+    /// A lower state labelled by the teacher.
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2]);
+    /// An upper decision labelled by the teacher.
+    fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize);
+}
+
+/// The learners themselves, updated as the episode goes (the paper's training loop), with the
+/// imitation data set and its steps when a teacher is consulted.
+pub(crate) struct Live<'a> {
+    pub l: &'a mut Learners,
+    pub im: Option<&'a mut Imitation>,
+    /// Imitation weight λ of this episode.
+    pub weight: f32,
+    /// A DAgger episode: the actor's own updates are held back (its critic learns).
+    pub dagger: bool,
+    pub update_every: u64,
+    /// Team steps so far (the lower layer updates every `update_every`).
+    pub steps: &'a mut u64,
+    /// Fit statistics when there is no imitation data set.
+    pub scratch: FitStats,
+}
+
+impl Brain for Live<'_> {
+    fn lower_layout(&self) -> LowerLayout {
+        LowerLayout::from_dim(self.l.lower.cfg.obs_dim).unwrap_or_default()
+    }
+    fn upper_greedy(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize> {
+        self.l.upper.act(obs, mask)
+    }
+    fn upper_explore(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize> {
+        self.l.upper.explore(obs, mask)
+    }
+    fn lower_greedy(&mut self, obs: &[f32], n: usize) -> Vec<f32> {
+        self.l.lower.act(obs, n)
+    }
+    fn lower_perturb(&mut self, a: Vec<f32>) -> Vec<f32> {
+        self.l.lower.perturb(a)
+    }
+    fn coin(&mut self, beta: f32) -> bool {
+        self.im.as_mut().is_some_and(|im| im.coin(beta))
+    }
+    fn fit(&mut self) -> &mut FitStats {
+        match self.im.as_mut() {
+            Some(im) => &mut im.stats,
+            None => &mut self.scratch,
+        }
+    }
+    fn upper_transition(&mut self, t: DqnTransition) {
+        self.l.upper.remember(t);
+    }
+    fn decided(&mut self) {
+        self.l.upper.update();
+        if let Some(im) = self.im.as_mut() {
+            im.step_upper(&mut self.l.upper, self.weight);
+        }
+    }
+    fn lower_transition(&mut self, t: TeamTransition) {
+        self.l.lower.remember(t);
+        *self.steps += 1;
+        if (*self.steps).is_multiple_of(self.update_every.max(1)) {
+            if self.dagger {
+                self.l.lower.update_critic();
+            } else {
+                self.l.lower.update();
+            }
+            if let Some(im) = self.im.as_mut() {
+                im.step_lower(&mut self.l.lower, self.weight);
+            }
+        }
+    }
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2]) {
+        if let Some(im) = self.im.as_mut() {
+            im.push_lower(obs, target);
+        }
+    }
+    fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
+        if let Some(im) = self.im.as_mut() {
+            im.push_upper(obs, mask, label);
+        }
+    }
+}
+
+/// Per-id rows of the lower layer's inputs.
+struct Rows {
+    obs: Vec<f32>,
+    extra: Vec<f32>,
+    allies: Vec<i32>,
+    dist: Vec<f32>,
+}
+
+fn rows_by_id(rt: &mut HrlRuntime, view: &TeamView, n: usize) -> (Rows, Vec<f32>) {
+    let dim = rt.lower_layout().dim();
+    let mut lo = Vec::new();
+    rt.lower_obs(view, &mut lo);
+    let mut extra = Vec::new();
+    rt.drl_codec().extra(view, &mut extra);
+    let slots = rt.drl_codec().ally_slots(view, K_ALLIES);
+    let mut r = Rows {
+        obs: vec![0.0; n * dim],
+        extra: vec![0.0; n * EXTRA_DIM],
+        allies: vec![-1; n * K_ALLIES],
+        dist: vec![0.0; n],
+    };
+    for (i, a) in view.agents.iter().enumerate() {
+        let id = a.me.id as usize;
+        r.obs[id * dim..(id + 1) * dim].copy_from_slice(&lo[i * dim..(i + 1) * dim]);
+        r.extra[id * EXTRA_DIM..(id + 1) * EXTRA_DIM]
+            .copy_from_slice(&extra[i * EXTRA_DIM..(i + 1) * EXTRA_DIM]);
+        r.allies[id * K_ALLIES..(id + 1) * K_ALLIES]
+            .copy_from_slice(&slots[i * K_ALLIES..(i + 1) * K_ALLIES]);
+        r.dist[id] = rt.goal_distance(a);
+    }
+    (r, lo)
+}
+
+/// An upper-layer decision waiting for its window to end.
+struct Pending {
+    obs: Vec<f32>,
+    action: usize,
+    reward: f32,
+}
+
+/// What one episode gave the learner.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct EpisodeStats {
+    /// Σ per step of r_env + the mean over agents of R_l,i.
+    pub ret: f64,
+    /// +1 win, 0 draw, −1 loss.
+    pub result: f64,
+    /// Σ over agent-steps of the approach to the subgoal d(t) − d(t+1), m.
+    pub approach: f64,
+    /// Agent-steps summed in `approach` (the agent alive after the step).
+    pub approach_steps: u64,
+    /// Team steps played.
+    pub steps: u64,
+}
+
+/// Plays one episode with `brain`; with `learn = Some`, explores and hands the transitions of
+/// both layers to the brain; with `teach = Some` also consults the teacher every step (its
+/// commands for the learner's own view), mixes its actions in with probability β and hands the
+/// labelled states to the brain ([`crate::imitation`]).
+pub(crate) fn episode<B: Brain>(
+    env: &mut TrainEnv,
+    seed: u64,
+    brain: &mut B,
+    learn: Option<Learn>,
+    teach: Option<TeachSpec<'_>>,
+) -> Result<EpisodeStats> {
+    let n = env.scale() as usize;
+    let params = *env.params();
+    let vmax = params.max_speed;
+    let mut view = env.reset(seed).context("reset")?.clone();
+    let mut rt = HrlRuntime::new(&env.match_info()).with_lower_layout(brain.lower_layout());
+    let dim = rt.lower_layout().dim();
+    let mut teacher = match &teach {
+        Some(t) => Some(create_teacher(t.teacher, &env.match_info())?),
+        None => None,
+    };
+    let beta = teach.map_or(0.0, |t| t.beta);
+    // While the actor is being cloned its exploration is the mixing with the teacher.
+    let dagger = teach.is_some_and(|t| t.dagger);
+    let explore = learn.is_some() && !dagger;
+    let mut tcmds: RVec<Command> = RVec::new();
+    let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
+    let mut cmds: Vec<Command> = Vec::new();
+    let mut stats = EpisodeStats::default();
+    loop {
+        rt.observe(&view);
+        if let Some(tb) = teacher.as_mut() {
+            teach_commands(tb, &view, &mut tcmds)?;
+        }
+        let tc: &[Command] = &tcmds;
+        let consult = teacher.is_some();
+        let decisions = rt.decide_tasks(&view, &mut |id, o, m| {
+            let greedy = brain.upper_greedy(o, m);
+            let mut pick = None;
+            if let Some(c) = command_for(tc, id).filter(|_| consult) {
+                let label = task_index(c.task);
+                if m[label] {
+                    let f = brain.fit();
+                    f.decisions += 1;
+                    if greedy == Some(label) {
+                        f.agree += 1;
+                    }
+                    brain.upper_label(o, m, label);
+                    if brain.coin(beta) {
+                        pick = Some(label);
+                    }
+                } else {
+                    brain.fit().infeasible += 1;
+                }
+            }
+            pick.or_else(|| {
+                if explore {
+                    brain.upper_explore(o, m)
+                } else {
+                    greedy
+                }
+            })
+            .unwrap_or(0)
+        });
+        if learn.is_some() {
+            for d in &decisions {
+                let id = d.id as usize;
+                if let Some(p) = pending[id].take() {
+                    brain.upper_transition(DqnTransition {
+                        obs: p.obs,
+                        action: p.action,
+                        reward: p.reward,
+                        next_obs: d.obs.clone(),
+                        next_mask: d.mask.to_vec(),
+                        done: false,
+                    });
+                }
+                pending[id] = Some(Pending {
+                    obs: d.obs.clone(),
+                    action: d.action,
+                    reward: 0.0,
+                });
+            }
+            if !decisions.is_empty() {
+                brain.decided();
+            }
+        }
+        rt.follow_targets(&view);
+        let (cur, lo) = rows_by_id(&mut rt, &view, n);
+        let k = view.agents.len();
+        let greedy = brain.lower_greedy(&lo, k);
+        let mut acts = if explore {
+            brain.lower_perturb(greedy.clone())
+        } else {
+            greedy.clone()
+        };
+        if consult {
+            for (i, a) in view.agents.iter().enumerate() {
+                let Some(c) = command_for(&tcmds, a.me.id) else {
+                    continue;
+                };
+                let psi = rt.reference_heading(a);
+                let target = target_of(c, psi, vmax);
+                brain.lower_label(&lo[i * dim..(i + 1) * dim], target);
+                let u = [greedy[i * ACTION_DIM], greedy[i * ACTION_DIM + 1]];
+                compare(brain.fit(), u, psi, c, vmax, !a.enemies.is_empty());
+                if brain.coin(beta) {
+                    acts[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(&target);
+                }
+            }
+        }
+        rt.commands(&view, &acts, &mut cmds);
+        let out = env.step(&cmds).context("step")?;
+        stats.steps += 1;
+        let next_view = (!out.done).then(|| env.view().clone());
+        let next = next_view.as_ref().map(|v| {
+            rt.follow_targets(v);
+            rows_by_id(&mut rt, v, n).0
+        });
+        let mut rewards = vec![0.0f32; n];
+        let mut acted = vec![false; n];
+        let mut done = vec![true; n];
+        let mut actions = vec![0.0f32; n * ACTION_DIM];
+        for (i, a) in view.agents.iter().enumerate() {
+            let id = a.me.id as usize;
+            actions[id * ACTION_DIM..(id + 1) * ACTION_DIM]
+                .copy_from_slice(&acts[i * ACTION_DIM..(i + 1) * ACTION_DIM]);
+        }
+        let mut r_l_sum = 0.0f64;
+        for s in &out.agents {
+            let id = s.id as usize;
+            acted[id] = true;
+            let alive_next = !s.eliminated && !out.done;
+            done[id] = !alive_next;
+            if let (Some(nx), true) = (&next, alive_next) {
+                stats.approach += f64::from(cur.dist[id] - nx.dist[id]);
+                stats.approach_steps += 1;
+            }
+            let shaping = match (&next, learn) {
+                (Some(nx), Some(c)) if alive_next => c.shaping * (cur.dist[id] - nx.dist[id]),
+                _ => 0.0,
+            };
+            let combat = learn.map_or(0.0, |c| {
+                c.combat * (s.kills as f32 - if s.eliminated { 1.0 } else { 0.0 })
+            });
+            let sector = match (&next_view, learn) {
+                (Some(v), Some(c)) if alive_next && c.sector != 0.0 => v
+                    .agents
+                    .iter()
+                    .find(|x| x.me.id == s.id)
+                    .map_or(0.0, |x| c.sector * sector_reward(x, &params)),
+                _ => 0.0,
+            };
+            rewards[id] = s.r_l as f32 + shaping + combat + sector;
+            r_l_sum += s.r_l;
+            if let (Some(c), Some(p)) = (learn, pending[id].as_mut()) {
+                p.reward += upper_reward(out.r_env as f32, s.r_l as f32, c.feedback);
+                if !alive_next {
+                    let p = pending[id].take().expect("pending decision");
+                    brain.upper_transition(DqnTransition {
+                        obs: p.obs,
+                        action: p.action,
+                        reward: p.reward,
+                        next_obs: vec![0.0; UPPER_DIM],
+                        next_mask: vec![true; TASK_COUNT],
+                        done: true,
+                    });
+                }
+            }
+        }
+        stats.ret += out.r_env + r_l_sum / out.agents.len().max(1) as f64;
+        if learn.is_some() {
+            let (next_obs, next_extra, next_allies) = match &next {
+                Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
+                None => (
+                    vec![0.0; n * dim],
+                    vec![0.0; n * EXTRA_DIM],
+                    vec![-1; n * K_ALLIES],
+                ),
+            };
+            brain.lower_transition(TeamTransition {
+                obs: cur.obs,
+                extra: cur.extra,
+                actions,
+                rewards,
+                acted,
+                done,
+                allies: cur.allies,
+                next_obs,
+                next_extra,
+                next_allies,
+            });
+        }
+        match next_view {
+            Some(v) => view = v,
+            None => {
+                stats.result = out.result_for(env.side());
+                return Ok(stats);
+            }
+        }
+    }
+}
+
+/// Counts one agent-step's comparison of the learner's greedy output `u` (reference heading
+/// `psi`, `engaged`: some enemy in its view) with the teacher's command `c`.
+fn compare(f: &mut FitStats, u: [f32; 2], psi: f32, c: &Command, max_speed: f32, engaged: bool) {
+    let (speed, heading) = learning::action::to_command(u, psi, max_speed);
+    let dh = plugins_sdk::wrap_angle(heading - c.heading).abs();
+    f.steps += 1;
+    f.heading_err += f64::from(dh);
+    f.speed_err += f64::from((speed - c.speed.clamp(0.0, max_speed)).abs());
+    if dh < 30f32.to_radians() {
+        f.heading_close += 1;
+    }
+    if engaged {
+        f.engaged_steps += 1;
+        f.engaged_heading_err += f64::from(dh);
+    }
+}

@@ -1,0 +1,434 @@
+//! The imitation warm start of HRL (DAgger, Ross et al. 2011): a teacher strategy — any plugin,
+//! by default `heuristic` — runs for the learner's own side on the learner's own team view every
+//! step, and both layers are regressed onto what it does:
+//!
+//! - the lower actor onto the teacher's commands, converted to the actor's output space
+//!   ([`learning::action::from_command`] relative to the waypoint heading the runtime uses,
+//!   [`learning::hrl::HrlRuntime::reference_heading`]), by [`learning::maddpg::Maddpg::imitate`];
+//! - the upper Q-network onto the teacher's declared task at each decision step, by DQfD's
+//!   large-margin loss ([`learning::dqn::Dqn::imitate`]); a declared task that the HRL mask does
+//!   not allow there is counted ([`FitStats::infeasible`]) and not learned from.
+//!
+//! The executed action mixes teacher and learner: each agent, each step (each window for the
+//! task), takes the teacher's with probability β, which decays linearly from 1 to 0 over the
+//! DAgger episodes ([`ImitationConfig::dagger_episodes`]); every state visited is labelled by
+//! the teacher and aggregated into the data set (a ring of [`ImitationConfig::buffer`] samples per
+//! layer). During those episodes the actor learns only by imitation (its critic and the upper
+//! Q-network's TD updates run, so both value the cloned policy when RL takes over); afterwards
+//! RL fine-tuning runs as without imitation, plus the imitation step with a weight λ decaying
+//! linearly from [`ImitationConfig::weight`] to 0 over [`ImitationConfig::fade_episodes`].
+
+use arena_host::game::Entrant;
+use learning::action::from_command;
+use learning::replay::Replay;
+use plugins_sdk::{Command, TeamView};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// How the imitation warm start runs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ImitationConfig {
+    /// The teacher's name (for the manifest and the log).
+    pub teacher: String,
+    /// Episodes of DAgger: β decays linearly 1 → 0 over them, and the actor learns only by
+    /// imitation during them.
+    pub dagger_episodes: u64,
+    /// The imitation weight λ when RL fine-tuning starts (the actor's RL loss has weight 1).
+    pub weight: f32,
+    /// Episodes of RL fine-tuning over which λ decays linearly to 0 (the teacher is no longer
+    /// consulted after them).
+    pub fade_episodes: u64,
+    /// DQfD margin of the upper layer's imitation loss.
+    pub margin: f32,
+    /// Samples kept per layer (the aggregated data set, oldest dropped first).
+    pub buffer: usize,
+    /// Mini-batch of one imitation step.
+    pub batch: usize,
+}
+
+impl ImitationConfig {
+    /// Defaults for teacher `teacher`.
+    pub fn new(teacher: &str) -> Self {
+        Self {
+            teacher: teacher.to_owned(),
+            dagger_episodes: 300,
+            weight: 1.0,
+            fade_episodes: 1_000,
+            margin: 0.8,
+            buffer: 200_000,
+            batch: 128,
+        }
+    }
+
+    /// β in episode `ep`: the probability that an agent executes the teacher's action.
+    pub fn beta(&self, ep: u64) -> f32 {
+        if ep >= self.dagger_episodes {
+            0.0
+        } else {
+            1.0 - ep as f32 / self.dagger_episodes as f32
+        }
+    }
+
+    /// Whether episode `ep` is a DAgger episode (the actor learns only by imitation).
+    pub fn dagger(&self, ep: u64) -> bool {
+        ep < self.dagger_episodes
+    }
+
+    /// λ in episode `ep`: 1 during DAgger, then [`ImitationConfig::weight`] decaying linearly to
+    /// 0 over [`ImitationConfig::fade_episodes`].
+    pub fn weight_at(&self, ep: u64) -> f32 {
+        if self.dagger(ep) {
+            return 1.0;
+        }
+        let k = ep - self.dagger_episodes;
+        if k >= self.fade_episodes {
+            0.0
+        } else {
+            self.weight * (1.0 - k as f32 / self.fade_episodes.max(1) as f32)
+        }
+    }
+
+    /// Whether the teacher is consulted in episode `ep` (β > 0 or λ > 0).
+    pub fn active(&self, ep: u64) -> bool {
+        self.dagger(ep) || self.weight_at(ep) > 0.0
+    }
+}
+
+/// One labelled lower-layer state.
+#[derive(Clone, Debug)]
+struct LowerSample {
+    obs: Vec<f32>,
+    target: [f32; 2],
+}
+
+/// One labelled upper-layer decision.
+#[derive(Clone, Debug)]
+struct UpperSample {
+    obs: Vec<f32>,
+    mask: Vec<bool>,
+    label: usize,
+}
+
+/// How close the learner's own greedy choices are to the teacher's on the states visited (the
+/// measure of what the HRL observations let the networks express), summed since the last
+/// [`FitStats::take`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FitStats {
+    /// Agent-steps compared.
+    pub steps: u64,
+    /// Σ |heading of the learner − heading of the teacher|, rad (wrapped to [0, π]).
+    pub heading_err: f64,
+    /// Σ |speed of the learner − speed of the teacher|, m/s.
+    pub speed_err: f64,
+    /// Agent-steps with a heading error under 30°.
+    pub heading_close: u64,
+    /// Agent-steps compared with some enemy in the agent's view (engaged).
+    pub engaged_steps: u64,
+    /// Σ heading error over the engaged agent-steps, rad.
+    pub engaged_heading_err: f64,
+    /// Task decisions compared (teacher's task allowed by the mask).
+    pub decisions: u64,
+    /// Decisions where the learner's greedy task is the teacher's.
+    pub agree: u64,
+    /// Decisions where the teacher's declared task was not allowed by the HRL mask.
+    pub infeasible: u64,
+    /// Σ of the lower layer's imitation losses of the steps taken.
+    pub lower_loss: f64,
+    /// Lower imitation steps taken.
+    pub updates: u64,
+    /// Σ of the upper layer's imitation losses of the steps taken.
+    pub upper_loss: f64,
+    /// Upper imitation steps taken.
+    pub upper_updates: u64,
+}
+
+impl FitStats {
+    /// Mean heading error, degrees.
+    pub fn heading_err_deg(&self) -> f64 {
+        self.heading_err.to_degrees() / self.steps.max(1) as f64
+    }
+    /// Mean speed error, m/s.
+    pub fn speed_err(&self) -> f64 {
+        self.speed_err / self.steps.max(1) as f64
+    }
+    /// Fraction of agent-steps with the heading within 30° of the teacher's.
+    pub fn heading_close(&self) -> f64 {
+        self.heading_close as f64 / self.steps.max(1) as f64
+    }
+    /// Mean heading error over the agent-steps with an enemy in view, degrees.
+    pub fn engaged_heading_err_deg(&self) -> f64 {
+        self.engaged_heading_err.to_degrees() / self.engaged_steps.max(1) as f64
+    }
+    /// Fraction of the agent-steps compared that had an enemy in view.
+    pub fn engaged_share(&self) -> f64 {
+        self.engaged_steps as f64 / self.steps.max(1) as f64
+    }
+    /// Fraction of the (allowed) teacher task choices the learner's greedy choice matches.
+    pub fn agreement(&self) -> f64 {
+        self.agree as f64 / self.decisions.max(1) as f64
+    }
+    /// Fraction of the teacher's task choices the mask did not allow.
+    pub fn infeasible_rate(&self) -> f64 {
+        self.infeasible as f64 / (self.decisions + self.infeasible).max(1) as f64
+    }
+    /// Adds `o`'s sums to these.
+    pub fn add(&mut self, o: &FitStats) {
+        self.steps += o.steps;
+        self.heading_err += o.heading_err;
+        self.speed_err += o.speed_err;
+        self.heading_close += o.heading_close;
+        self.engaged_steps += o.engaged_steps;
+        self.engaged_heading_err += o.engaged_heading_err;
+        self.decisions += o.decisions;
+        self.agree += o.agree;
+        self.infeasible += o.infeasible;
+        self.lower_loss += o.lower_loss;
+        self.updates += o.updates;
+        self.upper_loss += o.upper_loss;
+        self.upper_updates += o.upper_updates;
+    }
+
+    /// Returns the sums and starts again from zero.
+    pub fn take(&mut self) -> FitStats {
+        std::mem::take(self)
+    }
+}
+
+/// The teacher and the aggregated data set of a run.
+pub struct Imitation {
+    /// Configuration.
+    pub cfg: ImitationConfig,
+    /// The teacher strategy.
+    pub teacher: Entrant,
+    lower: Replay<LowerSample>,
+    upper: Replay<UpperSample>,
+    rng: ChaCha8Rng,
+    /// Fit since the last log line.
+    pub stats: FitStats,
+}
+
+impl Imitation {
+    /// An empty data set for `teacher`; `seed` fixes the mini-batch sampling.
+    pub fn new(cfg: ImitationConfig, teacher: Entrant, seed: u64) -> Self {
+        Self {
+            lower: Replay::new(cfg.buffer),
+            upper: Replay::new(cfg.buffer),
+            rng: ChaCha8Rng::seed_from_u64(seed ^ 0x494d_4954),
+            cfg,
+            teacher,
+            stats: FitStats::default(),
+        }
+    }
+
+    /// Lower-layer samples held.
+    pub fn lower_len(&self) -> usize {
+        self.lower.len()
+    }
+
+    /// Upper-layer samples held.
+    pub fn upper_len(&self) -> usize {
+        self.upper.len()
+    }
+
+    /// Adds a labelled lower state.
+    pub fn push_lower(&mut self, obs: &[f32], target: [f32; 2]) {
+        self.lower.push(LowerSample {
+            obs: obs.to_vec(),
+            target,
+        });
+    }
+
+    /// Adds a labelled upper decision.
+    pub fn push_upper(&mut self, obs: &[f32], mask: &[bool], label: usize) {
+        self.upper.push(UpperSample {
+            obs: obs.to_vec(),
+            mask: mask.to_vec(),
+            label,
+        });
+    }
+
+    /// One imitation step of the lower actor with weight `weight` (nothing before a batch is
+    /// held).
+    pub fn step_lower(&mut self, lower: &mut learning::maddpg::Maddpg, weight: f32) {
+        let b = self.cfg.batch.max(1);
+        if self.lower.len() < b {
+            return;
+        }
+        let idx = self.lower.sample_indices(&mut self.rng, b);
+        let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
+        let mut tgt = Vec::with_capacity(b * 2);
+        for i in idx {
+            let s = self.lower.get(i);
+            obs.extend_from_slice(&s.obs);
+            tgt.extend_from_slice(&s.target);
+        }
+        self.stats.lower_loss += f64::from(lower.imitate(&obs, &tgt, b, weight));
+        self.stats.updates += 1;
+    }
+
+    /// One imitation step of the upper Q-network with weight `weight`, on half a batch (there
+    /// are h times fewer decisions than steps).
+    pub fn step_upper(&mut self, upper: &mut learning::dqn::Dqn, weight: f32) {
+        let b = (self.cfg.batch / 2).max(1);
+        if self.upper.len() < b {
+            return;
+        }
+        let idx = self.upper.sample_indices(&mut self.rng, b);
+        let mut obs = Vec::new();
+        let mut masks = Vec::new();
+        let mut labels = Vec::with_capacity(b);
+        for i in idx {
+            let s = self.upper.get(i);
+            obs.extend_from_slice(&s.obs);
+            masks.extend_from_slice(&s.mask);
+            labels.push(s.label);
+        }
+        self.stats.upper_loss +=
+            f64::from(upper.imitate(&obs, &masks, &labels, weight, self.cfg.margin));
+        self.stats.upper_updates += 1;
+    }
+
+    /// Whether an agent executes the teacher's action, with probability `beta`.
+    pub fn coin(&mut self, beta: f32) -> bool {
+        beta > 0.0 && self.rng.random::<f32>() < beta
+    }
+}
+
+/// The teacher's command for agent `id` in `commands`.
+pub fn command_for(commands: &[Command], id: u32) -> Option<&Command> {
+    commands.iter().find(|c| c.id == id)
+}
+
+/// The actor output that stands for the teacher's command `c` of an agent whose reference
+/// heading (u₁ = 0) is `psi`, clamped inside tanh's range so the regression target is reachable.
+pub fn target_of(c: &Command, psi: f32, max_speed: f32) -> [f32; 2] {
+    let [u0, u1] = from_command(c.speed.clamp(0.0, max_speed), c.heading, psi, max_speed);
+    [u0.clamp(-0.995, 0.995), u1.clamp(-0.995, 0.995)]
+}
+
+/// Creates the teacher for the learner's side of the match `info` describes (the teacher sees
+/// the learner's own view, so it gets the learner's match information and its own
+/// configuration).
+pub fn create_teacher(
+    teacher: &Entrant,
+    info: &plugins_sdk::MatchInfo,
+) -> anyhow::Result<plugins_sdk::StrategyBox> {
+    let mut info = info.clone();
+    info.config = teacher.config.as_str().into();
+    teacher
+        .source
+        .create(&info)
+        .map_err(|e| anyhow::anyhow!("creating the teacher {}: {e}", teacher.id().name))
+}
+
+/// The teacher's commands for `view`.
+pub fn teach(
+    teacher: &mut plugins_sdk::StrategyBox,
+    view: &TeamView,
+    out: &mut plugins_sdk::RVec<Command>,
+) -> anyhow::Result<()> {
+    out.clear();
+    teacher
+        .decide(view, out)
+        .into_result()
+        .map_err(|e| anyhow::anyhow!("the teacher failed: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beta_and_weight_schedules() {
+        let mut c = ImitationConfig::new("heuristic");
+        c.dagger_episodes = 10;
+        c.fade_episodes = 4;
+        c.weight = 0.5;
+        assert_eq!(c.beta(0), 1.0);
+        assert_eq!(c.beta(5), 0.5);
+        assert_eq!(c.beta(10), 0.0);
+        assert_eq!(c.weight_at(3), 1.0);
+        assert_eq!(c.weight_at(10), 0.5);
+        assert_eq!(c.weight_at(12), 0.25);
+        assert_eq!(c.weight_at(14), 0.0);
+        assert!(c.active(13) && !c.active(14));
+    }
+
+    #[test]
+    fn a_target_stands_for_the_teacher_command() {
+        let c = Command {
+            id: 0,
+            speed: 1.5,
+            heading: 2.0,
+            task: plugins_sdk::Task::Chase,
+            subgoal: plugins_sdk::Vec2f::ZERO,
+        };
+        let u = target_of(&c, 0.5, 2.0);
+        let (s, h) = learning::action::to_command(u, 0.5, 2.0);
+        assert!((s - 1.5).abs() < 1e-5 && (h - 2.0).abs() < 1e-5);
+        // Turning about: clamped inside tanh's range, within a degree of the heading.
+        let back = Command {
+            heading: 0.5 + std::f32::consts::PI,
+            ..c
+        };
+        let u = target_of(&back, 0.5, 2.0);
+        let (_, h) = learning::action::to_command(u, 0.5, 2.0);
+        assert!(plugins_sdk::wrap_angle(h - back.heading).abs() < 1f32.to_radians());
+    }
+}
+
+/// The teacher's disagreement with itself: the teacher plays `opponent` (its own commands
+/// executed) while a twin, created with another strategy seed, watches the same views; the
+/// twin's commands are compared with the teacher's as a learner's would be ([`FitStats`]: heading
+/// and speed error, and the engaged share). A stochastic teacher (the Heuristic's evolutionary
+/// search) cannot be cloned more closely than this on average.
+pub fn teacher_noise(
+    teacher: &Entrant,
+    opponent: &Entrant,
+    scale: u32,
+    params: plugins_sdk::Params,
+    seed0: u64,
+    instances: u64,
+) -> anyhow::Result<FitStats> {
+    use anyhow::Context;
+    let mut f = FitStats::default();
+    for i in 0..instances {
+        for side in [plugins_sdk::Side::Blue, plugins_sdk::Side::Red] {
+            let mut env = arena_host::env::TrainEnv::new(scale, params, side, opponent.clone());
+            env.reset(seed0 + i).context("reset")?;
+            let info = env.match_info();
+            let mut me = create_teacher(teacher, &info)?;
+            let mut twin_info = info.clone();
+            twin_info.seed ^= 0x5eed_7717;
+            let mut twin = create_teacher(teacher, &twin_info)?;
+            let (mut a, mut b) = (plugins_sdk::RVec::new(), plugins_sdk::RVec::new());
+            loop {
+                let view = env.view().clone();
+                teach(&mut me, &view, &mut a)?;
+                teach(&mut twin, &view, &mut b)?;
+                for agent in view.agents.iter() {
+                    let (Some(x), Some(y)) =
+                        (command_for(&a, agent.me.id), command_for(&b, agent.me.id))
+                    else {
+                        continue;
+                    };
+                    let dh = f64::from(plugins_sdk::wrap_angle(x.heading - y.heading).abs());
+                    f.steps += 1;
+                    f.heading_err += dh;
+                    f.speed_err += f64::from((x.speed - y.speed).abs());
+                    if dh < 30f64.to_radians() {
+                        f.heading_close += 1;
+                    }
+                    if !agent.enemies.is_empty() {
+                        f.engaged_steps += 1;
+                        f.engaged_heading_err += dh;
+                    }
+                }
+                if env.step(&a).context("step")?.done {
+                    break;
+                }
+            }
+        }
+    }
+    Ok(f)
+}
