@@ -105,6 +105,9 @@ pub fn task_index(t: Task) -> usize {
     }
 }
 
+/// Picks a task for an agent: `(agent id, upper observation, feasibility mask) → task index`.
+pub type TaskChooser<'a> = dyn FnMut(u32, &[f32], &[bool; TASK_COUNT]) -> usize + 'a;
+
 /// What an agent is doing in the current window.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Assignment {
@@ -375,11 +378,7 @@ impl HrlRuntime {
 
     /// Every agent without an assignment, or all of them at a decision step, picks a task with
     /// `choose(agent id, upper_obs, mask) → task index`. Returns the decisions made.
-    pub fn decide_tasks(
-        &mut self,
-        view: &TeamView,
-        choose: &mut dyn FnMut(u32, &[f32], &[bool; TASK_COUNT]) -> usize,
-    ) -> Vec<Decision> {
+    pub fn decide_tasks(&mut self, view: &TeamView, choose: &mut TaskChooser<'_>) -> Vec<Decision> {
         let all = self.decision_step(view.step);
         let mut out = Vec::new();
         let mut obs = vec![0.0; UPPER_DIM];

@@ -229,7 +229,7 @@ pub fn sector_reward(a: &AgentView, params: &Params) -> f32 {
     f32::from(u8::from(can_hit)) - SECTOR_EXPOSURE * exposed as f32
 }
 
-/// Plays the deterministic learner on instances `seed0 .. seed0 + instances` against every
+/// Plays the deterministic learner on the instances of `seeds` against every
 /// opponent, both colours (with `teacher`, which only watches, its fit to the learner's states),
 /// the matches in parallel on the current rayon pool, each with frozen copies of the networks;
 /// the episodes' stats in a fixed order (opponent, instance, colour), whatever the thread count.
@@ -238,16 +238,15 @@ fn play_greedy(
     scale: u32,
     params: Params,
     opponents: &[&Entrant],
-    seed0: u64,
-    instances: u64,
+    seeds: std::ops::Range<u64>,
     teacher: Option<&Entrant>,
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<(EpisodeStats, FitStats)>> {
     let mut jobs = Vec::new();
     for opp in opponents {
-        for i in 0..instances {
+        for seed in seeds.clone() {
             for side in [Side::Blue, Side::Red] {
-                jobs.push(((*opp).clone(), seed0 + i, side, Frozen::new(l, 0)));
+                jobs.push(((*opp).clone(), seed, side, Frozen::new(l, 0)));
             }
         }
     }
@@ -295,7 +294,15 @@ fn evaluate_in(
 ) -> Result<(f64, f64, f64)> {
     let (mut score, mut returns) = (0.0, Vec::new());
     let opps: Vec<&Entrant> = opponents.iter().collect();
-    for (e, _) in play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, None, pool)? {
+    for (e, _) in play_greedy(
+        l,
+        scale,
+        params,
+        &opps,
+        EVAL_SEED0..EVAL_SEED0 + instances,
+        None,
+        pool,
+    )? {
         score += 0.5 * (e.result + 1.0);
         returns.push(e.ret);
     }
@@ -318,7 +325,15 @@ pub fn evaluate_approach(
 ) -> Result<f64> {
     let (mut sum, mut n) = (0.0, 0u64);
     let opps: Vec<&Entrant> = opponents.iter().collect();
-    for (e, _) in play_greedy(l, scale, params, &opps, EVAL_SEED0, instances, None, None)? {
+    for (e, _) in play_greedy(
+        l,
+        scale,
+        params,
+        &opps,
+        EVAL_SEED0..EVAL_SEED0 + instances,
+        None,
+        None,
+    )? {
         sum += e.approach;
         n += e.approach_steps;
     }
@@ -346,8 +361,7 @@ pub fn evaluate_fit(
         scale,
         params,
         &opps,
-        seed0,
-        instances,
+        seed0..seed0 + instances,
         Some(teacher),
         None,
     )? {
@@ -366,7 +380,15 @@ pub fn evaluate_detailed(
     instances: u64,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
-    for (e, _) in play_greedy(l, scale, params, &[opponent], seed0, instances, None, None)? {
+    for (e, _) in play_greedy(
+        l,
+        scale,
+        params,
+        &[opponent],
+        seed0..seed0 + instances,
+        None,
+        None,
+    )? {
         c.add(e.result);
     }
     Ok(c)

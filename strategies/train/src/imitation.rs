@@ -334,49 +334,6 @@ pub fn teach(
         .map_err(|e| anyhow::anyhow!("the teacher failed: {e}"))
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn beta_and_weight_schedules() {
-        let mut c = ImitationConfig::new("heuristic");
-        c.dagger_episodes = 10;
-        c.fade_episodes = 4;
-        c.weight = 0.5;
-        assert_eq!(c.beta(0), 1.0);
-        assert_eq!(c.beta(5), 0.5);
-        assert_eq!(c.beta(10), 0.0);
-        assert_eq!(c.weight_at(3), 1.0);
-        assert_eq!(c.weight_at(10), 0.5);
-        assert_eq!(c.weight_at(12), 0.25);
-        assert_eq!(c.weight_at(14), 0.0);
-        assert!(c.active(13) && !c.active(14));
-    }
-
-    #[test]
-    fn a_target_stands_for_the_teacher_command() {
-        let c = Command {
-            id: 0,
-            speed: 1.5,
-            heading: 2.0,
-            task: plugins_sdk::Task::Chase,
-            subgoal: plugins_sdk::Vec2f::ZERO,
-        };
-        let u = target_of(&c, 0.5, 2.0);
-        let (s, h) = learning::action::to_command(u, 0.5, 2.0);
-        assert!((s - 1.5).abs() < 1e-5 && (h - 2.0).abs() < 1e-5);
-        // Turning about: clamped inside tanh's range, within a degree of the heading.
-        let back = Command {
-            heading: 0.5 + std::f32::consts::PI,
-            ..c
-        };
-        let u = target_of(&back, 0.5, 2.0);
-        let (_, h) = learning::action::to_command(u, 0.5, 2.0);
-        assert!(plugins_sdk::wrap_angle(h - back.heading).abs() < 1f32.to_radians());
-    }
-}
-
 /// The teacher's disagreement with itself: the teacher plays `opponent` (its own commands
 /// executed) while a twin, created with another strategy seed, watches the same views; the
 /// twin's commands are compared with the teacher's as a learner's would be ([`FitStats`]: heading
@@ -431,4 +388,47 @@ pub fn teacher_noise(
         }
     }
     Ok(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn beta_and_weight_schedules() {
+        let mut c = ImitationConfig::new("heuristic");
+        c.dagger_episodes = 10;
+        c.fade_episodes = 4;
+        c.weight = 0.5;
+        assert_eq!(c.beta(0), 1.0);
+        assert_eq!(c.beta(5), 0.5);
+        assert_eq!(c.beta(10), 0.0);
+        assert_eq!(c.weight_at(3), 1.0);
+        assert_eq!(c.weight_at(10), 0.5);
+        assert_eq!(c.weight_at(12), 0.25);
+        assert_eq!(c.weight_at(14), 0.0);
+        assert!(c.active(13) && !c.active(14));
+    }
+
+    #[test]
+    fn a_target_stands_for_the_teacher_command() {
+        let c = Command {
+            id: 0,
+            speed: 1.5,
+            heading: 2.0,
+            task: plugins_sdk::Task::Chase,
+            subgoal: plugins_sdk::Vec2f::ZERO,
+        };
+        let u = target_of(&c, 0.5, 2.0);
+        let (s, h) = learning::action::to_command(u, 0.5, 2.0);
+        assert!((s - 1.5).abs() < 1e-5 && (h - 2.0).abs() < 1e-5);
+        // Turning about: clamped inside tanh's range, within a degree of the heading.
+        let back = Command {
+            heading: 0.5 + std::f32::consts::PI,
+            ..c
+        };
+        let u = target_of(&back, 0.5, 2.0);
+        let (_, h) = learning::action::to_command(u, 0.5, 2.0);
+        assert!(plugins_sdk::wrap_angle(h - back.heading).abs() < 1f32.to_radians());
+    }
 }
