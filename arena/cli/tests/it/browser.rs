@@ -346,10 +346,9 @@ fn a_scaffolded_plugins_debug_labels_are_drawn_in_chromium() {
 
     let jsonl = tmp.path().join("labels.jsonl");
     let html = tmp.path().join("labels.html");
-    // In-process: the worker protocol does not carry debug marks yet.
+    // Through a worker process (the default): the marks cross the worker protocol.
     arena(&[
         "match",
-        "--in-process",
         "--blue",
         &s(&lib),
         "--red",

@@ -13,7 +13,7 @@ use std::{
 };
 
 use abi_stable::std_types::RResult;
-use plugins_sdk::{Command, RVec, StrategyBox, TeamView};
+use plugins_sdk::{Command, DebugSink, RVec, StrategyBox, TeamView};
 
 use super::{
     msg,
@@ -226,6 +226,7 @@ fn run() -> Result<(), WireError> {
     let mut strategy: Option<StrategyBox> = None;
     let mut view = TeamView::default();
     let mut out: RVec<Command> = RVec::new();
+    let mut sink = DebugSink::new();
     loop {
         let (tag, mut d) = match ch.recv(None) {
             Ok(m) => m,
@@ -257,6 +258,23 @@ fn run() -> Result<(), WireError> {
                 let r = s.decide(&view, &mut out);
                 let mut e = ch.begin(msg::DECIDED);
                 e.commands(&out);
+                match r {
+                    RResult::ROk(()) => {
+                        e.u8(0);
+                    }
+                    RResult::RErr(err) => {
+                        e.u8(1).error(&err);
+                    }
+                }
+            }
+            msg::DEBUG => {
+                let Some(s) = strategy.as_ref() else {
+                    return Err(WireError::Malformed("debug before create".into()));
+                };
+                sink.clear();
+                let r = s.debug(&mut sink);
+                let mut e = ch.begin(msg::DEBUGGED);
+                e.debug_marks(sink.marks());
                 match r {
                     RResult::ROk(()) => {
                         e.u8(0);

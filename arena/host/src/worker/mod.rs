@@ -33,7 +33,7 @@ use std::{
     os::unix::process::ExitStatusExt,
     path::{Path, PathBuf},
     process::{Child, ExitStatus, Stdio},
-    sync::{Arc, Mutex},
+    sync::{Arc, Mutex, PoisonError},
     time::{Duration, Instant},
 };
 
@@ -42,8 +42,8 @@ use abi_stable::{
     std_types::{RErr, ROk, RResult, RVec},
 };
 use plugins_sdk::{
-    Command, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, SDK_VERSION, StrategyBox,
-    StrategyError, TeamView,
+    Command, DebugSink, FfiStrategy, FfiStrategy_TO, MatchInfo, PluginInfo, SDK_VERSION,
+    StrategyBox, StrategyError, TeamView,
 };
 
 pub use child::serve;
@@ -64,6 +64,8 @@ mod msg {
     pub const DECIDE: u8 = 3;
     /// Parent → worker: drop the strategy (the match is over).
     pub const END: u8 = 4;
+    /// Parent → worker: the debug marks of the last decision.
+    pub const DEBUG: u8 = 5;
     /// Worker → parent: the plugin is loaded; its `PluginInfo`.
     pub const READY: u8 = 0x81;
     /// Worker → parent: the plugin cannot be loaded; why.
@@ -76,6 +78,8 @@ mod msg {
     pub const DECIDED: u8 = 0x85;
     /// Worker → parent: the strategy was dropped.
     pub const ENDED: u8 = 0x86;
+    /// Worker → parent: the debug marks, then 0 or 1 and a `StrategyError`.
+    pub const DEBUGGED: u8 = 0x87;
 }
 
 /// The subcommand of the arena executable that runs [`serve`].
@@ -566,7 +570,7 @@ impl StrategySource for WorkerSource {
             Ok(None) => Ok(FfiStrategy_TO::from_value(
                 WorkerStrategy {
                     pool: self.pool.clone(),
-                    worker: Some(w),
+                    worker: Mutex::new(Some(w)),
                     hang,
                     dead: None,
                 },
@@ -587,7 +591,9 @@ impl StrategySource for WorkerSource {
 /// One strategy living in a worker process, for one side of one match.
 struct WorkerStrategy {
     pool: Arc<Pool>,
-    worker: Option<Worker>,
+    /// The worker; behind a mutex only because `debug` takes `&self` (`decide` and `drop` reach
+    /// it with `get_mut`, no lock).
+    worker: Mutex<Option<Worker>>,
     hang: Duration,
     /// Why the worker is gone, once it is.
     dead: Option<(FaultKind, String)>,
@@ -595,7 +601,11 @@ struct WorkerStrategy {
 
 impl FfiStrategy for WorkerStrategy {
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> RResult<(), StrategyError> {
-        let Some(w) = self.worker.as_mut() else {
+        let slot = self
+            .worker
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner);
+        let Some(w) = slot.as_mut() else {
             let (kind, message) = self
                 .dead
                 .clone()
@@ -623,9 +633,46 @@ impl FfiStrategy for WorkerStrategy {
                 let what = format!("decide at step {}", view.step);
                 let limits = self.pool.config.limits;
                 let f = w.fault(e, &what, self.hang, &limits);
-                self.worker = None;
+                *slot = None;
                 self.dead = Some((f.kind, f.message.clone()));
                 RErr(process_fault(f.kind, f.message))
+            }
+        }
+    }
+
+    fn debug(&self, sink: &mut DebugSink) -> RResult<(), StrategyError> {
+        let mut slot = self.worker.lock().unwrap_or_else(PoisonError::into_inner);
+        let Some(w) = slot.as_mut() else {
+            return RErr(StrategyError::error("worker process is gone"));
+        };
+        let deadline = Instant::now().checked_add(self.hang);
+        let reply = (|| -> Result<Option<StrategyError>, WireError> {
+            w.ch.begin(msg::DEBUG);
+            w.ch.send(deadline)?;
+            let (tag, mut d) = w.ch.recv(deadline)?;
+            if tag != msg::DEBUGGED {
+                return Err(WireError::Malformed(format!("reply tag {tag}")));
+            }
+            d.debug_marks_into(sink)?;
+            match d.u8()? {
+                0 => Ok(None),
+                _ => Ok(Some(d.error()?)),
+            }
+        })();
+        match reply {
+            Ok(None) => ROk(()),
+            Ok(Some(e)) => {
+                sink.clear();
+                RErr(e)
+            }
+            Err(e) => {
+                // Marks are never a fault, but a worker that fails to give them is not trusted
+                // again: it is killed, and the next decide records the crash.
+                sink.clear();
+                if let Some(mut w) = slot.take() {
+                    w.kill();
+                }
+                RErr(StrategyError::error(format!("debug marks: {e}")))
             }
         }
     }
@@ -633,7 +680,11 @@ impl FfiStrategy for WorkerStrategy {
 
 impl Drop for WorkerStrategy {
     fn drop(&mut self) {
-        let Some(mut w) = self.worker.take() else {
+        let slot = self
+            .worker
+            .get_mut()
+            .unwrap_or_else(PoisonError::into_inner);
+        let Some(mut w) = slot.take() else {
             return;
         };
         // The strategy is dropped in the worker; a worker that does not confirm in time (its

@@ -17,12 +17,13 @@ use std::{
 };
 
 use plugins_sdk::{
-    AgentState, AgentView, AllyInfo, Circle, Command, EnemyInfo, MapInfo, MatchInfo, Params,
-    PluginInfo, RVec, Rect, Side, StrategyError, StrategyErrorKind, Task, TeamView, Vec2f,
+    AgentState, AgentView, AllyInfo, Circle, Command, DebugMark, DebugSink, EnemyInfo, MapInfo,
+    MatchInfo, Params, PluginInfo, RVec, Rect, Side, StrategyError, StrategyErrorKind, Task,
+    TeamView, Vec2f,
 };
 
 /// Version of this protocol; a worker of another version is refused at its first message.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// The largest frame either side accepts (a V64 view is a few hundred kB).
 pub const MAX_FRAME: usize = 64 << 20;
@@ -351,6 +352,21 @@ impl Enc<'_> {
         }
         self
     }
+    /// A strategy's debug marks (labels, points, lines per command).
+    pub fn debug_marks(&mut self, marks: &[DebugMark]) -> &mut Self {
+        self.u32(marks.len() as u32);
+        for m in marks {
+            self.u32(m.id).str(&m.label).u32(m.points.len() as u32);
+            for p in &m.points {
+                self.vec2(*p);
+            }
+            self.u32(m.lines.len() as u32);
+            for l in &m.lines {
+                self.vec2(l.from).vec2(l.to);
+            }
+        }
+        self
+    }
     /// A strategy's error.
     pub fn error(&mut self, e: &StrategyError) -> &mut Self {
         self.u8(match e.kind {
@@ -557,6 +573,24 @@ impl<'a> Dec<'a> {
         }
         Ok(())
     }
+    /// Debug marks, written into `sink` through its own methods, so its limits (label length,
+    /// shapes per command) hold whatever the worker sent.
+    pub fn debug_marks_into(&mut self, sink: &mut DebugSink) -> Result<(), WireError> {
+        for _ in 0..self.count(16)? {
+            let id = self.u32()?;
+            let label = self.string()?;
+            sink.label(id, &label);
+            for _ in 0..self.count(8)? {
+                let p = self.vec2()?;
+                sink.point(id, p);
+            }
+            for _ in 0..self.count(16)? {
+                let (from, to) = (self.vec2()?, self.vec2()?);
+                sink.line(id, from, to);
+            }
+        }
+        Ok(())
+    }
     /// A strategy's error.
     pub fn error(&mut self) -> Result<StrategyError, WireError> {
         let kind = match self.u8()? {
@@ -626,6 +660,38 @@ mod tests {
             intel: vec![enemy; 2].into(),
             enemies_alive: 3,
         }
+    }
+
+    #[test]
+    fn debug_marks_cross_and_keep_the_sinks_limits() {
+        let (mut a, mut b) = pair();
+        let mut sink = DebugSink::new();
+        sink.label(2, "focus → #3")
+            .line(2, Vec2f::new(1.0, 2.0), Vec2f::new(-3.5, 4.25))
+            .point(2, Vec2f::new(0.5, 0.0));
+        sink.point(0, Vec2f::new(7.0, 8.0));
+        b.begin(3).debug_marks(sink.marks());
+        b.send(None).expect("send");
+        let (_, mut d) = a.recv(None).expect("recv");
+        let mut got = DebugSink::new();
+        d.debug_marks_into(&mut got).expect("decodes");
+        assert_eq!(got.marks(), sink.marks());
+
+        // A worker sending more than the SDK allows gets the SDK's limits applied.
+        let long = DebugMark {
+            id: 1,
+            label: "x".repeat(500).into(),
+            points: vec![Vec2f::ZERO; 100].into(),
+            lines: RVec::new(),
+        };
+        b.begin(3).debug_marks(&[long]);
+        b.send(None).expect("send");
+        let (_, mut d) = a.recv(None).expect("recv");
+        let mut got = DebugSink::new();
+        d.debug_marks_into(&mut got).expect("decodes");
+        let m = &got.marks()[0];
+        assert!(m.label.chars().count() <= plugins_sdk::MAX_LABEL_CHARS);
+        assert!(m.points.len() <= plugins_sdk::MAX_SHAPES);
     }
 
     #[test]
