@@ -728,6 +728,7 @@ mod tests {
                 version: "1".into(),
                 path: "/lib/libstrategy_x.so".into(),
                 config_hash: "0".into(),
+                sha256: None,
             });
         }
         for colour in [Colour::ABlue, Colour::BBlue] {

@@ -9,7 +9,7 @@ use std::path::Path;
 use arena_results::{EndReason, FaultKind, FaultRecord, Manifest, MatchRow, Winner, files};
 use arena_tests::{faulty, plugin};
 use arena_tournament::{
-    SessionError, config, manifest, runner, schedule,
+    SessionError, config, identity, manifest, runner, schedule,
     session::{self, Flow, Plan, Progress, StartOptions, Tally},
     store::{Store, StoreError},
 };
@@ -40,8 +40,11 @@ fn faults_are_recorded_per_match_and_reported() {
     let matches = schedule::schedule(&t);
     assert_eq!(matches.len(), 2 * 3 * 2);
     let mut store = Store::create(dir).expect("store");
-    std::fs::write(dir.join(files::CONFIG), t.to_toml()).expect("config");
-    let mut mf = manifest::new_manifest(&t, &entrants, Vec::new(), matches.len());
+    let text = t.to_toml();
+    std::fs::write(dir.join(files::CONFIG), &text).expect("config");
+    let infos = manifest::entrant_infos(&t, &entrants);
+    let id = identity::of(&text, &infos);
+    let mut mf = manifest::new_manifest(&t, infos, id, None, Vec::new(), matches.len());
     mf.sessions.push(manifest::session(2));
     runner::play_all::<runner::PoolError>(&t, &entrants, &matches, 2, |m, r| {
         let r = r.expect("plays");
