@@ -94,6 +94,9 @@ pub struct HrlTrainConfig {
     pub threads: usize,
     /// The lower layer's observation ([`LowerLayout::Paper`]: the paper's).
     pub lower_layout: LowerLayout,
+    /// Team steps at the start of a run (fine-tuning from `init`) in which only the lower
+    /// layer's critic learns, so the actor is not pulled by an untrained critic (0: none).
+    pub critic_warmup_steps: u64,
 }
 
 impl HrlTrainConfig {
@@ -123,6 +126,7 @@ impl HrlTrainConfig {
             envs: 0,
             threads: 0,
             lower_layout: LowerLayout::Paper,
+            critic_warmup_steps: 0,
         }
     }
 
@@ -637,6 +641,7 @@ pub fn train_with(
         let recorded: Vec<Option<Frozen>> = if cfg.envs == 0 {
             let (ep, side, opp, seed) = jobs[0].clone();
             let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
+            let dagger = dagger || state.env_steps < cfg.critic_warmup_steps;
             let mut env = TrainEnv::new(run.scale, run.params, side, opp);
             let mut live = Live {
                 l: &mut l,
@@ -678,6 +683,7 @@ pub fn train_with(
             if let Some(f) = rec {
                 let t1 = Instant::now();
                 let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
+                let dagger = dagger || state.env_steps < cfg.critic_warmup_steps;
                 let mut live = Live {
                     l: &mut l,
                     im: imitation.as_mut().filter(|im| im.cfg.active(ep)),

@@ -108,6 +108,10 @@ pub struct HrlArgs {
     /// both advantages, both sector flags; docs/hrl.md).
     #[arg(long, value_enum, default_value_t = LowerObs::Paper)]
     pub(crate) lower_obs: LowerObs,
+    /// Team steps at the start in which only the lower layer's critic learns (for fine-tuning
+    /// with --init: the loaded actor is not pulled by a fresh critic).
+    #[arg(long, default_value_t = 0, value_name = "STEPS")]
+    pub(crate) critic_warmup_steps: u64,
 }
 
 /// `--lower-obs`.
@@ -140,6 +144,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
     cfg.dqn.epsilon_start = a.epsilon_start;
     cfg.maddpg.noise_start = a.noise_start;
     cfg.envs = a.envs;
+    cfg.critic_warmup_steps = a.critic_warmup_steps;
     cfg.threads = a.threads;
     cfg.lower_layout = match a.lower_obs {
         LowerObs::Paper => LowerLayout::Paper,
