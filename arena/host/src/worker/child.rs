@@ -68,7 +68,12 @@ fn take_channel() -> std::io::Result<Channel> {
             return Err(std::io::Error::last_os_error());
         }
     }
-    Channel::new(input, output)
+    // The worker waits for requests without polling: between two of its calls the parent
+    // plays the other side and steps the world, and a polling worker would take a core from
+    // them (on 2 cores, two polling workers and the parent made a V9 match 1.4× slower).
+    let mut ch = Channel::new(input, output)?;
+    ch.set_spin(std::time::Duration::ZERO);
+    Ok(ch)
 }
 
 /// Ends this process when its parent goes away (the parent was killed: nobody will ever ask

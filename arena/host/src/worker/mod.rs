@@ -82,6 +82,19 @@ mod msg {
     pub const DEBUGGED: u8 = 0x87;
 }
 
+/// The environment variable that sets how long the arena polls for a worker's answer before it
+/// blocks, in microseconds (default [`wire::DEFAULT_SPIN`]; 0 blocks at once).
+pub const SPIN_ENV: &str = "ARENA_WORKER_SPIN_US";
+
+/// How long to poll for a worker's answer: [`SPIN_ENV`] when it holds a number of
+/// microseconds, else [`wire::DEFAULT_SPIN`].
+fn answer_spin() -> Duration {
+    std::env::var(SPIN_ENV)
+        .ok()
+        .and_then(|v| v.trim().parse::<u64>().ok())
+        .map_or(wire::DEFAULT_SPIN, Duration::from_micros)
+}
+
 /// The subcommand of the arena executable that runs [`serve`].
 pub const WORKER_SUBCOMMAND: &str = "worker";
 
@@ -319,6 +332,7 @@ impl Worker {
                 Err(e) => return Err(fail(format!("cannot set up the worker's socket: {e}"))),
             },
         };
+        w.ch.set_spin(answer_spin());
         if let Err(e) = w.ch.set_timeout(Some(cfg.load_timeout)) {
             w.kill();
             return Err(fail(format!("cannot set the worker's socket timeout: {e}")));

@@ -61,7 +61,11 @@ pub struct Channel {
     start: usize,
     end: usize,
     frame: Vec<u8>,
+    spin: Duration,
 }
+
+/// How long a read polls for an answer before it blocks (see [`Channel::set_spin`]).
+pub const DEFAULT_SPIN: Duration = Duration::from_micros(50);
 
 /// A connected pair of Unix stream sockets, close-on-exec.
 pub fn socket_pair() -> io::Result<(OwnedFd, OwnedFd)> {
@@ -126,7 +130,55 @@ impl Channel {
             start: 0,
             end: 0,
             frame: Vec::with_capacity(64 << 10),
+            spin: DEFAULT_SPIN,
         })
+    }
+
+    /// How long a read polls the socket (non-blocking, `MSG_DONTWAIT`) before it blocks.
+    /// Most answers come back within a few microseconds; a blocked reader is woken by the
+    /// scheduler, which on a virtual machine with idle cores costs ~100 µs per message, so a
+    /// short poll makes a call several times faster at the price of at most `spin` of CPU per
+    /// read. `Duration::ZERO` always blocks at once.
+    pub fn set_spin(&mut self, spin: Duration) {
+        self.spin = spin;
+    }
+
+    /// Polls for up to `self.spin` until bytes arrive; true when some were read into the
+    /// buffer (false: nothing yet, or `input` is not a socket, and the caller blocks).
+    fn poll_briefly(&mut self) -> Result<bool, WireError> {
+        if self.spin.is_zero() {
+            return Ok(false);
+        }
+        let t0 = Instant::now();
+        loop {
+            let free = &mut self.buf[self.end..];
+            // SAFETY: receiving into a live, writable slice from a socket we own.
+            let n = unsafe {
+                libc::recv(
+                    self.input.as_raw_fd(),
+                    free.as_mut_ptr().cast(),
+                    free.len(),
+                    libc::MSG_DONTWAIT,
+                )
+            };
+            if n > 0 {
+                self.end += n as usize;
+                return Ok(true);
+            }
+            if n == 0 {
+                return Err(WireError::Closed);
+            }
+            let e = io::Error::last_os_error();
+            match e.kind() {
+                io::ErrorKind::WouldBlock | io::ErrorKind::Interrupted => {}
+                // Not a socket (or any other surprise): leave it to the blocking read.
+                _ => return Ok(false),
+            }
+            if t0.elapsed() >= self.spin {
+                return Ok(false);
+            }
+            std::hint::spin_loop();
+        }
     }
 
     /// Bounds every read and write from now on (`None`: no bound); both ends must be sockets.
@@ -199,6 +251,12 @@ impl Channel {
             }
         }
         while self.end - self.start < need {
+            if self.poll_briefly()? {
+                if self.end - self.start < need && past(deadline) {
+                    return Err(WireError::Timeout);
+                }
+                continue;
+            }
             let free = &mut self.buf[self.end..];
             // SAFETY: reading into a live, writable slice from a file descriptor we own.
             let n =
