@@ -102,6 +102,9 @@ struct Bench {
     world: Vec<WorldRate>,
     pairs: Vec<PairRate>,
     decide: Vec<DecideTime>,
+    /// Plugins left out of the pair and decide tables because every match they played was
+    /// their fault (e.g. `mlp` without a model): name and the first fault's message.
+    left_out: Vec<(String, String)>,
     threads: Vec<ThreadRate>,
     seconds_per_measurement: f64,
     elapsed_s: f64,
@@ -238,9 +241,21 @@ pub fn run(host: &PluginHost, args: BenchArgs) -> Result<ExitCode> {
     };
     let mut pairs = Vec::new();
     let mut decide = Vec::new();
+    let mut left_out = Vec::new();
     for name in &names {
         let e = entrant(host, name)?;
         let (rs, wall) = run_for(&e, &rush, 9, Params::default(), secs)?;
+        let own_fault = |r: &arena_host::result::MatchResult| {
+            r.faults
+                .iter()
+                .find(|f| f.side == plugins_sdk::Side::Blue)
+                .map(|f| f.message.clone())
+        };
+        if !rs.is_empty() && rs.iter().all(|r| own_fault(r).is_some()) {
+            let why = own_fault(&rs[0]).unwrap_or_default();
+            left_out.push((name.clone(), why));
+            continue;
+        }
         let info = e.source.info();
         pairs.push(PairRate {
             blue: name.clone(),
@@ -297,6 +312,7 @@ pub fn run(host: &PluginHost, args: BenchArgs) -> Result<ExitCode> {
         world,
         pairs,
         decide,
+        left_out,
         threads,
         seconds_per_measurement: secs,
         elapsed_s: started.elapsed().as_secs_f64(),
@@ -372,6 +388,12 @@ fn print_tables(b: &Bench) -> Result<()> {
         )?;
     }
     outln!()?;
+    for (name, why) in &b.left_out {
+        outln!("left out: {name} (every match was its fault: {why})")?;
+    }
+    if !b.left_out.is_empty() {
+        outln!()?;
+    }
     outln!("thread scaling (rush vs rush V9, tournament runner)")?;
     outln!(
         "{:>8} {:>8} {:>10} {:>8}",
