@@ -1,6 +1,7 @@
 //! End-to-end tests of the `arena` binary, one test binary (`cargo test -p arena-cli`), one
 //! module per concern; helpers in [`common`].
 
+mod bench;
 mod browser;
 mod cli;
 mod common;
