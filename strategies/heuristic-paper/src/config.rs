@@ -4,11 +4,10 @@ use plugins_sdk::PluginConfig;
 use strategy_heuristic::Evolution;
 
 /// The keys a configuration may set, as named in error messages.
-pub const KEYS: &str =
-    "population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed";
+pub const KEYS: &str = "population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed, fire_order_aware";
 
 /// [`KEYS`], one by one.
-const KEY_LIST: [&str; 8] = [
+const KEY_LIST: [&str; 9] = [
     "population",
     "generations",
     "elite",
@@ -17,6 +16,7 @@ const KEY_LIST: [&str; 8] = [
     "anneal",
     "reach",
     "full_speed",
+    "fire_order_aware",
 ];
 
 /// The configuration: every key optional, unknown keys refused.
@@ -41,6 +41,11 @@ pub struct Config {
     /// baselines (default `true`); `false` lets the search also choose the speed (0 to v_max),
     /// so an agent may stand facing an enemy.
     pub full_speed: Option<bool>,
+    /// Expected hits under the fire order in force (default `false`: SPEC's simultaneous
+    /// reading, ε per shot whatever the order): under `fire_order = "blue-first"` a shot of the
+    /// side that fires first is returned only if its target survives, and the side that fires
+    /// second fires only if it survives (docs/baselines.md, "Colour under blue-first").
+    pub fire_order_aware: Option<bool>,
 }
 
 impl Config {
@@ -57,8 +62,14 @@ impl Config {
             anneal: cfg.get_opt("anneal")?,
             reach: cfg.get_opt("reach")?,
             full_speed: cfg.get_opt("full_speed")?,
+            fire_order_aware: cfg.get_opt("fire_order_aware")?,
         };
         c.resolve(1.0).map(|_| c)
+    }
+
+    /// Whether the expected hits follow the fire order (default false).
+    pub fn fire_order_aware(&self) -> bool {
+        self.fire_order_aware.unwrap_or(false)
     }
 
     /// Whether every move is at full speed (the default).

@@ -27,7 +27,7 @@ mod config;
 mod fitness;
 
 pub use config::{Config, KEYS};
-pub use fitness::{Scene, Terms, fitness, terms};
+pub use fitness::{Order, Scene, Terms, fitness, terms};
 
 /// Radius within which an approaching agent steers around its allies, m (as `heuristic`).
 pub const AVOID_RADIUS: f32 = 0.9;
@@ -48,6 +48,8 @@ pub struct HeuristicPaper {
     evolution: Evolution,
     /// Every move at full speed (config `full_speed`, default true).
     full_speed: bool,
+    /// Whose shots resolve first (the expected hits follow `fire_order`).
+    order: Order,
     scale: u32,
     enemy_x: f32,
     /// Centres of the map's covering circles.
@@ -118,6 +120,7 @@ impl HeuristicPaper {
         };
         let scene = Scene::new(
             &self.params,
+            self.order,
             &self.planner,
             me,
             &near,
@@ -169,7 +172,7 @@ impl HeuristicPaper {
 impl Strategy for HeuristicPaper {
     const NAME: &'static str = "heuristic-paper";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "the paper's evolutionary heuristic: per-step population of next moves scored by hits made - hits taken - collision risk, unit weights, no extras (SPEC §8); config keys: population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed";
+    const DESCRIPTION: &'static str = "the paper's evolutionary heuristic: per-step population of next moves scored by hits made - hits taken - collision risk, unit weights, no extras (SPEC §8); config keys: population, generations, elite, sigma_heading, sigma_speed, anneal, reach, full_speed, fire_order_aware";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let params = info.params;
@@ -184,6 +187,11 @@ impl Strategy for HeuristicPaper {
             rng: ChaCha8Rng::seed_from_u64(info.seed),
             evolution,
             full_speed: config.full_speed(),
+            order: if config.fire_order_aware() {
+                Order::of(&params, info.side)
+            } else {
+                Order::Together
+            },
             scale: info.scale,
             circles: info.map.circles.iter().map(|c| to_glam(c.center)).collect(),
             team: Vec::new(),
