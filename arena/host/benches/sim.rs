@@ -45,43 +45,26 @@
 //! dev-dependencies' cdylibs, which cargo builds into `target/<profile>/deps` next to this
 //! executable; they are looked up in the executable's directory, then its parent.
 
+mod common;
+
 use std::{
     hint::black_box,
-    path::PathBuf,
     sync::Arc,
     time::{Duration, Instant},
 };
 
 use arena_host::{
     game::{Entrant, MatchSpec, play},
-    plugin::{InProcess, LoadedPlugin, StrategySource, file_name, load_path},
+    plugin::{InProcess, LoadedPlugin, StrategySource, load_path},
 };
 
 use arena_world::{StepEvents, World, rng::strategy_seed};
+use common::plugin_file;
 use criterion::{BenchmarkId, Criterion, SamplingMode, criterion_group, criterion_main};
 use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, Strategy, StrategyBox, TeamView};
 
 /// Seed of every instance.
 const SEED: u64 = 1;
-
-/// A built plugin: next to this executable (`target/<profile>/deps`), or in its parent
-/// (`target/<profile>`).
-fn plugin_file(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("path of the bench executable");
-    let dir = exe.parent().expect("bench executable has a directory");
-    let file = file_name(name);
-    [Some(dir), dir.parent()]
-        .into_iter()
-        .flatten()
-        .map(|d| d.join(&file))
-        .find(|p| p.is_file())
-        .unwrap_or_else(|| {
-            panic!(
-                "{file} not found in {} or its parent; build the strategy-{name} dev-dependency",
-                dir.display()
-            )
-        })
-}
 
 fn load_plugin(name: &str) -> LoadedPlugin {
     let path = plugin_file(name);

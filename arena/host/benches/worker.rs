@@ -15,30 +15,21 @@
 //!   rush (SPEC's parameters, seed 1) through [`arena_host::game::play_guarded`], both sides in
 //!   process or both in worker processes.
 
-use std::{hint::black_box, path::PathBuf, sync::Arc};
+mod common;
+
+use std::{hint::black_box, sync::Arc};
 
 use arena_host::{
     game::{Entrant, MatchSpec, play_guarded},
-    plugin::{StrategySource, file_name, load_path},
+    plugin::{StrategySource, load_path},
     worker::{WORKER_SUBCOMMAND, WorkerConfig, WorkerSource},
 };
 use arena_world::{World, rng::strategy_seed};
+use common::plugin_file;
 use criterion::{Criterion, SamplingMode};
 use plugins_sdk::{Command, MatchInfo, Params, RVec, Side, TeamView};
 
 const SEED: u64 = 1;
-
-fn plugin_file(name: &str) -> PathBuf {
-    let exe = std::env::current_exe().expect("path of the bench executable");
-    let dir = exe.parent().expect("bench executable has a directory");
-    let file = file_name(name);
-    [Some(dir), dir.parent()]
-        .into_iter()
-        .flatten()
-        .map(|d| d.join(&file))
-        .find(|p| p.is_file())
-        .unwrap_or_else(|| panic!("{file} not found next to {}", exe.display()))
-}
 
 fn worker_source(name: &str) -> WorkerSource {
     let exe = std::env::current_exe().expect("bench executable");

@@ -427,13 +427,19 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
             )
         })?;
     }
-    let cfg = &cfg;
-    let mut l = learners(cfg);
+    let mut l = learners(&cfg);
+    set_networks(&mut l, &cfg, &up, &lo)?;
+    Ok(l)
+}
+
+/// Replaces both layers' networks with the weights in `up` (upper Q-network) and `lo` (lower
+/// actor), shaped as `cfg` says.
+fn set_networks(l: &mut Learners, cfg: &HrlTrainConfig, up: &Path, lo: &Path) -> Result<()> {
     let dev = l.lower.actor().device().clone();
-    let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
+    let q = load_weights(up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
         .with_context(|| format!("reading {}", up.display()))?;
     let a = load_weights(
-        &lo,
+        lo,
         cfg.lower_layout.dim(),
         &cfg.maddpg.hidden,
         ACTION_DIM,
@@ -442,7 +448,7 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     .with_context(|| format!("reading {}", lo.display()))?;
     l.upper.set_network(q);
     l.lower.set_actor(a);
-    Ok(l)
+    Ok(())
 }
 
 /// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
@@ -770,21 +776,12 @@ pub fn train_with(
     let mut shipped_win_rate = state.curve.last().map(|p| p.win_rate);
     let mut shipped_episode = state.episode;
     if let (true, Some((wr, ep))) = (run.keep_best, state.best) {
-        let dev = l.lower.actor().device().clone();
-        let up = ck.join("best_upper.safetensors");
-        let lo = ck.join("best_lower.safetensors");
-        let q = load_weights(&up, UPPER_DIM, &cfg.dqn.hidden, TASK_COUNT, &dev)
-            .with_context(|| format!("reading {}", up.display()))?;
-        let a = load_weights(
-            &lo,
-            cfg.lower_layout.dim(),
-            &cfg.maddpg.hidden,
-            ACTION_DIM,
-            &dev,
-        )
-        .with_context(|| format!("reading {}", lo.display()))?;
-        l.upper.set_network(q);
-        l.lower.set_actor(a);
+        set_networks(
+            &mut l,
+            cfg,
+            &ck.join("best_upper.safetensors"),
+            &ck.join("best_lower.safetensors"),
+        )?;
         shipped_win_rate = Some(wr);
         shipped_episode = ep;
     }
