@@ -7,7 +7,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::common::{arena_cmd, assert_ok as ok, deps_dir, errors, text};
+use crate::common::{self, arena_cmd, assert_ok as ok, deps_dir, errors, rows, text};
 use arena_results::{FaultKind, FaultRecord, MatchRow, files};
 
 /// Runs `arena` with `args`. Without backtraces: a worker that dies of a failed allocation with
@@ -85,13 +85,6 @@ plugin = "idle"
     path
 }
 
-fn rows(dir: &Path) -> Vec<MatchRow> {
-    let text = std::fs::read_to_string(dir.join(files::MATCHES)).expect("matches.csv");
-    let (rows, bad) = reports::data::parse_rows(&text);
-    assert_eq!(bad, 0);
-    rows
-}
-
 fn faults(dir: &Path) -> Vec<FaultRecord> {
     std::fs::read_to_string(dir.join(files::FAULTS))
         .expect("faults.jsonl")
@@ -100,15 +93,11 @@ fn faults(dir: &Path) -> Vec<FaultRecord> {
         .collect()
 }
 
-/// Rows sorted by key with the wall-clock columns cleared.
-fn canonical(mut rows: Vec<MatchRow>) -> Vec<MatchRow> {
-    rows.sort_by(|a, b| a.match_id.cmp(&b.match_id));
+/// [`common::canonical`] rows, their tournament ids cleared too: rows of different tournaments
+/// carry different ids.
+fn canonical(rows: Vec<MatchRow>) -> Vec<MatchRow> {
+    let mut rows = common::canonical(rows);
     for r in &mut rows {
-        r.blue_ti_mean_s = 0.0;
-        r.red_ti_mean_s = 0.0;
-        r.blue_ti_max_s = 0.0;
-        r.red_ti_max_s = 0.0;
-        // Rows of different tournaments carry different tournament ids.
         r.tournament.clear();
     }
     rows
@@ -395,4 +384,58 @@ fn the_sandbox_stops_writes_outside_and_sockets_or_says_why_not() {
         .to_owned();
     assert!(m.contains("cannot open a socket"), "{m}");
     ok(&play("act = \"socket\"", false));
+}
+
+/// The CPU limit per match holds with and without the sandbox: a worker that spins past
+/// `cpu_seconds_per_match` (well within the hang limit) is a `crash` fault by SIGXCPU. The
+/// arena sets the limit on the worker from outside (`prlimit`), since the sandbox refuses the
+/// worker any change of its own limits.
+#[test]
+fn a_spinning_worker_is_stopped_by_its_cpu_limit_in_and_out_of_the_sandbox() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    for sandbox in [false, true] {
+        let cfg = tmp.path().join(format!("cpu-{sandbox}.toml"));
+        std::fs::write(
+            &cfg,
+            format!(
+                r#"name = "cpu"
+format = "gauntlet"
+scales = [3]
+candidates = ["spin"]
+field = ["idle"]
+[seeds.evaluation]
+start = 7000
+count = 1
+[params]
+max_steps = 20
+hang_limit = 60.0
+[isolation]
+cpu_seconds_per_match = 1
+sandbox = {sandbox}
+[[entrants]]
+name = "idle"
+plugin = "idle"
+[[entrants]]
+name = "spin"
+plugin = {plugin:?}
+config = {{ act = "spin" }}
+"#,
+                plugin = misbehave_plugin().display().to_string()
+            ),
+        )
+        .expect("config");
+        let out = tmp.path().join(format!("out-{sandbox}"));
+        let r = run(&["tournament", s(&cfg), "--out", s(&out), "--no-report"]);
+        if sandbox && !r.status.success() && errors(&r).contains("does not enforce Landlock") {
+            eprintln!("note: no Landlock on this kernel; the sandboxed half was not run");
+            continue;
+        }
+        ok(&r);
+        let faults = faults(&out);
+        assert_eq!(faults.len(), 2, "sandbox {sandbox}: {faults:?}");
+        for f in &faults {
+            assert_eq!(f.kind, FaultKind::Crash, "sandbox {sandbox}: {}", f.message);
+            assert!(f.message.contains("SIGXCPU"), "sandbox {sandbox}: {}", f.message);
+        }
+    }
 }

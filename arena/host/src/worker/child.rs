@@ -26,7 +26,6 @@ use crate::plugin::{PluginError, StrategySource, load_path};
 struct Init {
     path: PathBuf,
     address_space: u64,
-    cpu_seconds: u64,
     sandbox: bool,
 }
 
@@ -124,29 +123,6 @@ fn get_limit(resource: libc::__rlimit_resource_t) -> std::io::Result<(libc::rlim
     Ok((lim.rlim_cur, lim.rlim_max))
 }
 
-/// CPU seconds this process has used so far (user + system), rounded up.
-fn cpu_used() -> u64 {
-    // SAFETY: getrusage fills the struct we pass.
-    let mut u: libc::rusage = unsafe { std::mem::zeroed() };
-    // SAFETY: as above.
-    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) } != 0 {
-        return 0;
-    }
-    let us = (u.ru_utime.tv_sec + u.ru_stime.tv_sec) as u64 * 1_000_000
-        + (u.ru_utime.tv_usec + u.ru_stime.tv_usec) as u64;
-    us.div_ceil(1_000_000)
-}
-
-/// Allows the next match `seconds` of CPU time from now (soft limit: SIGXCPU when passed).
-fn allow_cpu(seconds: u64) {
-    if seconds == 0 {
-        return;
-    }
-    let hard = get_limit(libc::RLIMIT_CPU).map_or(libc::RLIM_INFINITY, |l| l.1);
-    let soft = cpu_used().saturating_add(seconds).min(hard);
-    let _ = set_limit(libc::RLIMIT_CPU, soft, hard);
-}
-
 fn read_init(ch: &mut Channel) -> Result<Init, WireError> {
     let (tag, mut d) = ch.recv(None)?;
     if tag != msg::INIT {
@@ -163,7 +139,6 @@ fn read_init(ch: &mut Channel) -> Result<Init, WireError> {
     Ok(Init {
         path: PathBuf::from(d.string()?),
         address_space: d.u64()?,
-        cpu_seconds: d.u64()?,
         sandbox: d.u8()? != 0,
     })
 }
@@ -243,7 +218,6 @@ fn run() -> Result<(), WireError> {
             msg::CREATE => {
                 let info = d.match_info()?;
                 strategy = None;
-                allow_cpu(init.cpu_seconds);
                 match plugin.create(&info) {
                     Ok(s) => {
                         strategy = Some(s);

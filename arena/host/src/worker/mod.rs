@@ -343,7 +343,6 @@ impl Worker {
             .u32(PROTOCOL_VERSION)
             .str(&path.to_string_lossy())
             .u64(limits.address_space_mb.saturating_mul(1 << 20))
-            .u64(limits.cpu_seconds_per_match)
             .u8(u8::from(cfg.sandbox));
         let reply = w.ch.send(deadline).and_then(|()| {
             let (tag, mut d) = w.ch.recv(deadline)?;
@@ -567,6 +566,13 @@ impl StrategySource for WorkerSource {
                 format!("no worker process for the strategy: {e}"),
             )
         })?;
+        if let Err(e) = allow_cpu(w.child.id(), limits.cpu_seconds_per_match) {
+            w.kill();
+            return Err(process_fault(
+                FaultKind::Crash,
+                format!("cannot set the worker's CPU limit for the match: {e}"),
+            ));
+        }
         let hang = hang_of(info);
         let deadline = Instant::now().checked_add(hang);
         let reply = (|| -> Result<Option<StrategyError>, WireError> {
@@ -600,6 +606,58 @@ impl StrategySource for WorkerSource {
             }
         }
     }
+}
+
+/// CPU seconds process `pid` has used so far (user + system, all its threads), rounded up, from
+/// `/proc/<pid>/stat`.
+fn cpu_used(pid: u32) -> std::io::Result<u64> {
+    let stat = std::fs::read_to_string(format!("/proc/{pid}/stat"))?;
+    let bad = || std::io::Error::other(format!("unexpected /proc/{pid}/stat"));
+    // After the command name in parentheses: state (field 3) … utime (14), stime (15).
+    let rest = stat.rsplit_once(')').ok_or_else(bad)?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let tick = |i: usize| -> std::io::Result<u64> {
+        fields
+            .get(i)
+            .and_then(|f| f.parse::<u64>().ok())
+            .ok_or_else(bad)
+    };
+    let ticks = tick(11)? + tick(12)?;
+    // SAFETY: sysconf reads a constant of the system.
+    let hz = u64::try_from(unsafe { libc::sysconf(libc::_SC_CLK_TCK) })
+        .ok()
+        .filter(|&h| h > 0)
+        .unwrap_or(100);
+    Ok(ticks.div_ceil(hz))
+}
+
+/// Allows worker `pid` the next match's `seconds` of CPU time from now (its `RLIMIT_CPU` soft
+/// limit, SIGXCPU when passed; 0: no limit is set). Set by the parent with `prlimit`, so that
+/// it also holds in the sandbox, which refuses the worker any change of its own limits.
+fn allow_cpu(pid: u32, seconds: u64) -> std::io::Result<()> {
+    if seconds == 0 {
+        return Ok(());
+    }
+    let pid = libc::pid_t::try_from(pid).map_err(std::io::Error::other)?;
+    let mut old = libc::rlimit {
+        rlim_cur: 0,
+        rlim_max: 0,
+    };
+    // SAFETY: prlimit reads the limit of a child we own into a struct we pass.
+    if unsafe { libc::prlimit(pid, libc::RLIMIT_CPU, std::ptr::null(), &mut old) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    let new = libc::rlimit {
+        rlim_cur: cpu_used(pid as u32)?
+            .saturating_add(seconds)
+            .min(old.rlim_max),
+        rlim_max: old.rlim_max,
+    };
+    // SAFETY: as above, setting it from a struct we pass.
+    if unsafe { libc::prlimit(pid, libc::RLIMIT_CPU, &new, std::ptr::null_mut()) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    Ok(())
 }
 
 /// One strategy living in a worker process, for one side of one match.
