@@ -112,7 +112,9 @@ impl TraceWriter {
             source,
         };
         serde_json::to_writer(&mut self.out, &line).map_err(|e| io(e.into()))?;
-        self.out.write_all(b"\n").map_err(io)
+        self.out.write_all(b"\n").map_err(io)?;
+        // As the replay does: a match abandoned by the watchdog leaves every line on disk.
+        self.out.flush().map_err(io)
     }
 
     /// Flushes to disk.

@@ -117,19 +117,18 @@ pub fn terms(scene: &Scene<'_>, speed: f32, heading: f32) -> Terms {
         .iter()
         .position(|f| f.hittable_from(next, heading, p, scene.planner));
     let hit = target.is_some();
-    let covers: Vec<bool> = scene
+    let exposed = scene
         .foes
         .iter()
-        .map(|f| f.covers(next, p, scene.planner))
-        .collect();
-    let exposed = covers.iter().filter(|&&c| c).count() as f32;
+        .filter(|f| f.covers(next, p, scene.planner))
+        .count() as f32;
     // The expected hits under the fire order in force: with simultaneous fire every shot is
     // fired; when my side fires first, the enemy I shoot at fires back only if it survives
     // (1 − ε); when the enemy fires first, I fire only if none of those covering me hit me.
     let (made, taken) = match scene.order {
         Order::Together => (f32::from(u8::from(hit)), exposed),
         Order::MeFirst => {
-            let shot_back = target.is_some_and(|t| covers[t]);
+            let shot_back = target.is_some_and(|t| scene.foes[t].covers(next, p, scene.planner));
             (
                 f32::from(u8::from(hit)),
                 exposed - if shot_back { eps } else { 0.0 },

@@ -237,7 +237,13 @@ pub(crate) fn episode<B: Brain>(
         let tc: &[Command] = &tcmds;
         let consult = teacher.is_some();
         let decisions = rt.decide_tasks(&view, &mut |id, o, m| {
-            let greedy = brain.upper_greedy(o, m);
+            // The greedy choice is needed to count agreement with the teacher, or to act on;
+            // exploring without a teacher draws its own.
+            let greedy = if consult || !explore {
+                brain.upper_greedy(o, m)
+            } else {
+                None
+            };
             let mut pick = None;
             if let Some(c) = command_for(tc, id).filter(|_| consult) {
                 let label = task_index(c.task);

@@ -1,9 +1,11 @@
 //! Helpers shared by the end-to-end tests of the `arena` binary.
 
 use std::{
-    path::PathBuf,
+    path::{Path, PathBuf},
     process::{Command, Output},
 };
+
+use arena_results::{MatchRow, files};
 
 /// Where cargo put the plugin cdylibs (dev-dependencies of `arena`): next to this test executable.
 pub fn deps_dir() -> PathBuf {
@@ -64,4 +66,25 @@ pub fn png_size(bytes: &[u8]) -> (u32, u32) {
     );
     let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
     (be(16), be(20))
+}
+
+/// The rows of a directory's matches.csv, every line readable.
+pub fn rows(dir: &Path) -> Vec<MatchRow> {
+    let text = std::fs::read_to_string(dir.join(files::MATCHES)).expect("matches.csv");
+    let (rows, bad) = reports::data::parse_rows(&text);
+    assert_eq!(bad, 0, "every line of {} parses", dir.display());
+    rows
+}
+
+/// Rows sorted by key with the wall-clock columns cleared: what must not depend on `--jobs`,
+/// shards or worker processes.
+pub fn canonical(mut rows: Vec<MatchRow>) -> Vec<MatchRow> {
+    rows.sort_by(|a, b| a.match_id.cmp(&b.match_id));
+    for r in &mut rows {
+        r.blue_ti_mean_s = 0.0;
+        r.red_ti_mean_s = 0.0;
+        r.blue_ti_max_s = 0.0;
+        r.red_ti_max_s = 0.0;
+    }
+    rows
 }

@@ -7,7 +7,8 @@
 use std::{collections::BTreeMap, path::Path, process::Command};
 
 use crate::common::deps_dir;
-use crate::shards::{canonical, config, manifest, one_process, rows};
+use crate::common::{canonical, rows};
+use crate::shards::{config, manifest, one_process};
 
 fn cluster_dir() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/cluster")

@@ -13,7 +13,9 @@ use std::{
     process::Output,
 };
 
-use crate::common::{arena_output as run, assert_ok as ok, deps_dir, errors, text};
+use crate::common::{
+    arena_output as run, assert_ok as ok, canonical, deps_dir, errors, rows, text,
+};
 use arena_results::{Manifest, MatchRow, files};
 
 /// A round robin of rush and idle (and `extra` entrants) at V3 and V5 over `seeds` instances.
@@ -36,26 +38,6 @@ plugin = "idle"
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).expect("write config");
     path
-}
-
-/// The rows of a directory's matches.csv, every line readable.
-pub fn rows(dir: &Path) -> Vec<MatchRow> {
-    let text = std::fs::read_to_string(dir.join(files::MATCHES)).expect("matches.csv");
-    let (rows, bad) = reports::data::parse_rows(&text);
-    assert_eq!(bad, 0, "every line of {} parses", dir.display());
-    rows
-}
-
-/// Rows sorted by key with the wall-clock columns cleared.
-pub fn canonical(mut rows: Vec<MatchRow>) -> Vec<MatchRow> {
-    rows.sort_by(|a, b| a.match_id.cmp(&b.match_id));
-    for r in &mut rows {
-        r.blue_ti_mean_s = 0.0;
-        r.red_ti_mean_s = 0.0;
-        r.blue_ti_max_s = 0.0;
-        r.red_ti_max_s = 0.0;
-    }
-    rows
 }
 
 /// The manifest of a directory.

@@ -18,7 +18,8 @@ use std::{
 };
 
 use crate::common::deps_dir;
-use crate::shards::{canonical, config, manifest, one_process, rows};
+use crate::common::{canonical, rows};
+use crate::shards::{config, manifest, one_process};
 
 const SHARDS: u32 = 3;
 

@@ -10,7 +10,9 @@ use std::{
     time::{Duration, Instant},
 };
 
-use crate::common::{arena_cmd as arena, arena_output as run, assert_ok as ok, faulty_plugin};
+use crate::common::{
+    arena_cmd as arena, arena_output as run, assert_ok as ok, canonical, faulty_plugin, rows,
+};
 use arena_results::{Manifest, MatchRow, Outcome, files};
 
 /// A round robin of rush and idle at the given scales over `seeds` instances.
@@ -37,25 +39,6 @@ plugin = "idle"
     let path = dir.join(format!("{name}.toml"));
     std::fs::write(&path, text).expect("write config");
     path
-}
-
-fn rows(dir: &Path) -> Vec<MatchRow> {
-    let text = std::fs::read_to_string(dir.join(files::MATCHES)).expect("matches.csv");
-    let (rows, bad) = reports::data::parse_rows(&text);
-    assert_eq!(bad, 0, "every line of {} parses", dir.display());
-    rows
-}
-
-/// Rows sorted by key with the wall-clock columns cleared: what must not depend on `--jobs`.
-fn canonical(mut rows: Vec<MatchRow>) -> Vec<MatchRow> {
-    rows.sort_by(|a, b| a.match_id.cmp(&b.match_id));
-    for r in &mut rows {
-        r.blue_ti_mean_s = 0.0;
-        r.red_ti_mean_s = 0.0;
-        r.blue_ti_max_s = 0.0;
-        r.red_ti_max_s = 0.0;
-    }
-    rows
 }
 
 fn manifest(dir: &Path) -> Manifest {
