@@ -435,7 +435,38 @@ config = {{ act = "spin" }}
         assert_eq!(faults.len(), 2, "sandbox {sandbox}: {faults:?}");
         for f in &faults {
             assert_eq!(f.kind, FaultKind::Crash, "sandbox {sandbox}: {}", f.message);
-            assert!(f.message.contains("SIGXCPU"), "sandbox {sandbox}: {}", f.message);
+            assert!(
+                f.message.contains("SIGXCPU"),
+                "sandbox {sandbox}: {}",
+                f.message
+            );
         }
     }
+}
+
+/// A worker that dies while asked for its debug marks (only while a replay is written) costs its
+/// match as a `crash`, and the fault says what it was doing and how it died.
+#[test]
+fn a_worker_dying_in_debug_is_a_crash_that_says_why() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    let plugin = misbehave_plugin();
+    let replay = tmp.path().join("m.jsonl");
+    let r = run(&[
+        "match",
+        "--blue",
+        s(&plugin),
+        "--blue-config",
+        "act = \"abort_debug\"",
+        "--red",
+        "idle",
+        "--json",
+        "--replay",
+        s(&replay),
+    ]);
+    ok(&r);
+    let v: serde_json::Value = serde_json::from_str(&text(&r)).expect("json on stdout");
+    assert_eq!(v["faults"][0]["kind"], "crash", "{v}");
+    let m = v["faults"][0]["message"].as_str().unwrap_or_default();
+    assert!(m.contains("debug marks") && m.contains("SIGABRT"), "{m}");
+    assert_eq!(v["winner"], "red", "{v}");
 }

@@ -12,7 +12,6 @@ use std::{
     time::Duration,
 };
 
-use abi_stable::std_types::RResult;
 use plugins_sdk::{Command, DebugSink, RVec, StrategyBox, TeamView};
 
 use super::{
@@ -237,14 +236,7 @@ fn run() -> Result<(), WireError> {
                 let r = s.decide(&view, &mut out);
                 let mut e = ch.begin(msg::DECIDED);
                 e.commands(&out);
-                match r {
-                    RResult::ROk(()) => {
-                        e.u8(0);
-                    }
-                    RResult::RErr(err) => {
-                        e.u8(1).error(&err);
-                    }
-                }
+                e.outcome(&r);
             }
             msg::DEBUG => {
                 let Some(s) = strategy.as_ref() else {
@@ -254,14 +246,7 @@ fn run() -> Result<(), WireError> {
                 let r = s.debug(&mut sink);
                 let mut e = ch.begin(msg::DEBUGGED);
                 e.debug_marks(sink.marks());
-                match r {
-                    RResult::ROk(()) => {
-                        e.u8(0);
-                    }
-                    RResult::RErr(err) => {
-                        e.u8(1).error(&err);
-                    }
-                }
+                e.outcome(&r);
             }
             msg::END => {
                 strategy = None;

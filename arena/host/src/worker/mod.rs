@@ -590,9 +590,8 @@ impl StrategySource for WorkerSource {
             Ok(None) => Ok(FfiStrategy_TO::from_value(
                 WorkerStrategy {
                     pool: self.pool.clone(),
-                    worker: Mutex::new(Some(w)),
+                    worker: Mutex::new(Ok(w)),
                     hang,
-                    dead: None,
                 },
                 TD_Opaque,
             )),
@@ -663,12 +662,10 @@ fn allow_cpu(pid: u32, seconds: u64) -> std::io::Result<()> {
 /// One strategy living in a worker process, for one side of one match.
 struct WorkerStrategy {
     pool: Arc<Pool>,
-    /// The worker; behind a mutex only because `debug` takes `&self` (`decide` and `drop` reach
-    /// it with `get_mut`, no lock).
-    worker: Mutex<Option<Worker>>,
+    /// The worker, or why it is gone (what killed it, as a fault of that kind); behind a mutex
+    /// only because `debug` takes `&self` (`decide` and `drop` reach it with `get_mut`, no lock).
+    worker: Mutex<Result<Worker, (FaultKind, String)>>,
     hang: Duration,
-    /// Why the worker is gone, once it is.
-    dead: Option<(FaultKind, String)>,
 }
 
 impl FfiStrategy for WorkerStrategy {
@@ -677,12 +674,9 @@ impl FfiStrategy for WorkerStrategy {
             .worker
             .get_mut()
             .unwrap_or_else(PoisonError::into_inner);
-        let Some(w) = slot.as_mut() else {
-            let (kind, message) = self
-                .dead
-                .clone()
-                .unwrap_or((FaultKind::Crash, "worker process is gone".to_owned()));
-            return RErr(process_fault(kind, message));
+        let w = match slot {
+            Ok(w) => w,
+            Err((kind, message)) => return RErr(process_fault(*kind, message.clone())),
         };
         let deadline = Instant::now().checked_add(self.hang);
         let reply = (|| -> Result<Option<StrategyError>, WireError> {
@@ -693,10 +687,7 @@ impl FfiStrategy for WorkerStrategy {
                 return Err(WireError::Malformed(format!("reply tag {tag}")));
             }
             d.commands_into(out)?;
-            match d.u8()? {
-                0 => Ok(None),
-                _ => Ok(Some(d.error()?)),
-            }
+            d.outcome()
         })();
         match reply {
             Ok(None) => ROk(()),
@@ -705,8 +696,7 @@ impl FfiStrategy for WorkerStrategy {
                 let what = format!("decide at step {}", view.step);
                 let limits = self.pool.config.limits;
                 let f = w.fault(e, &what, self.hang, &limits);
-                *slot = None;
-                self.dead = Some((f.kind, f.message.clone()));
+                *slot = Err((f.kind, f.message.clone()));
                 RErr(process_fault(f.kind, f.message))
             }
         }
@@ -714,8 +704,9 @@ impl FfiStrategy for WorkerStrategy {
 
     fn debug(&self, sink: &mut DebugSink) -> RResult<(), StrategyError> {
         let mut slot = self.worker.lock().unwrap_or_else(PoisonError::into_inner);
-        let Some(w) = slot.as_mut() else {
-            return RErr(StrategyError::error("worker process is gone"));
+        let w = match &mut *slot {
+            Ok(w) => w,
+            Err((_, message)) => return RErr(StrategyError::error(message.clone())),
         };
         let deadline = Instant::now().checked_add(self.hang);
         let reply = (|| -> Result<Option<StrategyError>, WireError> {
@@ -726,10 +717,7 @@ impl FfiStrategy for WorkerStrategy {
                 return Err(WireError::Malformed(format!("reply tag {tag}")));
             }
             d.debug_marks_into(sink)?;
-            match d.u8()? {
-                0 => Ok(None),
-                _ => Ok(Some(d.error()?)),
-            }
+            d.outcome()
         })();
         match reply {
             Ok(None) => ROk(()),
@@ -739,12 +727,13 @@ impl FfiStrategy for WorkerStrategy {
             }
             Err(e) => {
                 // Marks are never a fault, but a worker that fails to give them is not trusted
-                // again: it is killed, and the next decide records the crash.
+                // again: it is killed, and the next decide records why as its fault.
                 sink.clear();
-                if let Some(mut w) = slot.take() {
-                    w.kill();
-                }
-                RErr(StrategyError::error(format!("debug marks: {e}")))
+                let limits = self.pool.config.limits;
+                let f = w.fault(e, "debug marks", self.hang, &limits);
+                let message = f.message.clone();
+                *slot = Err((f.kind, f.message));
+                RErr(StrategyError::error(message))
             }
         }
     }
@@ -756,16 +745,21 @@ impl Drop for WorkerStrategy {
             .worker
             .get_mut()
             .unwrap_or_else(PoisonError::into_inner);
-        let Some(mut w) = slot.take() else {
+        let Ok(mut w) = std::mem::replace(slot, Err((FaultKind::Crash, String::new()))) else {
             return;
         };
         // The strategy is dropped in the worker; a worker that does not confirm in time (its
         // strategy's Drop hangs or crashes) is not used again.
-        let deadline = Instant::now().checked_add(self.hang.max(Duration::from_secs(1)));
+        let grace = self.hang.max(Duration::from_secs(1));
+        let deadline = Instant::now().checked_add(grace);
         w.ch.begin(msg::END);
         let ended =
-            w.ch.send(deadline)
-                .and_then(|()| w.ch.recv(deadline).map(|(tag, _)| tag == msg::ENDED));
+            w.ch.set_timeout(Some(grace))
+                .map_err(WireError::from)
+                .and_then(|()| {
+                    w.ch.send(deadline)?;
+                    w.ch.recv(deadline).map(|(tag, _)| tag == msg::ENDED)
+                });
         if matches!(ended, Ok(true)) {
             self.pool.give_back(w);
         } else {

@@ -16,6 +16,7 @@ use std::{
     time::{Duration, Instant},
 };
 
+use abi_stable::std_types::RResult;
 use plugins_sdk::{
     AgentState, AgentView, AllyInfo, Circle, Command, DebugMark, DebugSink, EnemyInfo, MapInfo,
     MatchInfo, Params, PluginInfo, RVec, Rect, Side, StrategyError, StrategyErrorKind, Task,
@@ -425,6 +426,13 @@ impl Enc<'_> {
         }
         self
     }
+    /// A call's outcome: 0, or 1 and the strategy's error.
+    pub fn outcome(&mut self, r: &RResult<(), StrategyError>) -> &mut Self {
+        match r {
+            RResult::ROk(()) => self.u8(0),
+            RResult::RErr(e) => self.u8(1).error(e),
+        }
+    }
     /// A strategy's error.
     pub fn error(&mut self, e: &StrategyError) -> &mut Self {
         self.u8(match e.kind {
@@ -648,6 +656,14 @@ impl<'a> Dec<'a> {
             }
         }
         Ok(())
+    }
+    /// A call's outcome ([`Enc::outcome`]): `None` for success, else the strategy's error.
+    pub fn outcome(&mut self) -> Result<Option<StrategyError>, WireError> {
+        match self.u8()? {
+            0 => Ok(None),
+            1 => Ok(Some(self.error()?)),
+            other => Err(malformed(format!("outcome {other}"))),
+        }
     }
     /// A strategy's error.
     pub fn error(&mut self) -> Result<StrategyError, WireError> {

@@ -23,13 +23,14 @@
 //! | `panic_drop` | plays like idle and panics when dropped at the end of the match |
 //! | `write_file` | writes the file `path` (a key of its configuration); an error if it cannot |
 //! | `socket` | opens a TCP socket on 127.0.0.1; an error if it cannot |
+//! | `abort_debug` | plays like idle, and `abort()`s when asked for its debug marks |
 //!
 //! Its file is `libmock_misbehave.so`, outside the `strategy_*` naming scheme, so `arena
 //! plugins` never lists (or loads) it.
 
 use std::{hint::black_box, time::Duration};
 
-use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
+use plugins_sdk::{Command, DebugSink, MatchInfo, RVec, Strategy, TeamView};
 
 /// A strategy that misbehaves on purpose.
 pub struct Misbehave {
@@ -135,6 +136,13 @@ impl Strategy for Misbehave {
             _ => {}
         }
         Ok(())
+    }
+
+    fn debug(&self, sink: &mut DebugSink) {
+        if self.act == "abort_debug" {
+            std::process::abort();
+        }
+        let _ = sink;
     }
 }
 
