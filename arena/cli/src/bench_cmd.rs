@@ -284,7 +284,7 @@ pub fn run(host: &PluginHost, args: BenchArgs) -> Result<ExitCode> {
     let batch = ((one * secs) as usize).max(4);
     let t = scaling_tournament(batch)?;
     let matches = arena_tournament::schedule(&t);
-    let entrants = vec![entrant(host, "rush")?];
+    let entrants = vec![rush.clone()];
     let mut threads = Vec::new();
     let mut base = 0.0;
     for n in thread_levels(machine.cpus, &args.threads) {

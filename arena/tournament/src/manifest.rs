@@ -62,6 +62,9 @@ pub fn session(jobs: usize) -> Session {
 /// The entrant records of loaded entrants, with each library's SHA-256 (a library that can no
 /// longer be read gets none, and so never matches a recorded one).
 pub fn entrant_infos(t: &Tournament, entrants: &[Entrant]) -> Vec<EntrantInfo> {
+    // Entrants often share a library (two configurations of one plugin): hash each file once.
+    let mut hashes: std::collections::HashMap<&std::path::Path, Option<String>> =
+        std::collections::HashMap::new();
     t.config
         .entrants
         .iter()
@@ -79,10 +82,12 @@ pub fn entrant_infos(t: &Tournament, entrants: &[Entrant]) -> Vec<EntrantInfo> {
                     .map(|p| p.display().to_string())
                     .unwrap_or_else(|| "(in-process)".to_owned()),
                 config_hash: config_hash(&e.config),
-                sha256: e
-                    .source
-                    .path()
-                    .and_then(|p| crate::identity::sha256_file(p).ok()),
+                sha256: e.source.path().and_then(|p| {
+                    hashes
+                        .entry(p)
+                        .or_insert_with(|| crate::identity::sha256_file(p).ok())
+                        .clone()
+                }),
             }
         })
         .collect()

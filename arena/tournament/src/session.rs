@@ -155,15 +155,6 @@ pub enum SessionError {
         /// What was asked.
         shard: Shard,
     },
-    /// The resolved configuration could not be written into the directory.
-    #[error("writing {}", path.display())]
-    WriteConfig {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        #[source]
-        source: std::io::Error,
-    },
     /// A match could not be played at all (not a strategy fault, which is a forfeit).
     #[error("match {id} could not be played")]
     Match {
@@ -503,7 +494,7 @@ pub fn start(
     }
     let mut t = config::load(config)?;
     let dir = out.map_or_else(|| Path::new(DEFAULT_RUNS_DIR).join(&t.name), Path::to_owned);
-    let (loaded, missing) = load_entrants(host, &t, &dir)?;
+    let (loaded, missing) = load_entrants(host, &t, &t, &dir)?;
     let mut skipped = Vec::new();
     if !missing.missing.is_empty() {
         if !options.skip_missing {
@@ -645,7 +636,7 @@ pub fn resume_with(
         t.without(&options.exclude)
             .map_err(|source| SessionError::NothingLeft { source })?
     };
-    let (loaded, missing) = load_entrants(host, &play_t, dir)?;
+    let (loaded, missing) = load_entrants(host, &play_t, &t, dir)?;
     if !missing.missing.is_empty() {
         return Err(SessionError::MissingOnResume {
             dir: dir.to_owned(),
@@ -873,15 +864,24 @@ fn estimate_wall(
 }
 
 /// Loads every entrant's plugin; returns the loaded ones (`None` where missing) and the missing.
+/// Workers' directories and logs are numbered by each entrant's place in `numbering` (the whole
+/// configuration, when `t` leaves some out), so they stay where earlier sessions put them.
 fn load_entrants(
     host: &PluginHost,
     t: &Tournament,
+    numbering: &Tournament,
     dir: &Path,
 ) -> Result<(Vec<Option<Entrant>>, MissingPlugins), SessionError> {
     let mut loaded = Vec::new();
     let mut missing = Vec::new();
     for (i, e) in t.config.entrants.iter().enumerate() {
-        let file = match isolation::source(host, &t.config.isolation, dir, i, e) {
+        let place = numbering
+            .config
+            .entrants
+            .iter()
+            .position(|f| f.name == e.name)
+            .unwrap_or(i);
+        let file = match isolation::source(host, &t.config.isolation, dir, place, e) {
             Ok(source) => {
                 loaded.push(Some(Entrant {
                     source,

@@ -286,6 +286,50 @@ fn resume_refuses_to_mix_and_leaves_out_excluded_entrants() {
     refused(&resume(&["--exclude", "nobody"]), "not an entrant");
 }
 
+/// Leaving an entrant out on resume keeps the others' worker directories and logs where the
+/// first session put them (numbered by their place in the whole configuration).
+#[test]
+fn excluding_an_entrant_keeps_the_others_worker_logs() {
+    let tmp = tempfile::tempdir().expect("tempdir");
+    // rush, idle and then a second idle: excluding `idle` must not renumber `last`.
+    let cfg = config(
+        tmp.path(),
+        "ex",
+        1,
+        "[[entrants]]\nname = \"last\"\nplugin = \"idle\"\n",
+    );
+    let dir = tmp.path().join("ex");
+    ok(&run(&[
+        "tournament",
+        s(&cfg),
+        "--out",
+        s(&dir),
+        "--no-report",
+        "--quiet",
+    ]));
+    let names = |dir: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir.join("workers"))
+            .expect("workers directory")
+            .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    };
+    let before = names(&dir);
+    assert!(before.contains(&"2-last.log".to_owned()), "{before:?}");
+    cut(&dir, 2);
+    ok(&run(&[
+        "tournament",
+        "--resume",
+        s(&dir),
+        "--exclude",
+        "idle",
+        "--no-report",
+        "--quiet",
+    ]));
+    assert_eq!(names(&dir), before, "no worker directory or log renumbered");
+}
+
 fn text_has(out: &Output, needle: &str) -> bool {
     text(out).contains(needle)
 }
