@@ -22,7 +22,7 @@ use learning::obs::OBS_DIM;
 use plugins_sdk::{Command, EndReason, Params, Side, StrategyBox};
 
 /// Floats per agent in an action: the actor's `u` of `learning::action::to_command`.
-pub const ACTION_DIM: usize = 2;
+pub use learning::action::ACTION_DIM;
 
 /// The name recorded in replays for a team played from Python.
 pub const LEARNER_NAME: &str = "python";

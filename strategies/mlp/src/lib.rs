@@ -15,18 +15,9 @@ pub mod model;
 use std::path::PathBuf;
 
 use learning::drl::DrlCodec;
-use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
-use serde::Deserialize;
+use plugins_sdk::{Command, MatchInfo, PluginConfig, RVec, Strategy, TeamView};
 
 use crate::model::MlpModel;
-
-/// The plugin's configuration (TOML).
-#[derive(Debug, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Config {
-    /// The weights file; the manifest is beside it with the extension `.json`.
-    model: Option<PathBuf>,
-}
 
 /// What to write when the model key is missing.
 const NEEDS_MODEL: &str = "the mlp strategy needs a model: pass its configuration, e.g. --blue-config 'model = \"path/to/policy.safetensors\"' (the manifest policy.json must sit beside it; see docs/python.md, \"Export to a plugin\")";
@@ -53,12 +44,11 @@ impl Mlp {
     }
 }
 
-fn parse_config(text: &str) -> Result<Config, String> {
-    if text.trim().is_empty() {
-        return Ok(Config::default());
-    }
-    toml::from_str(text)
-        .map_err(|e| format!("invalid mlp configuration (allowed key: model = \"path\"): {e}"))
+/// The plugin's configuration (TOML, read by the SDK's `PluginConfig`): the weights file `model`
+/// (its manifest beside it with the extension `.json`), unknown keys refused.
+fn parse_config(text: &str) -> Result<Option<PathBuf>, String> {
+    let cfg = PluginConfig::parse("mlp", text, &["model"]).map_err(|e| e.to_string())?;
+    cfg.get_opt("model").map_err(|e| e.to_string())
 }
 
 impl Strategy for Mlp {
@@ -68,8 +58,7 @@ impl Strategy for Mlp {
         "an actor exported from Python (safetensors + JSON manifest); config: model = \"path\"";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        let config = parse_config(info.config.as_str())?;
-        let path = config.model.ok_or_else(|| NEEDS_MODEL.to_owned())?;
+        let path = parse_config(info.config.as_str())?.ok_or_else(|| NEEDS_MODEL.to_owned())?;
         let model = MlpModel::load(&path).map_err(|e| e.to_string())?;
         Ok(Mlp::with_model(info, model))
     }

@@ -39,8 +39,8 @@ use serde::{Deserialize, Serialize};
 pub const FORMAT: &str = "swarm-arena-mlp";
 /// The manifest format version this build reads.
 pub const FORMAT_VERSION: u32 = 1;
-/// Outputs per agent (speed and relative heading).
-pub const OUTPUT_DIM: usize = 2;
+/// Outputs per agent (speed and relative heading): the actor's action width.
+pub use learning::action::ACTION_DIM as OUTPUT_DIM;
 
 /// Why a model could not be loaded.
 #[derive(Debug, thiserror::Error)]
