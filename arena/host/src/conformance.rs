@@ -663,7 +663,13 @@ fn config_check(
         let (tx, rx) = std::sync::mpsc::channel();
         let source = subject.clone();
         std::thread::spawn(move || {
-            let _ = tx.send(source.create(&info).map(drop));
+            // Whether a failure is the worker process dying is known only on this thread (the
+            // fault record is thread-local), so it travels with the error.
+            let r = source
+                .create(&info)
+                .map(drop)
+                .map_err(|e| (crate::worker::is_process_fault(&e), e));
+            let _ = tx.send(r);
         });
         let limit = std::time::Duration::from_secs_f32(cfg.params.hang_limit.max(0.001));
         let fail = |detail: String| {
@@ -675,13 +681,13 @@ fn config_check(
         };
         match rx.recv_timeout(limit) {
             Ok(Ok(())) => {}
-            Ok(Err(e)) if e.kind == StrategyErrorKind::Error => {
+            Ok(Err((false, e))) if e.kind == StrategyErrorKind::Error => {
                 return Ok(fail(format!(
                     "refused at V{scale}: {}; nothing else was played",
                     e.message
                 )));
             }
-            Ok(Err(e)) => {
+            Ok(Err((_, e))) => {
                 return Ok(fail(format!(
                     "creating the strategy at V{scale} failed: {e}; nothing else was played"
                 )));

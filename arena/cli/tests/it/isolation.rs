@@ -470,3 +470,21 @@ fn a_worker_dying_in_debug_is_a_crash_that_says_why() {
     assert!(m.contains("debug marks") && m.contains("SIGABRT"), "{m}");
     assert_eq!(v["winner"], "red", "{v}");
 }
+
+/// `check-plugin`'s up-front configuration check tells a worker that dies in `new` from a
+/// strategy that refuses its configuration.
+#[test]
+fn check_plugin_reports_a_crash_in_new_as_a_crash_not_a_refusal() {
+    let plugin = misbehave_plugin();
+    let r = run(&[
+        "check-plugin",
+        s(&plugin),
+        "--config",
+        "act = \"abort_new\"",
+    ]);
+    assert!(!r.status.success(), "the check fails");
+    let all = format!("{}{}", text(&r), errors(&r));
+    assert!(all.contains("creating the strategy at V"), "{all}");
+    assert!(all.contains("SIGABRT"), "{all}");
+    assert!(!all.contains("refused at V"), "{all}");
+}

@@ -17,6 +17,7 @@
 //! | `leak` | allocates 32 MiB per step (touching one byte in 256 KiB), never freed |
 //! | `spin` | busy-loops forever in `decide` |
 //! | `hang_new` | sleeps forever in `new` (no `at_step`) |
+//! | `abort_new` | `abort()`s in `new` (no `at_step`) |
 //! | `chdir` | changes the working directory to `/`, then plays like idle |
 //! | `close_fds` | closes every file descriptor from 0 to 1023 |
 //! | `print` | prints to stdout and stderr every step, then plays like idle |
@@ -62,6 +63,9 @@ impl Strategy for Misbehave {
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = info.config.as_str();
         let act = value(cfg, "act").unwrap_or("print").to_owned();
+        if act == "abort_new" {
+            std::process::abort();
+        }
         if act == "hang_new" {
             loop {
                 std::thread::sleep(Duration::from_secs(3600));
