@@ -451,6 +451,29 @@ fn set_networks(l: &mut Learners, cfg: &HrlTrainConfig, up: &Path, lo: &Path) ->
     Ok(())
 }
 
+/// The learners as episode `ep` updates them, with its imitation schedule `(β, λ, DAgger)` when
+/// a teacher is active: the actor is held (only its critic learns) in DAgger episodes and during
+/// the critic warm-up of a fine-tune.
+fn live_learners<'a>(
+    cfg: &HrlTrainConfig,
+    l: &'a mut Learners,
+    imitation: &'a mut Option<Imitation>,
+    steps: &'a mut u64,
+    ep: u64,
+    schedule: Option<(f32, f32, bool)>,
+) -> Live<'a> {
+    let (_, weight, dagger) = schedule.unwrap_or((0.0, 0.0, false));
+    Live {
+        l,
+        im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
+        weight,
+        dagger: dagger || *steps < cfg.critic_warmup_steps,
+        update_every: cfg.run.update_every,
+        steps,
+        scratch: FitStats::default(),
+    }
+}
+
 /// Cross-trains, writing checkpoints, the learning curve, both networks and their manifests.
 pub fn train(cfg: &HrlTrainConfig, opponents: &[Entrant]) -> Result<HrlReport> {
     train_with(cfg, opponents, None)
@@ -646,18 +669,15 @@ pub fn train_with(
         let t0 = Instant::now();
         let recorded: Vec<Option<Frozen>> = if cfg.envs == 0 {
             let (ep, side, opp, seed) = jobs[0].clone();
-            let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
-            let dagger = dagger || state.env_steps < cfg.critic_warmup_steps;
             let mut env = TrainEnv::new(run.scale, run.params, side, opp);
-            let mut live = Live {
-                l: &mut l,
-                im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
-                weight,
-                dagger,
-                update_every: run.update_every,
-                steps: &mut state.env_steps,
-                scratch: FitStats::default(),
-            };
+            let mut live = live_learners(
+                cfg,
+                &mut l,
+                &mut imitation,
+                &mut state.env_steps,
+                ep,
+                schedule_of(ep),
+            );
             episode(&mut env, seed, &mut live, Some(learn), spec(ep))
                 .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
             vec![None]
@@ -688,17 +708,14 @@ pub fn train_with(
             let ep = job.0;
             if let Some(f) = rec {
                 let t1 = Instant::now();
-                let (_, weight, dagger) = schedule_of(ep).unwrap_or((0.0, 0.0, false));
-                let dagger = dagger || state.env_steps < cfg.critic_warmup_steps;
-                let mut live = Live {
-                    l: &mut l,
-                    im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
-                    weight,
-                    dagger,
-                    update_every: run.update_every,
-                    steps: &mut state.env_steps,
-                    scratch: FitStats::default(),
-                };
+                let mut live = live_learners(
+                    cfg,
+                    &mut l,
+                    &mut imitation,
+                    &mut state.env_steps,
+                    ep,
+                    schedule_of(ep),
+                );
                 apply(f, &mut live);
                 state.train_wall_s += t1.elapsed().as_secs_f64();
             }
