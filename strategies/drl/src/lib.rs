@@ -8,6 +8,10 @@
 //! N ≥ 8). The configuration overrides it: `model = "path/to/actor.safetensors"` (its manifest
 //! `path/to/actor.json` must sit beside it; the observation layout is checked).
 //!
+//! **Shield** (`shield = true`, off by default; a variant of its own, never Table I's DRL): the
+//! learned commands go through [`learning::shield`], which replaces a step near an enemy that
+//! its one-step threat model scores clearly worse than an alternative.
+//!
 //! **Declared task and subgoal.** `Chase` when an enemy is in the agent's window, else `Search`;
 //! the subgoal is the point it is heading to, `p + h·δt·v` (SPEC §5).
 
@@ -16,6 +20,7 @@ use std::path::{Path, PathBuf};
 use learning::burn::tensor::Device;
 use learning::drl::DrlCodec;
 use learning::maddpg::Actor;
+use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
 
@@ -59,6 +64,7 @@ struct Config {
 pub struct Drl {
     codec: DrlCodec,
     actor: Actor,
+    shield: Option<Shield>,
     obs: Vec<f32>,
     cmds: Vec<Command>,
 }
@@ -116,17 +122,23 @@ fn load_actor(config: &Config, scale: u32) -> Result<Actor, String> {
 impl Strategy for Drl {
     const NAME: &'static str = "drl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\"";
+    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\", shield = true|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        let cfg = plugins_sdk::PluginConfig::parse(Self::NAME, info.config.as_str(), &["model"])?;
+        let cfg = plugins_sdk::PluginConfig::parse(
+            Self::NAME,
+            info.config.as_str(),
+            &["model", "shield"],
+        )?;
         let config = Config {
             model: cfg.get_opt("model")?,
         };
         let actor = load_actor(&config, info.scale)?;
+        let shield = cfg.get("shield", false)?.then(|| Shield::new(info));
         Ok(Drl {
             codec: DrlCodec::new(&info.map, &info.params, info.scale),
             actor,
+            shield,
             obs: Vec::new(),
             cmds: Vec::new(),
         })
@@ -136,6 +148,9 @@ impl Strategy for Drl {
         self.codec.observe(view, &mut self.obs);
         let actions = self.actor.act(&self.obs, view.agents.len());
         self.codec.commands(view, &actions, &mut self.cmds);
+        if let Some(shield) = self.shield.as_mut() {
+            shield.apply(view, &mut self.cmds);
+        }
         out.extend(self.cmds.iter().copied());
         Ok(())
     }

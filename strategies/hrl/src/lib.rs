@@ -13,7 +13,10 @@
 //!   generalisation preset pins 9);
 //! - `model = "path/stem"`: own weights instead, `stem.upper.safetensors` and
 //!   `stem.lower.safetensors` with their manifests (`stem.upper.json`, `stem.lower.json`) beside
-//!   them, as `arena-train hrl --out stem` writes them.
+//!   them, as `arena-train hrl --out stem` writes them;
+//! - `shield = true` (default false): the learned commands go through [`learning::shield`], which
+//!   replaces a step near an enemy that its one-step threat model scores clearly worse than an
+//!   alternative — a variant of its own, reported apart, never Table I's HRL.
 //!
 //! The shipped models (`models/hrl/`, `models/hrl-fb/`, V5, V7, V9) are embedded at build time
 //! with `include_bytes!`, so the plugin needs no files at run time.
@@ -24,6 +27,7 @@ use learning::burn::tensor::Device;
 use learning::hrl::{HrlRuntime, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM};
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
+use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
 
@@ -107,6 +111,7 @@ pub struct Hrl {
     runtime: HrlRuntime,
     upper: Mlp,
     lower: Actor,
+    shield: Option<Shield>,
     device: Device,
     obs: Vec<f32>,
     cmds: Vec<Command>,
@@ -207,13 +212,13 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp), Stri
 impl Strategy for Hrl {
     const NAME: &'static str = "hrl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\"";
+    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\", shield = true|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = plugins_sdk::PluginConfig::parse(
             Self::NAME,
             info.config.as_str(),
-            &["variant", "scale", "model"],
+            &["variant", "scale", "model", "shield"],
         )?;
         let config = Config {
             variant: cfg.get_opt("variant")?,
@@ -227,6 +232,7 @@ impl Strategy for Hrl {
             runtime: HrlRuntime::new(info).with_lower_layout(layout),
             upper,
             lower: Actor::new(lower, device.clone()),
+            shield: cfg.get("shield", false)?.then(|| Shield::new(info)),
             device,
             obs: Vec::new(),
             cmds: Vec::new(),
@@ -243,6 +249,9 @@ impl Strategy for Hrl {
         self.runtime.lower_obs(view, &mut self.obs);
         let actions = self.lower.act(&self.obs, view.agents.len());
         self.runtime.commands(view, &actions, &mut self.cmds);
+        if let Some(shield) = self.shield.as_mut() {
+            shield.apply(view, &mut self.cmds);
+        }
         out.extend(self.cmds.iter().copied());
         Ok(())
     }

@@ -35,3 +35,42 @@ fn shipped_models_play_v3_and_v20_without_faults_and_reproducibly() {
         );
     }
 }
+
+/// `shield = true` is its own variant: it plays without faults, changes the match (its
+/// replacements show), and a value that is not a boolean is refused by name.
+#[test]
+fn the_shielded_variant_plays_and_differs_and_a_bad_value_is_refused() {
+    use plugins_sdk::Strategy;
+    let spec = MatchSpec::new(11, 5);
+    let rush = Entrant {
+        source: Arc::new(InProcess::new::<strategy_rush::Rush>()),
+        config: String::new(),
+    };
+    let plain = play(&spec, &hrl(""), &rush).expect("match");
+    let shielded = play(&spec, &hrl("shield = true"), &rush).expect("match");
+    assert!(shielded.faults.is_empty(), "{:?}", shielded.faults);
+    assert_ne!(
+        (plain.steps, plain.blue.eliminations, plain.red.eliminations),
+        (
+            shielded.steps,
+            shielded.blue.eliminations,
+            shielded.red.eliminations
+        ),
+        "the shield changed nothing in a whole V5 match against rush"
+    );
+    let info = plugins_sdk::MatchInfo {
+        scale: 5,
+        side: plugins_sdk::Side::Blue,
+        seed: 1,
+        params: Default::default(),
+        map: plugins_sdk::MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: plugins_sdk::RVec::new(),
+            circles: plugins_sdk::RVec::new(),
+        },
+        config: "shield = \"yes\"".into(),
+    };
+    let e = Hrl::new(&info).err().expect("refused");
+    assert!(e.contains("shield"), "{e}");
+}

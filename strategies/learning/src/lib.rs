@@ -6,6 +6,7 @@
 //! - [`maddpg`]: MADDPG with one actor shared by a team and a centralised critic.
 //! - [`dqn`]: double DQN with a target network and action masking.
 //! - [`hrl`]: the two-layer HRL runtime (task masks, subgoals, both observations).
+//! - [`shield`]: an optional one-step safety shield over a learned team's commands.
 //! - [`action`]: mapping the actor's tanh outputs to speed and heading.
 //! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
 //!
@@ -27,6 +28,7 @@ pub mod maddpg;
 pub mod mlp;
 pub mod obs;
 pub mod replay;
+pub mod shield;
 #[cfg(feature = "burn")]
 pub mod store;
 #[cfg(feature = "burn")]
