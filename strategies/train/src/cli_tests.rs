@@ -128,6 +128,21 @@ fn every_argument_reaches_the_run() {
         ),
         ("idle", 0.5, 1000)
     );
+    assert_eq!(cfg.imitation, None);
+    let (cfg, _) = drl_cli::train_config(&drl(
+        "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60",
+    ))
+    .expect("config");
+    let im = cfg.imitation.expect("imitation");
+    assert_eq!(
+        (
+            im.teacher.as_str(),
+            im.dagger_episodes,
+            im.weight,
+            im.fade_episodes
+        ),
+        ("expert", 40, 0.5, 60)
+    );
 
     let cfg = hrl_cli::train_config(&hrl(
         "--scale 4 --vs idle --episodes 7 --instances 3 --train-seed0 11 --eval-instances 2 \

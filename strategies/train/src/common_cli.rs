@@ -106,3 +106,46 @@ fn host(dir: Option<PathBuf>) -> PluginHost {
     }
     host
 }
+
+/// The imitation warm start's arguments (`arena-train drl`, `arena-train hrl`).
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct ImitationArgs {
+    /// Imitation warm start (DAgger) from this teacher (`heuristic`, any plugin name): the
+    /// learner's networks regressed onto the teacher run for the learner's own side
+    /// (docs/hrl.md, docs/learning.md).
+    #[arg(long, value_name = "TEACHER")]
+    pub imitate: Option<String>,
+    /// DAgger episodes: β (the chance an agent executes the teacher's action) decays 1 → 0
+    /// over them, and the actor learns only by imitation during them.
+    #[arg(long, default_value_t = 300)]
+    pub dagger_episodes: u64,
+    /// Weight λ of the imitation term when RL fine-tuning starts (it fades linearly to 0).
+    #[arg(long, default_value_t = 1.0)]
+    pub imitation_weight: f32,
+    /// RL episodes over which the imitation weight fades to 0.
+    #[arg(long, default_value_t = 1000)]
+    pub imitation_fade_episodes: u64,
+    /// Imitation only (pure DAgger): after the β schedule the teacher keeps labelling and the
+    /// actor keeps learning only by imitation, with no RL fine-tuning (needs --imitate).
+    #[arg(long, requires = "imitate")]
+    pub imitation_only: bool,
+    /// HRL: in contact, keep a lower-layer label only when the teacher's declared task (and,
+    /// for chase and support, its subgoal) is the learner's own (needs --imitate).
+    #[arg(long, requires = "imitate")]
+    pub consistent_labels: bool,
+}
+
+impl ImitationArgs {
+    /// The imitation configuration these arguments ask for (`None` without `--imitate`).
+    pub fn config(&self) -> Option<arena_train::imitation::ImitationConfig> {
+        self.imitate.as_ref().map(|t| {
+            let mut im = arena_train::imitation::ImitationConfig::new(t);
+            im.dagger_episodes = self.dagger_episodes;
+            im.weight = self.imitation_weight;
+            im.fade_episodes = self.imitation_fade_episodes;
+            im.only = self.imitation_only;
+            im.consistent = self.consistent_labels;
+            im
+        })
+    }
+}

@@ -34,6 +34,10 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::common::{EVAL_SEED0, EvalCounts, schedule};
 use crate::common::{RunConfig, write_curve};
+use crate::imitation::{
+    FitStats, Imitation, ImitationConfig, command_for, create_teacher, target_of,
+    teach as teach_commands,
+};
 /// One row of the learning curve (the curve file's format, [`arena_results::curve`]).
 pub use arena_results::curve::CurvePoint;
 /// Shaping weight κ per metre of approach to the nearest known enemy.
@@ -54,6 +58,9 @@ pub struct TrainConfig {
     pub kill_weight: f32,
     /// MADDPG hyper-parameters.
     pub maddpg: MaddpgConfig,
+    /// The imitation warm start (DAgger onto a teacher's commands, [`crate::imitation`]);
+    /// `None`: RL from scratch (the paper's).
+    pub imitation: Option<ImitationConfig>,
 }
 
 impl TrainConfig {
@@ -66,6 +73,7 @@ impl TrainConfig {
             opponent_name: String::new(),
             kill_weight: KILL_WEIGHT,
             maddpg,
+            imitation: None,
         }
     }
 
@@ -170,8 +178,23 @@ fn by_id(codec: &DrlCodec, view: &TeamView, n: usize, scratch: &mut (Vec<f32>, V
     out
 }
 
-/// Plays one episode; with `learner = Some`, explores, stores transitions and updates.
+/// The teacher side of one training episode ([`crate::imitation`]).
+struct Teach<'a> {
+    /// The teacher and the aggregated data set.
+    im: &'a mut Imitation,
+    /// Probability that an agent executes the teacher's action this episode.
+    beta: f32,
+    /// Imitation weight λ of this episode.
+    weight: f32,
+    /// A DAgger episode: the actor acts greedily (it explores only through the mixing with the
+    /// teacher) and learns only by imitation; its critic learns.
+    dagger: bool,
+}
+
+/// Plays one episode; with `learn`, explores, stores transitions and updates; with `teach`, the
+/// teacher labels every state and is mixed in (DAgger).
 /// Returns (learner's summed mean-per-agent reward, result +1/0/−1, steps).
+#[allow(clippy::too_many_arguments)]
 fn episode(
     env: &mut TrainEnv,
     seed: u64,
@@ -180,10 +203,16 @@ fn episode(
     update_every: u64,
     kill_weight: f32,
     steps_so_far: &mut u64,
+    mut teach: Option<&mut Teach<'_>>,
 ) -> Result<(f64, f64, u64)> {
     let n = env.scale() as usize;
     let params = *env.params();
     let mut view = env.reset(seed).context("reset")?.clone();
+    let mut teacher = match teach.as_ref() {
+        Some(t) => Some(create_teacher(&t.im.teacher, &env.match_info())?),
+        None => None,
+    };
+    let mut teacher_cmds = plugins_sdk::RVec::new();
     let codec = DrlCodec::new(env.map(), &params, env.scale());
     let mut scratch = (Vec::new(), Vec::new());
     let mut cmds: Vec<Command> = Vec::new();
@@ -193,11 +222,33 @@ fn episode(
     loop {
         codec.observe(&view, &mut scratch.0);
         let rows = view.agents.len();
-        let acts = if learn {
-            m.explore(&scratch.0, rows)
-        } else {
+        let greedy = !learn || teach.as_ref().is_some_and(|t| t.dagger);
+        let mut acts = if greedy {
             m.act(&scratch.0, rows)
+        } else {
+            m.explore(&scratch.0, rows)
         };
+        if let (Some(t), Some(tb)) = (teach.as_deref_mut(), teacher.as_mut()) {
+            teach_commands(tb, &view, &mut teacher_cmds)?;
+            for (i, a) in view.agents.iter().enumerate() {
+                let Some(c) = command_for(&teacher_cmds, a.me.id) else {
+                    continue;
+                };
+                let target = target_of(c, a.me.heading, params.max_speed);
+                let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
+                t.im.push_lower(&scratch.0[i * OBS_DIM..(i + 1) * OBS_DIM], target);
+                fit_one(
+                    &mut t.im.stats,
+                    &acts[row.clone()],
+                    target,
+                    !a.enemies.is_empty(),
+                    params.max_speed,
+                );
+                if t.im.coin(t.beta) {
+                    acts[row].copy_from_slice(&target);
+                }
+            }
+        }
         codec.commands(&view, &acts, &mut cmds);
         let out = env.step(&cmds).context("step")?;
         steps += 1;
@@ -257,7 +308,19 @@ fn episode(
                 next_allies,
             });
             if (*steps_so_far).is_multiple_of(update_every.max(1)) {
-                m.update();
+                match teach.as_deref_mut() {
+                    Some(t) => {
+                        if t.dagger {
+                            m.update_critic();
+                        } else {
+                            m.update();
+                        }
+                        t.im.step_lower(m, t.weight);
+                    }
+                    None => {
+                        m.update();
+                    }
+                }
             }
         }
         let Some(v) = next_view else {
@@ -267,6 +330,25 @@ fn episode(
         if let Some(nx) = next {
             cur = nx;
         }
+    }
+}
+
+/// Adds one agent-step's fit of the learner's action `u` to the teacher's `target` (both in the
+/// actor's output space, relative to the agent's heading) to `f`.
+fn fit_one(f: &mut FitStats, u: &[f32], target: [f32; 2], engaged: bool, max_speed: f32) {
+    let dh = f64::from(
+        plugins_sdk::wrap_angle(std::f32::consts::PI * (u[1].clamp(-1.0, 1.0) - target[1])).abs(),
+    );
+    let ds = f64::from((u[0].clamp(-1.0, 1.0) - target[0]).abs() * 0.5 * max_speed);
+    f.steps += 1;
+    f.heading_err += dh;
+    f.speed_err += ds;
+    if dh < 30f64.to_radians() {
+        f.heading_close += 1;
+    }
+    if engaged {
+        f.engaged_steps += 1;
+        f.engaged_heading_err += dh;
     }
 }
 
@@ -295,6 +377,7 @@ fn validate(
                 1,
                 kill_weight,
                 &mut dummy,
+                None,
             )?;
             score += 0.5 * (result + 1.0);
             returns.push(ret);
@@ -366,11 +449,49 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, 0.0, &mut dummy)?;
+            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, 0.0, &mut dummy, None)?;
             c.add(result);
         }
     }
     Ok(c)
+}
+
+/// How close the deterministic actor's choices are to `teacher`'s on the states the actor visits
+/// itself against `opponent` (instances `seed0 ..`, both colours; [`FitStats`]).
+pub fn evaluate_fit(
+    m: &mut Maddpg,
+    scale: u32,
+    params: Params,
+    opponent: &Entrant,
+    teacher: &Entrant,
+    seed0: u64,
+    instances: u64,
+) -> Result<FitStats> {
+    let name = teacher.id().name.to_string();
+    let mut im = Imitation::new(ImitationConfig::new(&name), teacher.clone(), 0);
+    let mut dummy = 0u64;
+    for i in 0..instances {
+        for side in [Side::Blue, Side::Red] {
+            let mut env = TrainEnv::new(scale, params, side, opponent.clone());
+            let mut teach = Teach {
+                im: &mut im,
+                beta: 0.0,
+                weight: 0.0,
+                dagger: false,
+            };
+            episode(
+                &mut env,
+                seed0 + i,
+                m,
+                false,
+                1,
+                0.0,
+                &mut dummy,
+                Some(&mut teach),
+            )?;
+        }
+    }
+    Ok(im.stats.take())
 }
 
 /// Trains against one opponent, writing checkpoints, the learning curve, the final weights
@@ -388,10 +509,29 @@ pub fn train(cfg: &TrainConfig, opponent: Entrant) -> Result<TrainReport> {
 /// Trains against a mix of opponents (see the module docs for the schedule), writing
 /// checkpoints, the learning curve, the final weights and their manifest.
 pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainReport> {
+    train_mix_with(cfg, opponents, None)
+}
+
+/// As [`train_mix`], with the imitation warm start's teacher (required when
+/// [`TrainConfig::imitation`] is set): during the DAgger episodes each agent executes the
+/// teacher's command with probability β (1 → 0), every state is labelled and the actor learns
+/// only by imitation while its critic learns; then RL fine-tuning with the imitation term's
+/// weight fading to 0 ([`crate::imitation`]). The data set is not checkpointed: a resumed run
+/// starts it again empty.
+pub fn train_mix_with(
+    cfg: &TrainConfig,
+    opponents: &[Opponent],
+    teacher: Option<Entrant>,
+) -> Result<TrainReport> {
     let run = &cfg.run;
     if opponents.is_empty() {
         bail!("no opponent to train against");
     }
+    let mut imitation = match (&cfg.imitation, teacher) {
+        (Some(c), Some(t)) => Some(Imitation::new(c.clone(), t, run.seed)),
+        (Some(c), None) => bail!("imitation of {} asked for without a teacher", c.teacher),
+        (None, _) => None,
+    };
     run.prepare()?;
     let k = opponents.len() as u64;
     let names: Vec<String> = opponents.iter().map(|o| o.name.clone()).collect();
@@ -435,6 +575,15 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
         let seed = run.train_seed0 + instance;
         let mut env = TrainEnv::new(run.scale, run.params, side, opp.entrant.clone());
         let t0 = Instant::now();
+        let mut teach = imitation
+            .as_mut()
+            .filter(|im| im.cfg.active(ep))
+            .map(|im| Teach {
+                beta: im.cfg.beta(ep),
+                weight: im.cfg.weight_at(ep),
+                dagger: im.cfg.dagger(ep),
+                im,
+            });
         episode(
             &mut env,
             seed,
@@ -443,6 +592,7 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
             run.update_every,
             cfg.kill_weight,
             &mut state.env_steps,
+            teach.as_mut(),
         )
         .with_context(|| format!("training episode {ep} against {}", opp.name))?;
         state.train_wall_s += t0.elapsed().as_secs_f64();
@@ -470,10 +620,25 @@ pub fn train_mix(cfg: &TrainConfig, opponents: &[Opponent]) -> Result<TrainRepor
                 return_sd: sd,
                 noise: m.noise(),
             });
+            let fit = match imitation.as_mut() {
+                Some(im) => {
+                    let f = im.stats.take();
+                    format!(
+                        " fit: heading {:.0}° (engaged {:.0}°), speed {:.2} m/s",
+                        f.heading_err_deg(),
+                        f.engaged_heading_err_deg(),
+                        f.speed_err()
+                    )
+                }
+                None => String::new(),
+            };
             bar.set_message(format!(
-                "val win {:.0}% return {mean:.1}±{sd:.1}",
+                "val win {:.0}% return {mean:.1}±{sd:.1}{fit}",
                 100.0 * wr
             ));
+            if !fit.is_empty() && !run.progress {
+                eprintln!("episode {}: val win {:.1}%{fit}", state.episode, 100.0 * wr);
+            }
             write_curve(&cfg.curve_path(), &state.curve, &names, &state.per_opponent)?;
             if run.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));

@@ -3,9 +3,9 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use arena_train::drl::{TrainConfig, opponents, train_mix};
+use arena_train::drl::{TrainConfig, opponent, opponents, train_mix_with};
 
-use crate::common_cli::{CommonEvalArgs, CommonTrainArgs};
+use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
 /// Train the single-layer DRL strategy (shared MADDPG actor).
 #[derive(clap::Args, Debug)]
@@ -35,6 +35,8 @@ pub struct DrlArgs {
     /// Weight of the per-agent kill/death reward term (0: the team-shared r_env only).
     #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
     pub(crate) kill_weight: f32,
+    #[command(flatten)]
+    pub(crate) imitation: ImitationArgs,
 }
 
 /// The run `a` describes and the opponent's configuration text (read from `--vs-config`).
@@ -52,6 +54,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     }
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
+    cfg.imitation = a.imitation.config();
     let config = match &a.vs_config {
         Some(p) => std::fs::read_to_string(p)
             .with_context(|| format!("reading the opponent configuration {}", p.display()))?,
@@ -68,8 +71,16 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
 /// Runs `arena-train drl`.
 pub fn run_train(a: DrlArgs) -> Result<()> {
     let (cfg, config) = train_config(&a)?;
-    let opps = opponents(&a.common.host(), &a.vs, config)?;
-    let report = train_mix(&cfg, &opps)?;
+    let host = a.common.host();
+    let opps = opponents(&host, &a.vs, config)?;
+    let teacher = match &a.imitation.imitate {
+        Some(t) => Some(
+            opponent(&host, t, String::new())
+                .with_context(|| format!("loading the teacher {t:?}"))?,
+        ),
+        None => None,
+    };
+    let report = train_mix_with(&cfg, &opps, teacher)?;
     let sps = report.env_steps as f64 / report.train_wall_s.max(1e-9);
     println!(
         "trained {} episodes, {} team steps, {} updates in {:.1} s ({sps:.0} team steps/s incl. updates)",

@@ -262,6 +262,7 @@ fn play_greedy(
                     teacher: t,
                     beta: 0.0,
                     dagger: false,
+                    consistent: false,
                 });
                 let e = episode(&mut env, seed, &mut brain, None, teach)?;
                 Ok((e, *crate::hrl_episode::Brain::fit(&mut brain)))
@@ -664,6 +665,7 @@ pub fn train_with(
                     teacher: t,
                     beta,
                     dagger,
+                    consistent: im_cfg.as_ref().is_some_and(|c| c.consistent),
                 })
         };
         let t0 = Instant::now();

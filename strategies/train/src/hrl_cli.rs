@@ -7,10 +7,9 @@ use arena_train::curriculum::Curriculum;
 use arena_train::hrl::{
     HrlTrainConfig, evaluate_detailed, evaluate_fit, load_learners, train_with,
 };
-use arena_train::imitation::ImitationConfig;
 use learning::hrl::LowerLayout;
 
-use crate::common_cli::{CommonEvalArgs, CommonTrainArgs};
+use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
 /// Opponents from a comma-separated list of names (the DRL trainer's parser: no empty or
 /// repeated names).
@@ -67,20 +66,8 @@ pub struct HrlArgs {
     /// fine-tuned at another scale.
     #[arg(long, value_name = "STEM")]
     pub(crate) init: Option<PathBuf>,
-    /// Imitation warm start (DAgger) from this teacher (`heuristic`, any plugin name): both
-    /// layers regressed onto the teacher run for the learner's own side (docs/hrl.md).
-    #[arg(long, value_name = "TEACHER")]
-    pub(crate) imitate: Option<String>,
-    /// DAgger episodes: β (the chance an agent executes the teacher's action) decays 1 → 0
-    /// over them, and the actor learns only by imitation during them.
-    #[arg(long, default_value_t = 300)]
-    pub(crate) dagger_episodes: u64,
-    /// Weight λ of the imitation term when RL fine-tuning starts (it fades linearly to 0).
-    #[arg(long, default_value_t = 1.0)]
-    pub(crate) imitation_weight: f32,
-    /// RL episodes over which the imitation weight fades to 0.
-    #[arg(long, default_value_t = 1000)]
-    pub(crate) imitation_fade_episodes: u64,
+    #[command(flatten)]
+    pub(crate) imitation: ImitationArgs,
     /// A curriculum of opponents instead of --vs: stages separated by `/`, opponents of a stage
     /// by `,` (e.g. `idle/rush/expert-paper/heuristic-paper/expert,heuristic`).
     #[arg(long, value_name = "STAGES", conflicts_with = "vs")]
@@ -150,13 +137,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
         LowerObs::Paper => LowerLayout::Paper,
         LowerObs::Engage => LowerLayout::Engage,
     };
-    cfg.imitation = a.imitate.as_ref().map(|t| {
-        let mut im = ImitationConfig::new(t);
-        im.dagger_episodes = a.dagger_episodes;
-        im.weight = a.imitation_weight;
-        im.fade_episodes = a.imitation_fade_episodes;
-        im
-    });
+    cfg.imitation = a.imitation.config();
     cfg
 }
 
@@ -173,7 +154,7 @@ pub fn run_train(a: HrlArgs) -> Result<()> {
         None => opponents(&host, &a.vs)?,
     };
     cfg.opponent_names = names;
-    let teacher = match &a.imitate {
+    let teacher = match &a.imitation.imitate {
         Some(t) => Some(
             arena_train::drl::opponent(&host, t, String::new())
                 .with_context(|| format!("loading the teacher {t:?}"))?,

@@ -39,6 +39,9 @@ pub(crate) struct TeachSpec<'a> {
     pub beta: f32,
     /// A DAgger episode: the actor explores only through the mixing with the teacher.
     pub dagger: bool,
+    /// Keep only labels consistent with the learner's own task and subgoal in contact
+    /// ([`crate::imitation::ImitationConfig::consistent`]).
+    pub consistent: bool,
 }
 
 /// What plays an episode and what becomes of what it learns.
@@ -200,6 +203,32 @@ pub(crate) struct EpisodeStats {
     pub steps: u64,
 }
 
+/// Whether the teacher's command `c` is meant for the learner's own assignment `s`: always out
+/// of contact; in contact the same task and, for a chase or support, a declared subgoal within
+/// [`crate::imitation::CONSISTENT_GOAL`] of the learner's.
+pub(crate) fn label_consistent(
+    s: Option<learning::hrl::Assignment>,
+    c: &Command,
+    engaged: bool,
+) -> bool {
+    if !engaged {
+        return true;
+    }
+    let Some(s) = s else {
+        return false;
+    };
+    if s.task != c.task {
+        return false;
+    }
+    match s.task {
+        plugins_sdk::Task::Chase | plugins_sdk::Task::Support => {
+            toolkit::geometry::to_glam(c.subgoal).distance(s.goal)
+                <= crate::imitation::CONSISTENT_GOAL
+        }
+        _ => true,
+    }
+}
+
 /// Plays one episode with `brain`; with `learn = Some`, explores and hands the transitions of
 /// both layers to the brain; with `teach = Some` also consults the teacher every step (its
 /// commands for the learner's own view), mixes its actions in with probability β and hands the
@@ -222,6 +251,7 @@ pub(crate) fn episode<B: Brain>(
         None => None,
     };
     let beta = teach.map_or(0.0, |t| t.beta);
+    let consistent = teach.is_some_and(|t| t.consistent);
     // While the actor is being cloned its exploration is the mixing with the teacher.
     let dagger = teach.is_some_and(|t| t.dagger);
     let explore = learn.is_some() && !dagger;
@@ -309,7 +339,10 @@ pub(crate) fn episode<B: Brain>(
                 };
                 let psi = rt.reference_heading(a);
                 let target = target_of(c, psi, vmax);
-                brain.lower_label(&lo[i * dim..(i + 1) * dim], target);
+                if !consistent || label_consistent(rt.assignment(a.me.id), c, !a.enemies.is_empty())
+                {
+                    brain.lower_label(&lo[i * dim..(i + 1) * dim], target);
+                }
                 let u = [greedy[i * ACTION_DIM], greedy[i * ACTION_DIM + 1]];
                 compare(brain.fit(), u, psi, c, vmax, !a.enemies.is_empty());
                 if brain.coin(beta) {
@@ -423,5 +456,45 @@ fn compare(f: &mut FitStats, u: [f32; 2], psi: f32, c: &Command, max_speed: f32,
     if engaged {
         f.engaged_steps += 1;
         f.engaged_heading_err += f64::from(dh);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec2;
+    use learning::hrl::Assignment;
+    use plugins_sdk::{Task, Vec2f};
+
+    fn cmd(task: Task, x: f32, y: f32) -> Command {
+        Command {
+            id: 0,
+            speed: 1.0,
+            heading: 0.0,
+            task,
+            subgoal: Vec2f::new(x, y),
+        }
+    }
+
+    #[test]
+    fn a_label_is_consistent_with_the_learners_own_task_and_target() {
+        let chase = Some(Assignment {
+            task: Task::Chase,
+            target: Some(3),
+            goal: Vec2::new(5.0, 5.0),
+        });
+        // Out of contact every label is kept.
+        assert!(label_consistent(None, &cmd(Task::Escape, 0.0, 0.0), false));
+        // In contact: same task and target kept, another target or task dropped.
+        assert!(label_consistent(chase, &cmd(Task::Chase, 5.3, 5.0), true));
+        assert!(!label_consistent(chase, &cmd(Task::Chase, 6.0, 5.0), true));
+        assert!(!label_consistent(chase, &cmd(Task::Escape, 5.0, 5.0), true));
+        assert!(!label_consistent(None, &cmd(Task::Chase, 5.0, 5.0), true));
+        let escape = Some(Assignment {
+            task: Task::Escape,
+            target: None,
+            goal: Vec2::new(1.0, 1.0),
+        });
+        assert!(label_consistent(escape, &cmd(Task::Escape, 9.0, 9.0), true));
     }
 }

@@ -1,6 +1,8 @@
-//! The imitation warm start of HRL (DAgger, Ross et al. 2011): a teacher strategy — any plugin,
-//! by default `heuristic` — runs for the learner's own side on the learner's own team view every
-//! step, and both layers are regressed onto what it does:
+//! The imitation warm start of HRL and DRL (DAgger, Ross et al. 2011): a teacher strategy — any
+//! plugin, by default `heuristic` — runs for the learner's own side on the learner's own team
+//! view every step, and the learner's networks are regressed onto what it does (DRL: its actor
+//! onto the teacher's commands relative to the agent's own heading, as the DRL action is; HRL:
+//! both layers):
 //!
 //! - the lower actor onto the teacher's commands, converted to the actor's output space
 //!   ([`learning::action::from_command`] relative to the waypoint heading the runtime uses,
@@ -17,6 +19,8 @@
 //! Q-network's TD updates run, so both value the cloned policy when RL takes over); afterwards
 //! RL fine-tuning runs as without imitation, plus the imitation step with a weight λ decaying
 //! linearly from [`ImitationConfig::weight`] to 0 over [`ImitationConfig::fade_episodes`].
+//! With [`ImitationConfig::only`] there is no RL phase: after the β schedule the teacher keeps
+//! labelling the learner's own states (pure DAgger).
 
 use arena_host::game::Entrant;
 use learning::action::from_command;
@@ -44,7 +48,18 @@ pub struct ImitationConfig {
     pub buffer: usize,
     /// Mini-batch of one imitation step.
     pub batch: usize,
+    /// Imitation only (pure DAgger): after the β schedule the teacher keeps labelling every
+    /// state and the actor keeps learning only by imitation (β stays 0); no RL fine-tuning.
+    pub only: bool,
+    /// HRL only: in contact (an enemy in the agent's view) a lower-layer label is kept only when
+    /// the teacher's declared task is the learner's and, for a chase or support, its declared
+    /// subgoal lies within [`CONSISTENT_GOAL`] of the learner's, so the actor is not regressed
+    /// onto a command meant for another target than the one its observation holds.
+    pub consistent: bool,
 }
+
+/// How near the teacher's declared subgoal must lie to the learner's for a consistent label, m.
+pub const CONSISTENT_GOAL: f32 = 0.5;
 
 impl ImitationConfig {
     /// Defaults for teacher `teacher`.
@@ -57,6 +72,8 @@ impl ImitationConfig {
             margin: 0.8,
             buffer: 200_000,
             batch: 128,
+            only: false,
+            consistent: false,
         }
     }
 
@@ -71,7 +88,7 @@ impl ImitationConfig {
 
     /// Whether episode `ep` is a DAgger episode (the actor learns only by imitation).
     pub fn dagger(&self, ep: u64) -> bool {
-        ep < self.dagger_episodes
+        self.only || ep < self.dagger_episodes
     }
 
     /// λ in episode `ep`: 1 during DAgger, then [`ImitationConfig::weight`] decaying linearly to
@@ -408,6 +425,10 @@ mod tests {
         assert_eq!(c.weight_at(12), 0.25);
         assert_eq!(c.weight_at(14), 0.0);
         assert!(c.active(13) && !c.active(14));
+        c.only = true;
+        assert_eq!((c.beta(5), c.beta(10), c.beta(500)), (0.5, 0.0, 0.0));
+        assert!(c.dagger(500) && c.active(500));
+        assert_eq!(c.weight_at(500), 1.0);
     }
 
     #[test]

@@ -176,3 +176,70 @@ fn eval_counts_read_as_the_eval_commands_print_them() {
         "8 matches, 3 wins, 2 draws, 3 losses, win rate 37.5% (draws ½: 50.0%)"
     );
 }
+
+/// The imitation warm start of DRL: a few DAgger episodes with `rush` as the teacher (V2 against
+/// idle on an empty field) bring the actor's own greedy choices close to the teacher's on
+/// validation states it visits itself, far closer than its untrained start; asking for
+/// imitation without a teacher is refused.
+#[test]
+fn dagger_clones_the_teacher() {
+    use arena_train::drl::{Opponent, evaluate_fit, train_mix_with};
+    use arena_train::imitation::ImitationConfig;
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = TrainConfig::new(2, dir.path().join("v2.safetensors"));
+    cfg.run.params.max_steps = 60;
+    cfg.run.params.obstacles_min = 0;
+    cfg.run.params.obstacles_max = 0;
+    cfg.run.episodes = 8;
+    cfg.run.instances = 4;
+    cfg.run.eval_instances = 1;
+    cfg.run.eval_every = 4;
+    cfg.run.checkpoint_every = 0;
+    cfg.run.keep_best = false;
+    cfg.run.update_every = 1;
+    cfg.maddpg.warmup = 20;
+    let mut im = ImitationConfig::new("rush");
+    im.dagger_episodes = 8;
+    im.batch = 32;
+    cfg.imitation = Some(im);
+    cfg.opponent_name = "idle".into();
+    let opp = [Opponent {
+        name: "idle".into(),
+        entrant: named("idle"),
+    }];
+    let (n, params) = (cfg.run.scale, cfg.run.params);
+    let e = train_mix_with(&cfg, &opp, None).expect_err("no teacher");
+    assert!(e.to_string().contains("teacher"), "{e}");
+
+    let fit = |m: &mut learning::maddpg::Maddpg| {
+        evaluate_fit(m, n, params, &named("idle"), &named("rush"), 1_000_000, 2).expect("fit")
+    };
+    let mut before = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), cfg.run.seed);
+    let f0 = fit(&mut before);
+    train_mix_with(&cfg, &opp, Some(named("rush"))).expect("train");
+    let m = Manifest::read(&manifest_path(&cfg.run.out)).expect("manifest");
+    let net = load_weights(
+        &cfg.run.out,
+        m.input_dim,
+        &m.hidden,
+        m.output_dim,
+        &burn_device(),
+    )
+    .expect("weights");
+    let mut after = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
+    after.set_actor(net);
+    let f1 = fit(&mut after);
+    assert!(f1.steps > 0 && f0.steps > 0);
+    assert!(
+        f1.heading_err_deg() < 0.5 * f0.heading_err_deg() && f1.heading_err_deg() < 20.0,
+        "heading error {:.1}° untrained -> {:.1}° after DAgger",
+        f0.heading_err_deg(),
+        f1.heading_err_deg()
+    );
+    assert!(
+        f1.speed_err() < 0.5 * f0.speed_err(),
+        "speed error {:.3} -> {:.3} m/s",
+        f0.speed_err(),
+        f1.speed_err()
+    );
+}
