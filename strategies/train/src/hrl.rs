@@ -818,10 +818,20 @@ pub fn train_with(
         None => cfg.opponent_names.join(","),
     };
     if let Some(im) = &cfg.imitation {
-        opponent_label.push_str(&format!(
-            "; imitating {} ({} DAgger episodes, λ {} fading over {})",
-            im.teacher, im.dagger_episodes, im.weight, im.fade_episodes
-        ));
+        let schedule = if im.only {
+            format!("imitation only, β over {} episodes", im.dagger_episodes)
+        } else {
+            format!(
+                "{} DAgger episodes, λ {} fading over {}",
+                im.dagger_episodes, im.weight, im.fade_episodes
+            )
+        };
+        let filter = if im.consistent {
+            ", consistent labels"
+        } else {
+            ""
+        };
+        opponent_label.push_str(&format!("; imitating {} ({schedule}{filter})", im.teacher));
     }
     let manifest = |network: &str, input_dim, hidden: &[usize], output_dim, updates| Manifest {
         algorithm: algorithm.into(),

@@ -61,14 +61,7 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
         (1..=2).contains(&m.episodes),
         "the best validation point is episode 1 or 2"
     );
-    let net = load_weights(
-        &cfg.run.out,
-        m.input_dim,
-        &m.hidden,
-        m.output_dim,
-        &burn_device(),
-    )
-    .expect("weights");
+    let net = shipped_actor(&cfg.run.out);
     assert_eq!(net.flat_params(), ra.actor_params);
     assert!(cfg.checkpoint_dir().join("best_actor.safetensors").exists());
     let curve = std::fs::read_to_string(cfg.curve_path()).expect("curve");
@@ -81,6 +74,12 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     let rr = train(&more, rush()).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.updates > ra.updates);
     assert_eq!(rr.curve.len(), 3);
+}
+
+/// The actor a run wrote to `out`, read with its manifest's shapes.
+fn shipped_actor(out: &std::path::Path) -> learning::mlp::Mlp {
+    let m = Manifest::read(&manifest_path(out)).expect("manifest");
+    load_weights(out, m.input_dim, &m.hidden, m.output_dim, &burn_device()).expect("weights")
 }
 
 fn burn_device() -> learning::burn::tensor::Device {
@@ -184,24 +183,11 @@ fn eval_counts_read_as_the_eval_commands_print_them() {
 #[test]
 fn dagger_clones_the_teacher() {
     use arena_train::drl::{Opponent, evaluate_fit, train_mix_with};
-    use arena_train::imitation::ImitationConfig;
     let dir = tempfile::tempdir().expect("dir");
     let mut cfg = TrainConfig::new(2, dir.path().join("v2.safetensors"));
-    cfg.run.params.max_steps = 60;
-    cfg.run.params.obstacles_min = 0;
-    cfg.run.params.obstacles_max = 0;
-    cfg.run.episodes = 8;
-    cfg.run.instances = 4;
-    cfg.run.eval_instances = 1;
-    cfg.run.eval_every = 4;
-    cfg.run.checkpoint_every = 0;
-    cfg.run.keep_best = false;
-    cfg.run.update_every = 1;
+    crate::common::short_dagger(&mut cfg.run);
     cfg.maddpg.warmup = 20;
-    let mut im = ImitationConfig::new("rush");
-    im.dagger_episodes = 8;
-    im.batch = 32;
-    cfg.imitation = Some(im);
+    cfg.imitation = Some(crate::common::rush_teacher());
     cfg.opponent_name = "idle".into();
     let opp = [Opponent {
         name: "idle".into(),
@@ -217,29 +203,9 @@ fn dagger_clones_the_teacher() {
     let mut before = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), cfg.run.seed);
     let f0 = fit(&mut before);
     train_mix_with(&cfg, &opp, Some(named("rush"))).expect("train");
-    let m = Manifest::read(&manifest_path(&cfg.run.out)).expect("manifest");
-    let net = load_weights(
-        &cfg.run.out,
-        m.input_dim,
-        &m.hidden,
-        m.output_dim,
-        &burn_device(),
-    )
-    .expect("weights");
+    let net = shipped_actor(&cfg.run.out);
     let mut after = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     after.set_actor(net);
     let f1 = fit(&mut after);
-    assert!(f1.steps > 0 && f0.steps > 0);
-    assert!(
-        f1.heading_err_deg() < 0.5 * f0.heading_err_deg() && f1.heading_err_deg() < 20.0,
-        "heading error {:.1}° untrained -> {:.1}° after DAgger",
-        f0.heading_err_deg(),
-        f1.heading_err_deg()
-    );
-    assert!(
-        f1.speed_err() < 0.5 * f0.speed_err(),
-        "speed error {:.3} -> {:.3} m/s",
-        f0.speed_err(),
-        f1.speed_err()
-    );
+    crate::common::assert_cloned(&f0, &f1);
 }

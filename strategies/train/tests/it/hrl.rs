@@ -201,25 +201,12 @@ fn short_cross_training_beats_its_untrained_start() {
 #[test]
 fn dagger_clones_the_teacher() {
     use arena_train::hrl::{evaluate_fit, learners, load_learners, train_with};
-    use arena_train::imitation::ImitationConfig;
     let dir = tempfile::tempdir().expect("dir");
     let mut cfg = HrlTrainConfig::new(2, dir.path().join("dagger"));
-    cfg.run.params.max_steps = 60;
-    cfg.run.params.obstacles_min = 0;
-    cfg.run.params.obstacles_max = 0;
-    cfg.run.episodes = 8;
-    cfg.run.instances = 4;
-    cfg.run.eval_instances = 1;
-    cfg.run.eval_every = 4;
-    cfg.run.checkpoint_every = 0;
-    cfg.run.keep_best = false;
-    cfg.run.update_every = 1;
+    crate::common::short_dagger(&mut cfg.run);
     cfg.maddpg.warmup = 20;
     cfg.dqn.warmup = 10;
-    let mut im = ImitationConfig::new("rush");
-    im.dagger_episodes = 8;
-    im.batch = 32;
-    cfg.imitation = Some(im);
+    cfg.imitation = Some(crate::common::rush_teacher());
     cfg.opponent_names = vec!["idle".into()];
     let opp = [named("idle")];
     let (n, params) = (cfg.run.scale, cfg.run.params);
@@ -231,19 +218,7 @@ fn dagger_clones_the_teacher() {
     train_with(&cfg, &opp, Some(named("rush"))).expect("train");
     let mut after = load_learners(&cfg, &cfg.run.out).expect("trained networks");
     let f1 = evaluate_fit(&mut after, n, params, &opp, &named("rush"), 1_000_000, 2).expect("fit");
-    assert!(f1.steps > 0 && f0.steps > 0);
-    assert!(
-        f1.heading_err_deg() < 0.5 * f0.heading_err_deg() && f1.heading_err_deg() < 20.0,
-        "heading error {:.1}° untrained -> {:.1}° after DAgger",
-        f0.heading_err_deg(),
-        f1.heading_err_deg()
-    );
-    assert!(
-        f1.speed_err() < 0.5 * f0.speed_err(),
-        "speed error {:.3} -> {:.3} m/s",
-        f0.speed_err(),
-        f1.speed_err()
-    );
+    crate::common::assert_cloned(&f0, &f1);
     let log = std::fs::read_to_string(cfg.log_path()).expect("training log");
     assert_eq!(log.lines().count(), 1 + 2, "{log}");
 }
