@@ -715,6 +715,7 @@ plugin = "idle"
             ("robustness-paper-authors", 10 * 16 * 20 * 2),
             ("paper-baselines-rules-spec-field", 3 * 3 * 4 * 100 * 2),
             ("paper-baselines-rules-authors-field", 3 * 3 * 4 * 100 * 2),
+            ("learned", 6 * 6 * 3 * 50 * 2),
         ];
         for (name, matches) in expect {
             let t =
