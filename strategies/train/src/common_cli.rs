@@ -136,6 +136,18 @@ pub struct ImitationArgs {
 }
 
 impl ImitationArgs {
+    /// The teacher `--imitate` names, loaded from `host` (`None` without `--imitate`).
+    pub fn teacher(&self, host: &PluginHost) -> anyhow::Result<Option<arena_host::game::Entrant>> {
+        use anyhow::Context;
+        self.imitate
+            .as_ref()
+            .map(|t| {
+                arena_train::drl::opponent(host, t, String::new())
+                    .with_context(|| format!("loading the teacher {t:?}"))
+            })
+            .transpose()
+    }
+
     /// The imitation configuration these arguments ask for (`None` without `--imitate`).
     pub fn config(&self) -> Option<arena_train::imitation::ImitationConfig> {
         self.imitate.as_ref().map(|t| {

@@ -35,7 +35,7 @@ use serde::{Deserialize, Serialize};
 pub use crate::common::{EVAL_SEED0, EvalCounts, schedule};
 use crate::common::{RunConfig, write_curve};
 use crate::imitation::{
-    FitStats, Imitation, ImitationConfig, command_for, create_teacher, target_of,
+    FitStats, Imitation, ImitationConfig, command_for, compare, create_teacher, target_of,
     teach as teach_commands,
 };
 /// One row of the learning curve (the curve file's format, [`arena_results::curve`]).
@@ -237,12 +237,14 @@ fn episode(
                 let target = target_of(c, a.me.heading, params.max_speed);
                 let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
                 t.im.push_lower(&scratch.0[i * OBS_DIM..(i + 1) * OBS_DIM], target);
-                fit_one(
+                let u = [acts[row.start], acts[row.start + 1]];
+                compare(
                     &mut t.im.stats,
-                    &acts[row.clone()],
-                    target,
-                    !a.enemies.is_empty(),
+                    u,
+                    a.me.heading,
+                    c,
                     params.max_speed,
+                    !a.enemies.is_empty(),
                 );
                 if t.im.coin(t.beta) {
                     acts[row].copy_from_slice(&target);
@@ -330,25 +332,6 @@ fn episode(
         if let Some(nx) = next {
             cur = nx;
         }
-    }
-}
-
-/// Adds one agent-step's fit of the learner's action `u` to the teacher's `target` (both in the
-/// actor's output space, relative to the agent's heading) to `f`.
-fn fit_one(f: &mut FitStats, u: &[f32], target: [f32; 2], engaged: bool, max_speed: f32) {
-    let dh = f64::from(
-        plugins_sdk::wrap_angle(std::f32::consts::PI * (u[1].clamp(-1.0, 1.0) - target[1])).abs(),
-    );
-    let ds = f64::from((u[0].clamp(-1.0, 1.0) - target[0]).abs() * 0.5 * max_speed);
-    f.steps += 1;
-    f.heading_err += dh;
-    f.speed_err += ds;
-    if dh < 30f64.to_radians() {
-        f.heading_close += 1;
-    }
-    if engaged {
-        f.engaged_steps += 1;
-        f.engaged_heading_err += dh;
     }
 }
 

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use arena_train::drl::{TrainConfig, opponent, opponents, train_mix_with};
+use arena_train::drl::{TrainConfig, opponents, train_mix_with};
 
 use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
@@ -73,13 +73,7 @@ pub fn run_train(a: DrlArgs) -> Result<()> {
     let (cfg, config) = train_config(&a)?;
     let host = a.common.host();
     let opps = opponents(&host, &a.vs, config)?;
-    let teacher = match &a.imitation.imitate {
-        Some(t) => Some(
-            opponent(&host, t, String::new())
-                .with_context(|| format!("loading the teacher {t:?}"))?,
-        ),
-        None => None,
-    };
+    let teacher = a.imitation.teacher(&host)?;
     let report = train_mix_with(&cfg, &opps, teacher)?;
     let sps = report.env_steps as f64 / report.train_wall_s.max(1e-9);
     println!(

@@ -154,13 +154,7 @@ pub fn run_train(a: HrlArgs) -> Result<()> {
         None => opponents(&host, &a.vs)?,
     };
     cfg.opponent_names = names;
-    let teacher = match &a.imitation.imitate {
-        Some(t) => Some(
-            arena_train::drl::opponent(&host, t, String::new())
-                .with_context(|| format!("loading the teacher {t:?}"))?,
-        ),
-        None => None,
-    };
+    let teacher = a.imitation.teacher(&host)?;
     let r = train_with(&cfg, &opps, teacher)?;
     let sps = r.env_steps as f64 / r.train_wall_s.max(1e-9);
     println!(

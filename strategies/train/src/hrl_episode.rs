@@ -18,7 +18,7 @@ use plugins_sdk::{Command, RVec, TeamView};
 
 use crate::hrl::{Learners, sector_reward, upper_reward};
 use crate::imitation::{
-    FitStats, Imitation, command_for, create_teacher, target_of, teach as teach_commands,
+    FitStats, Imitation, command_for, compare, create_teacher, target_of, teach as teach_commands,
 };
 
 /// How an episode learns.
@@ -439,23 +439,6 @@ pub(crate) fn episode<B: Brain>(
                 return Ok(stats);
             }
         }
-    }
-}
-
-/// Counts one agent-step's comparison of the learner's greedy output `u` (reference heading
-/// `psi`, `engaged`: some enemy in its view) with the teacher's command `c`.
-fn compare(f: &mut FitStats, u: [f32; 2], psi: f32, c: &Command, max_speed: f32, engaged: bool) {
-    let (speed, heading) = learning::action::to_command(u, psi, max_speed);
-    let dh = plugins_sdk::wrap_angle(heading - c.heading).abs();
-    f.steps += 1;
-    f.heading_err += f64::from(dh);
-    f.speed_err += f64::from((speed - c.speed.clamp(0.0, max_speed)).abs());
-    if dh < 30f32.to_radians() {
-        f.heading_close += 1;
-    }
-    if engaged {
-        f.engaged_steps += 1;
-        f.engaged_heading_err += f64::from(dh);
     }
 }
 

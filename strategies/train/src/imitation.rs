@@ -188,6 +188,20 @@ impl FitStats {
     pub fn infeasible_rate(&self) -> f64 {
         self.infeasible as f64 / (self.decisions + self.infeasible).max(1) as f64
     }
+    /// Adds one agent-step: heading difference `dh` (rad, ≥ 0), speed difference `ds` (m/s),
+    /// and whether an enemy was in the agent's view.
+    pub fn add_step(&mut self, dh: f32, ds: f32, engaged: bool) {
+        self.steps += 1;
+        self.heading_err += f64::from(dh);
+        self.speed_err += f64::from(ds);
+        if dh < 30f32.to_radians() {
+            self.heading_close += 1;
+        }
+        if engaged {
+            self.engaged_steps += 1;
+            self.engaged_heading_err += f64::from(dh);
+        }
+    }
     /// Adds `o`'s sums to these.
     pub fn add(&mut self, o: &FitStats) {
         self.steps += o.steps;
@@ -338,6 +352,24 @@ pub fn create_teacher(
         .map_err(|e| anyhow::anyhow!("creating the teacher {}: {e}", teacher.id().name))
 }
 
+/// Adds to `f` how far the actor output `u` (reference heading `psi`) is from the teacher's
+/// command `c`, as the commands they stand for.
+pub fn compare(
+    f: &mut FitStats,
+    u: [f32; 2],
+    psi: f32,
+    c: &Command,
+    max_speed: f32,
+    engaged: bool,
+) {
+    let (speed, heading) = learning::action::to_command(u, psi, max_speed);
+    f.add_step(
+        plugins_sdk::wrap_angle(heading - c.heading).abs(),
+        (speed - c.speed.clamp(0.0, max_speed)).abs(),
+        engaged,
+    );
+}
+
 /// The teacher's commands for `view`.
 pub fn teach(
     teacher: &mut plugins_sdk::StrategyBox,
@@ -386,17 +418,11 @@ pub fn teacher_noise(
                     else {
                         continue;
                     };
-                    let dh = f64::from(plugins_sdk::wrap_angle(x.heading - y.heading).abs());
-                    f.steps += 1;
-                    f.heading_err += dh;
-                    f.speed_err += f64::from((x.speed - y.speed).abs());
-                    if dh < 30f64.to_radians() {
-                        f.heading_close += 1;
-                    }
-                    if !agent.enemies.is_empty() {
-                        f.engaged_steps += 1;
-                        f.engaged_heading_err += dh;
-                    }
+                    f.add_step(
+                        plugins_sdk::wrap_angle(x.heading - y.heading).abs(),
+                        (x.speed - y.speed).abs(),
+                        !agent.enemies.is_empty(),
+                    );
                 }
                 if env.step(&a).context("step")?.done {
                     break;
