@@ -143,6 +143,14 @@ fn every_argument_reaches_the_run() {
         ),
         ("expert", 40, 0.5, 60)
     );
+    let e = drl_cli::train_config(&drl("--imitate expert --consistent-labels"))
+        .err()
+        .expect("--consistent-labels is HRL's");
+    assert!(e.to_string().contains("arena-train hrl only"), "{e}");
+    assert!(
+        Cli::try_parse_from(["arena-train", "drl", "--imitation-only"]).is_err(),
+        "--imitation-only needs --imitate"
+    );
 
     let cfg = hrl_cli::train_config(&hrl(
         "--scale 4 --vs idle --episodes 7 --instances 3 --train-seed0 11 --eval-instances 2 \

@@ -54,6 +54,12 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     }
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
+    if a.imitation.consistent_labels {
+        anyhow::bail!(
+            "--consistent-labels filters the HRL lower layer's labels by its task and subgoal; \
+             DRL has neither: drop it (it applies to arena-train hrl only)"
+        );
+    }
     cfg.imitation = a.imitation.config();
     let config = match &a.vs_config {
         Some(p) => std::fs::read_to_string(p)
