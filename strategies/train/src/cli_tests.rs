@@ -144,8 +144,7 @@ fn every_argument_reaches_the_run() {
         ("expert", 40, 0.5, 60)
     );
     let e = drl_cli::train_config(&drl("--imitate expert --consistent-labels"))
-        .err()
-        .expect("--consistent-labels is HRL's");
+        .expect_err("--consistent-labels is HRL's");
     assert!(e.to_string().contains("arena-train hrl only"), "{e}");
     assert!(
         Cli::try_parse_from(["arena-train", "drl", "--imitation-only"]).is_err(),
