@@ -101,11 +101,11 @@ fn every_fault_kind_fails_the_check_with_its_kind_and_step() {
         ("duplicate_id", "WrongIds"),
     ];
     for (fault, kind) in cases {
-        let r = check_faulty(&short(
-            &format!("fault = \"{fault}\"\nat_step = 2"),
-            10,
-            &[3],
-        ));
+        let mut cfg = short(&format!("fault = \"{fault}\"\nat_step = 2"), 10, &[3]);
+        // Not a test of the hang limit: a panic's hook (a backtrace symbolised under
+        // RUST_BACKTRACE=1 on a busy machine) may take longer than the default 1 s.
+        cfg.params.hang_limit = 30.0;
+        let r = check_faulty(&cfg);
         assert!(!r.passed(), "{fault}: {r}");
         let rows = match_rows(&r);
         assert_eq!(rows.len(), 5, "{r}");

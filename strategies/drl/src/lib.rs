@@ -12,13 +12,17 @@
 //! learned commands go through [`learning::shield`], which replaces a step near an enemy that
 //! its one-step threat model scores clearly worse than an alternative.
 //!
+//! **Goal slot.** The observation's goal slot holds what the model's manifest names in
+//! `drl_goal` (`enemy`, the paper's, when absent; `waypoint`: the planner's next waypoint
+//! toward the nearest known enemy, [`learning::drl::DrlGoal`]).
+//!
 //! **Declared task and subgoal.** `Chase` when an enemy is in the agent's window, else `Search`;
 //! the subgoal is the point it is heading to, `p + h·δt·v` (SPEC §5).
 
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
-use learning::drl::DrlCodec;
+use learning::drl::{DrlCodec, DrlGoal};
 use learning::maddpg::Actor;
 use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
@@ -77,7 +81,8 @@ fn shipped_for(scale: u32) -> &'static Shipped {
         .unwrap_or(&SHIPPED[SHIPPED.len() - 1])
 }
 
-fn load_actor(config: &Config, scale: u32) -> Result<Actor, String> {
+/// The actor and the goal slot its manifest says it was trained with.
+fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
     let device = Device::flex();
     match &config.model {
         Some(path) => {
@@ -98,7 +103,10 @@ fn load_actor(config: &Config, scale: u32) -> Result<Actor, String> {
                 &device,
             )
             .map_err(|e| e.to_string())?;
-            Ok(Actor::new(net, device))
+            Ok((
+                Actor::new(net, device),
+                manifest.drl_goal.unwrap_or_default(),
+            ))
         }
         None => {
             let s = shipped_for(scale);
@@ -114,7 +122,10 @@ fn load_actor(config: &Config, scale: u32) -> Result<Actor, String> {
                 &device,
             )
             .map_err(|e| e.to_string())?;
-            Ok(Actor::new(net, device))
+            Ok((
+                Actor::new(net, device),
+                manifest.drl_goal.unwrap_or_default(),
+            ))
         }
     }
 }
@@ -133,10 +144,10 @@ impl Strategy for Drl {
         let config = Config {
             model: cfg.get_opt("model")?,
         };
-        let actor = load_actor(&config, info.scale)?;
+        let (actor, goal) = load_actor(&config, info.scale)?;
         let shield = cfg.get("shield", false)?.then(|| Shield::new(info));
         Ok(Drl {
-            codec: DrlCodec::new(&info.map, &info.params, info.scale),
+            codec: DrlCodec::with_goal(&info.map, &info.params, info.scale, goal),
             actor,
             shield,
             obs: Vec::new(),
@@ -173,7 +184,7 @@ mod tests {
     #[test]
     fn shipped_models_load() {
         for s in &SHIPPED {
-            let a = load_actor(&Config::default(), s.scale).expect("shipped model loads");
+            let (a, _) = load_actor(&Config::default(), s.scale).expect("shipped model loads");
             assert_eq!(a.net.input_dim(), learning::obs::OBS_DIM);
         }
     }

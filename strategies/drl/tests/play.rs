@@ -8,6 +8,7 @@ use std::sync::Arc;
 use arena_host::game::{Entrant, MatchResult, MatchSpec, play};
 use arena_host::plugin::InProcess;
 use arena_host::replay::{Frame, FrameAgent, read_replay};
+use learning::drl::DrlGoal;
 use learning::maddpg::Actor;
 use learning::mlp::HIDDEN;
 use learning::obs::{OBS_DIM, OBS_LAYOUT_VERSION};
@@ -60,7 +61,12 @@ fn copy_shipped(stem: &str, dir: &Path, name: &str) -> PathBuf {
 
 /// An untrained actor (seed 77) with a manifest that passes the layout check.
 fn write_random(dir: &Path) -> PathBuf {
-    let path = dir.join("random.safetensors");
+    write_random_with(dir, "random", None)
+}
+
+/// [`write_random`] as `name`, its manifest naming `goal` as the goal slot.
+fn write_random_with(dir: &Path, name: &str, goal: Option<DrlGoal>) -> PathBuf {
+    let path = dir.join(format!("{name}.safetensors"));
     let actor = Actor::seeded(OBS_DIM, &HIDDEN, 77);
     save_weights(&actor.net, &path).expect("save");
     Manifest {
@@ -82,6 +88,7 @@ fn write_random(dir: &Path) -> PathBuf {
         wall_time_s: 0.0,
         command: "test".into(),
         eval_win_rate: None,
+        drl_goal: goal,
     }
     .write(&manifest_path(&path))
     .expect("manifest");
@@ -156,6 +163,24 @@ fn configured_model_is_used() {
         );
         seen.push(first);
     }
+}
+
+#[test]
+fn manifest_goal_slot_is_what_plays() {
+    let dir = tempfile::tempdir().expect("dir");
+    let replay = |name: &str| dir.path().join(format!("{name}.jsonl"));
+    let play_goal = |name: &str, goal| {
+        let path = write_random_with(dir.path(), name, goal);
+        match_frames(&model_config(&path), &replay(name)).1
+    };
+    // Without `drl_goal` the manifest means the paper's goal slot.
+    let absent = play_goal("absent", None);
+    let enemy = play_goal("enemy", Some(DrlGoal::Enemy));
+    assert_eq!(absent, enemy, "no drl_goal = enemy");
+    // The same weights fed the planner's waypoint instead play another match (seed 4's map has
+    // obstacles between the teams).
+    let waypoint = play_goal("waypoint", Some(DrlGoal::Waypoint));
+    assert_ne!(waypoint, enemy, "the goal slot the manifest names is used");
 }
 
 #[test]

@@ -2,15 +2,21 @@
 //! observation straight to speed and heading. Used by the trainer (with exploration noise) and
 //! by the `drl` plugin (deterministic), so both encode and decode identically.
 //!
-//! - Observation: [`crate::obs`] with the goal slot set to the nearest enemy in the team's intel
+//! - Observation: [`crate::obs`] with the goal slot set from the nearest enemy in the team's intel
 //!   (SPEC §3; in the default `global` mode every living enemy), so an agent knows where to go
-//!   even when no enemy is inside its own 5 m window.
+//!   even when no enemy is inside its own 5 m window: that enemy's position itself
+//!   ([`DrlGoal::Enemy`], the paper's) or the first waypoint of the static-map planner's path to
+//!   it ([`DrlGoal::Waypoint`], ours: the cue for which way round an obstacle, the same the HRL
+//!   lower layer gets). A model's manifest records which one it was trained with.
 //! - Declared task: `Chase` when an enemy is inside the agent's window, else `Search`; declared
 //!   subgoal: the point it is heading to, `p + h·δt·v` with the commanded velocity (SPEC §5).
 //! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
 //!   agent's frame, plus the living fractions of both teams.
 
 use plugins_sdk::{AgentView, Command, EnemyInfo, MapInfo, Params, Task, TeamView, Vec2f};
+use serde::{Deserialize, Serialize};
+use toolkit::geometry::{to_glam, to_sdk};
+use toolkit::planner::Planner;
 
 use crate::action::{ACTION_DIM, to_command};
 use crate::obs::{OBS_DIM, ObsEncoder, to_local};
@@ -24,6 +30,29 @@ pub const EXTRA_DIM: usize = K_INTEL * INTEL_FEATURES + 2;
 /// Intel offsets are divided by this, m.
 pub const INTEL_SCALE: f32 = 10.0;
 
+/// What the goal slot of the DRL observation holds (recorded in a model's manifest as
+/// `drl_goal`; a manifest without it means [`DrlGoal::Enemy`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DrlGoal {
+    /// The nearest intel enemy's position, in a straight line (the paper's).
+    #[default]
+    Enemy,
+    /// The first waypoint of the static-map planner's shortest path to the nearest intel enemy
+    /// (the enemy itself when the way is clear).
+    Waypoint,
+}
+
+impl DrlGoal {
+    /// The name used on the command line and in manifests.
+    pub fn name(self) -> &'static str {
+        match self {
+            DrlGoal::Enemy => "enemy",
+            DrlGoal::Waypoint => "waypoint",
+        }
+    }
+}
+
 /// Encodes team views and decodes actor outputs for one match.
 #[derive(Clone, Debug)]
 pub struct DrlCodec {
@@ -31,6 +60,8 @@ pub struct DrlCodec {
     pub encoder: ObsEncoder,
     params: Params,
     scale: u32,
+    /// The planner of [`DrlGoal::Waypoint`] (`None`: [`DrlGoal::Enemy`]).
+    planner: Option<Planner>,
 }
 
 /// The nearest intel enemy to `p`, ties by id.
@@ -42,18 +73,38 @@ fn nearest_enemy(intel: &[EnemyInfo], p: Vec2f) -> Option<&EnemyInfo> {
 }
 
 impl DrlCodec {
-    /// A codec for a match on `map` with `params` at scale N.
+    /// A codec for a match on `map` with `params` at scale N, goal slot [`DrlGoal::Enemy`].
     pub fn new(map: &MapInfo, params: &Params, scale: u32) -> Self {
+        Self::with_goal(map, params, scale, DrlGoal::Enemy)
+    }
+
+    /// A codec whose goal slot holds `goal`.
+    pub fn with_goal(map: &MapInfo, params: &Params, scale: u32, goal: DrlGoal) -> Self {
         Self {
             encoder: ObsEncoder::new(map, params, scale),
             params: *params,
             scale,
+            planner: (goal == DrlGoal::Waypoint).then(|| Planner::new(map, params)),
         }
     }
 
-    /// The goal fed to agent `a`: the nearest enemy of the team intel, if any.
+    /// What the goal slot holds.
+    pub fn goal_kind(&self) -> DrlGoal {
+        if self.planner.is_some() {
+            DrlGoal::Waypoint
+        } else {
+            DrlGoal::Enemy
+        }
+    }
+
+    /// The goal fed to agent `a`: the nearest enemy of the team intel, or the planner's next
+    /// waypoint toward it ([`DrlGoal`]); `None` without intel.
     pub fn goal(&self, view: &TeamView, a: &AgentView) -> Option<Vec2f> {
-        nearest_enemy(&view.intel, a.me.pos).map(|e| e.pos)
+        let enemy = nearest_enemy(&view.intel, a.me.pos)?.pos;
+        Some(match &self.planner {
+            Some(p) => to_sdk(p.next_waypoint(to_glam(a.me.pos), to_glam(enemy))),
+            None => enemy,
+        })
     }
 
     /// Observations of every living agent, row by row in `view.agents` order.
@@ -212,5 +263,48 @@ mod tests {
         assert_eq!(cmds[1].speed, 0.0);
         assert_eq!(cmds[1].subgoal, Vec2f::new(4.0, 5.0));
         assert_eq!(cmds[1].id, 2);
+    }
+
+    #[test]
+    fn waypoint_goal_goes_round_an_obstacle_and_equals_the_enemy_when_clear() {
+        let mut rects = RVec::new();
+        // A wall between agent 0 at (2, 5) and the enemy at (10, 5).
+        rects.push(plugins_sdk::Rect {
+            min: Vec2f::new(5.0, 2.0),
+            max: Vec2f::new(6.0, 8.0),
+        });
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects,
+            circles: RVec::new(),
+        };
+        let p = Params::default();
+        let c = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Waypoint);
+        assert_eq!(c.goal_kind(), DrlGoal::Waypoint);
+        let v = team();
+        let g = c.goal(&v, &v.agents[0]).expect("intel gives a goal");
+        assert!(
+            (g.x - 5.0).abs() < 1.0 && !(2.0..=8.0).contains(&g.y),
+            "first waypoint at a corner of the wall, got {g:?}"
+        );
+        let straight = DrlCodec::new(&map, &p, 2);
+        assert_eq!(straight.goal_kind(), DrlGoal::Enemy);
+        assert_eq!(straight.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
+        let open = MapInfo {
+            rects: RVec::new(),
+            ..map
+        };
+        let c = DrlCodec::with_goal(&open, &p, 2, DrlGoal::Waypoint);
+        assert_eq!(c.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
+    }
+
+    #[test]
+    fn goal_names_round_trip_through_serde() {
+        for g in [DrlGoal::Enemy, DrlGoal::Waypoint] {
+            let text = serde_json::to_string(&g).expect("serialises");
+            assert_eq!(text, format!("\"{}\"", g.name()));
+            assert_eq!(serde_json::from_str::<DrlGoal>(&text).expect("parses"), g);
+        }
     }
 }

@@ -97,6 +97,10 @@ pub struct Manifest {
     pub command: String,
     /// Validation win rate (draws ½) of these weights, if evaluated.
     pub eval_win_rate: Option<f64>,
+    /// The DRL actor's goal slot ([`crate::drl::DrlGoal`]); absent (the paper's
+    /// [`crate::drl::DrlGoal::Enemy`]) in manifests written before it existed and in the HRL's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drl_goal: Option<crate::drl::DrlGoal>,
 }
 
 impl Manifest {
@@ -312,6 +316,7 @@ mod tests {
             wall_time_s: 1.5,
             command: "arena-train drl".into(),
             eval_win_rate: Some(0.5),
+            drl_goal: Some(crate::drl::DrlGoal::Waypoint),
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let p = dir.path().join("m.json");
@@ -319,6 +324,16 @@ mod tests {
         let back = Manifest::read(&p).expect("read");
         assert_eq!(back, m);
         assert!(back.check_layout().is_ok());
+        // A manifest from before `drl_goal` existed reads as the paper's goal slot.
+        let text = std::fs::read_to_string(&p).expect("text");
+        let without: String = text
+            .lines()
+            .filter(|l| !l.contains("drl_goal"))
+            .collect::<Vec<_>>()
+            .join("\n")
+            .replace("\"eval_win_rate\": 0.5,", "\"eval_win_rate\": 0.5");
+        let older = Manifest::parse(&without, &p).expect("an older manifest parses");
+        assert_eq!(older.drl_goal, None);
         let old = Manifest {
             obs_layout_version: 0,
             ..m

@@ -129,20 +129,33 @@ fn every_argument_reaches_the_run() {
         ("idle", 0.5, 1000)
     );
     assert_eq!(cfg.imitation, None);
+    assert_eq!(
+        cfg.goal,
+        learning::drl::DrlGoal::Enemy,
+        "the paper's goal slot by default"
+    );
     let (cfg, _) = drl_cli::train_config(&drl(
-        "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60",
+        "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
+         --imitation-steps 4 --goal waypoint",
     ))
     .expect("config");
+    assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
     let im = cfg.imitation.expect("imitation");
     assert_eq!(
         (
             im.teacher.as_str(),
             im.dagger_episodes,
             im.weight,
-            im.fade_episodes
+            im.fade_episodes,
+            im.lower_steps
         ),
-        ("expert", 40, 0.5, 60)
+        ("expert", 40, 0.5, 60, 4)
     );
+    for bad in ["--imitation-steps 0", "--goal nearest"] {
+        let mut args = vec!["arena-train", "drl", "--imitate", "expert"];
+        args.extend(bad.split(' '));
+        assert!(Cli::try_parse_from(args).is_err(), "{bad} refused");
+    }
     let e = drl_cli::train_config(&drl("--imitate expert --consistent-labels"))
         .expect_err("--consistent-labels is HRL's");
     assert!(e.to_string().contains("arena-train hrl only"), "{e}");

@@ -129,6 +129,10 @@ pub struct ImitationArgs {
     /// actor keeps learning only by imitation, with no RL fine-tuning (needs --imitate).
     #[arg(long, requires = "imitate")]
     pub imitation_only: bool,
+    /// Imitation mini-batches of the (lower) actor at each of its update points: more fitting
+    /// per labelled state (1: one, as the shipped models were trained).
+    #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
+    pub imitation_steps: u32,
     /// HRL: in contact, keep a lower-layer label only when the teacher's declared task (and,
     /// for chase and support, its subgoal) is the learner's own (needs --imitate).
     #[arg(long, requires = "imitate")]
@@ -156,6 +160,7 @@ impl ImitationArgs {
             im.weight = self.imitation_weight;
             im.fade_episodes = self.imitation_fade_episodes;
             im.only = self.imitation_only;
+            im.lower_steps = self.imitation_steps;
             im.consistent = self.consistent_labels;
             im
         })

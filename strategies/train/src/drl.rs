@@ -24,7 +24,7 @@ use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
 use arena_host::game::Entrant;
 use learning::{
-    drl::{DrlCodec, EXTRA_DIM},
+    drl::{DrlCodec, DrlGoal, EXTRA_DIM},
     maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
     obs::{K_ALLIES, OBS_DIM, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, manifest_path, save_weights},
@@ -61,6 +61,8 @@ pub struct TrainConfig {
     /// The imitation warm start (DAgger onto a teacher's commands, [`crate::imitation`]);
     /// `None`: RL from scratch (the paper's).
     pub imitation: Option<ImitationConfig>,
+    /// What the actor's goal slot holds ([`DrlGoal::Enemy`]: the paper's).
+    pub goal: DrlGoal,
 }
 
 impl TrainConfig {
@@ -74,6 +76,7 @@ impl TrainConfig {
             kill_weight: KILL_WEIGHT,
             maddpg,
             imitation: None,
+            goal: DrlGoal::Enemy,
         }
     }
 
@@ -115,6 +118,9 @@ struct RunState {
     /// Per evaluation, the win rate against each opponent of the mix (curve order).
     #[serde(default)]
     per_opponent: Vec<Vec<f64>>,
+    /// The actor's goal slot (a checkpoint from before it existed: the paper's).
+    #[serde(default)]
+    goal: DrlGoal,
 }
 
 /// One opponent of the training mix: its name (for the curve's columns) and the entrant.
@@ -199,6 +205,7 @@ fn episode(
     env: &mut TrainEnv,
     seed: u64,
     m: &mut Maddpg,
+    goal: DrlGoal,
     learn: bool,
     update_every: u64,
     kill_weight: f32,
@@ -213,7 +220,7 @@ fn episode(
         None => None,
     };
     let mut teacher_cmds = plugins_sdk::RVec::new();
-    let codec = DrlCodec::new(env.map(), &params, env.scale());
+    let codec = DrlCodec::with_goal(env.map(), &params, env.scale(), goal);
     let mut scratch = (Vec::new(), Vec::new());
     let mut cmds: Vec<Command> = Vec::new();
     let mut cur = by_id(&codec, &view, n, &mut scratch);
@@ -340,6 +347,7 @@ fn episode(
 /// Returns (win rate with draws ½, the returns of every match).
 fn validate(
     m: &mut Maddpg,
+    goal: DrlGoal,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -356,6 +364,7 @@ fn validate(
                 &mut env,
                 EVAL_SEED0 + i,
                 m,
+                goal,
                 false,
                 1,
                 kill_weight,
@@ -381,12 +390,13 @@ fn mean_sd(xs: &[f64]) -> (f64, f64) {
 /// Returns (win rate with draws ½, mean return, sd of return).
 pub fn evaluate(
     m: &mut Maddpg,
+    goal: DrlGoal,
     scale: u32,
     params: Params,
     opponent: &Entrant,
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
-    let (wr, returns) = validate(m, scale, params, opponent, instances, KILL_WEIGHT)?;
+    let (wr, returns) = validate(m, goal, scale, params, opponent, instances, KILL_WEIGHT)?;
     let (mean, sd) = mean_sd(&returns);
     Ok((wr, mean, sd))
 }
@@ -395,6 +405,7 @@ pub fn evaluate(
 /// the return's mean and sd are over all matches.
 pub fn evaluate_mix(
     m: &mut Maddpg,
+    goal: DrlGoal,
     scale: u32,
     params: Params,
     opponents: &[Opponent],
@@ -404,7 +415,7 @@ pub fn evaluate_mix(
     let mut per_opponent = Vec::with_capacity(opponents.len());
     let mut all = Vec::new();
     for o in opponents {
-        let (wr, returns) = validate(m, scale, params, &o.entrant, instances, kill_weight)
+        let (wr, returns) = validate(m, goal, scale, params, &o.entrant, instances, kill_weight)
             .with_context(|| format!("validating against {}", o.name))?;
         per_opponent.push(wr);
         all.extend(returns);
@@ -421,6 +432,7 @@ pub fn evaluate_mix(
 /// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,
+    goal: DrlGoal,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -432,7 +444,17 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(&mut env, seed0 + i, m, false, 1, 0.0, &mut dummy, None)?;
+            let (_, result, _) = episode(
+                &mut env,
+                seed0 + i,
+                m,
+                goal,
+                false,
+                1,
+                0.0,
+                &mut dummy,
+                None,
+            )?;
             c.add(result);
         }
     }
@@ -441,8 +463,10 @@ pub fn evaluate_detailed(
 
 /// How close the deterministic actor's choices are to `teacher`'s on the states the actor visits
 /// itself against `opponent` (instances `seed0 ..`, both colours; [`FitStats`]).
+#[allow(clippy::too_many_arguments)]
 pub fn evaluate_fit(
     m: &mut Maddpg,
+    goal: DrlGoal,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -466,6 +490,7 @@ pub fn evaluate_fit(
                 &mut env,
                 seed0 + i,
                 m,
+                goal,
                 false,
                 1,
                 0.0,
@@ -531,6 +556,7 @@ pub fn train_mix_with(
         curve: Vec::new(),
         best: None,
         per_opponent: Vec::new(),
+        goal: cfg.goal,
     };
     let ck = cfg.checkpoint_dir();
     if run.resume {
@@ -540,6 +566,16 @@ pub fn train_mix_with(
         let text =
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+        if state.goal != cfg.goal {
+            bail!(
+                "{}: the run was started with --goal {}, not {}: resume with --goal {} or \
+                 start a new run with another --out",
+                p.display(),
+                state.goal.name(),
+                cfg.goal.name(),
+                state.goal.name()
+            );
+        }
     }
     let bar = run.progress_bar(state.episode, "");
     let save_checkpoint = |m: &Maddpg, state: &RunState| -> Result<()> {
@@ -571,6 +607,7 @@ pub fn train_mix_with(
             &mut env,
             seed,
             &mut m,
+            cfg.goal,
             true,
             run.update_every,
             cfg.kill_weight,
@@ -585,6 +622,7 @@ pub fn train_mix_with(
         if run.evaluates_after(state.episode, last) {
             let ev = evaluate_mix(
                 &mut m,
+                cfg.goal,
                 run.scale,
                 run.params,
                 opponents,
@@ -673,6 +711,7 @@ pub fn train_mix_with(
         wall_time_s: state.train_wall_s,
         command: run.command.clone(),
         eval_win_rate: shipped_win_rate,
+        drl_goal: Some(cfg.goal),
     };
     let mpath = manifest_path(&run.out);
     manifest

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use arena_train::drl::{TrainConfig, opponents, train_mix_with};
+use learning::drl::DrlGoal;
 
 use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
@@ -35,8 +36,31 @@ pub struct DrlArgs {
     /// Weight of the per-agent kill/death reward term (0: the team-shared r_env only).
     #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
     pub(crate) kill_weight: f32,
+    /// What the actor's goal slot holds: `enemy` (the nearest known enemy in a straight line,
+    /// the paper's) or `waypoint` (the first waypoint of the static-map planner's path to it).
+    /// Recorded in the manifest; the `drl` plugin and `eval-drl` read it from there.
+    #[arg(long, value_enum, default_value_t = GoalSlot::Enemy)]
+    pub(crate) goal: GoalSlot,
     #[command(flatten)]
     pub(crate) imitation: ImitationArgs,
+}
+
+/// `--goal`'s values.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum GoalSlot {
+    /// The nearest known enemy (the paper's).
+    Enemy,
+    /// The planner's next waypoint toward it.
+    Waypoint,
+}
+
+impl From<GoalSlot> for DrlGoal {
+    fn from(g: GoalSlot) -> DrlGoal {
+        match g {
+            GoalSlot::Enemy => DrlGoal::Enemy,
+            GoalSlot::Waypoint => DrlGoal::Waypoint,
+        }
+    }
 }
 
 /// The run `a` describes and the opponent's configuration text (read from `--vs-config`).
@@ -54,6 +78,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     }
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
+    cfg.goal = a.goal.into();
     if a.imitation.consistent_labels {
         anyhow::bail!(
             "--consistent-labels filters the HRL lower layer's labels by its task and subgoal; \
@@ -136,6 +161,7 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         let t0 = std::time::Instant::now();
         let r = arena_train::drl::evaluate_detailed(
             &mut m,
+            man.drl_goal.unwrap_or_default(),
             c.scale,
             cfg.run.params,
             &opp.entrant,

@@ -852,6 +852,7 @@ pub fn train_with(
         wall_time_s: state.train_wall_s,
         command: run.command.clone(),
         eval_win_rate: shipped_win_rate,
+        drl_goal: None,
     };
     let actor = l.lower.actor();
     for (path, net, m) in [

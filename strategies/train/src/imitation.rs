@@ -48,6 +48,8 @@ pub struct ImitationConfig {
     pub buffer: usize,
     /// Mini-batch of one imitation step.
     pub batch: usize,
+    /// Imitation mini-batches of the lower actor at each of its update points (1: one).
+    pub lower_steps: u32,
     /// Imitation only (pure DAgger): after the β schedule the teacher keeps labelling every
     /// state and the actor keeps learning only by imitation (β stays 0); no RL fine-tuning.
     pub only: bool,
@@ -72,6 +74,7 @@ impl ImitationConfig {
             margin: 0.8,
             buffer: 200_000,
             batch: 128,
+            lower_steps: 1,
             only: false,
             consistent: false,
         }
@@ -280,21 +283,24 @@ impl Imitation {
 
     /// One imitation step of the lower actor with weight `weight` (nothing before a batch is
     /// held).
+    /// [`ImitationConfig::lower_steps`] mini-batches in a row.
     pub fn step_lower(&mut self, lower: &mut learning::maddpg::Maddpg, weight: f32) {
         let b = self.cfg.batch.max(1);
         if self.lower.len() < b {
             return;
         }
-        let idx = self.lower.sample_indices(&mut self.rng, b);
-        let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
-        let mut tgt = Vec::with_capacity(b * 2);
-        for i in idx {
-            let s = self.lower.get(i);
-            obs.extend_from_slice(&s.obs);
-            tgt.extend_from_slice(&s.target);
+        for _ in 0..self.cfg.lower_steps.max(1) {
+            let idx = self.lower.sample_indices(&mut self.rng, b);
+            let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
+            let mut tgt = Vec::with_capacity(b * 2);
+            for i in idx {
+                let s = self.lower.get(i);
+                obs.extend_from_slice(&s.obs);
+                tgt.extend_from_slice(&s.target);
+            }
+            self.stats.lower_loss += f64::from(lower.imitate(&obs, &tgt, b, weight));
+            self.stats.updates += 1;
         }
-        self.stats.lower_loss += f64::from(lower.imitate(&obs, &tgt, b, weight));
-        self.stats.updates += 1;
     }
 
     /// One imitation step of the upper Q-network with weight `weight`, on half a batch (there

@@ -74,6 +74,25 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     let rr = train(&more, rush()).expect("resume");
     assert!(rr.env_steps > ra.env_steps && rr.updates > ra.updates);
     assert_eq!(rr.curve.len(), 3);
+    assert_eq!(m.drl_goal, Some(learning::drl::DrlGoal::Enemy), "recorded");
+
+    // Resuming with the other goal slot would mix two observations in one actor: refused.
+    more.run.episodes = 4;
+    more.goal = learning::drl::DrlGoal::Waypoint;
+    let e = train(&more, rush()).expect_err("another --goal on resume");
+    assert!(format!("{e:#}").contains("--goal enemy"), "{e:#}");
+
+    // The waypoint goal slot trains, and its manifest says so.
+    let w = tempfile::tempdir().expect("dir");
+    let mut wp = short(w.path(), 5);
+    wp.goal = learning::drl::DrlGoal::Waypoint;
+    let rw = train(&wp, rush()).expect("train with the waypoint goal");
+    let mw = Manifest::read(&manifest_path(&wp.run.out)).expect("manifest");
+    assert_eq!(mw.drl_goal, Some(learning::drl::DrlGoal::Waypoint));
+    assert_ne!(
+        rw.actor_params, ra.actor_params,
+        "the same seed with another goal slot learns from other observations"
+    );
 }
 
 /// The actor a run wrote to `out`, read with its manifest's shapes.
@@ -198,7 +217,17 @@ fn dagger_clones_the_teacher() {
     assert!(e.to_string().contains("teacher"), "{e}");
 
     let fit = |m: &mut learning::maddpg::Maddpg| {
-        evaluate_fit(m, n, params, &named("idle"), &named("rush"), 1_000_000, 2).expect("fit")
+        evaluate_fit(
+            m,
+            learning::drl::DrlGoal::Enemy,
+            n,
+            params,
+            &named("idle"),
+            &named("rush"),
+            1_000_000,
+            2,
+        )
+        .expect("fit")
     };
     let mut before = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), cfg.run.seed);
     let f0 = fit(&mut before);
