@@ -41,6 +41,9 @@ pub enum DrlGoal {
     /// The first waypoint of the static-map planner's shortest path to the nearest intel enemy
     /// (the enemy itself when the way is clear).
     Waypoint,
+    /// As [`DrlGoal::Waypoint`], toward the intel enemy nearest the centroid of the team's
+    /// living agents: one focus for the whole team, as the Heuristic approaches.
+    Focus,
 }
 
 impl DrlGoal {
@@ -49,6 +52,7 @@ impl DrlGoal {
         match self {
             DrlGoal::Enemy => "enemy",
             DrlGoal::Waypoint => "waypoint",
+            DrlGoal::Focus => "focus",
         }
     }
 }
@@ -60,7 +64,8 @@ pub struct DrlCodec {
     pub encoder: ObsEncoder,
     params: Params,
     scale: u32,
-    /// The planner of [`DrlGoal::Waypoint`] (`None`: [`DrlGoal::Enemy`]).
+    goal: DrlGoal,
+    /// The planner of [`DrlGoal::Waypoint`] and [`DrlGoal::Focus`] (`None`: [`DrlGoal::Enemy`]).
     planner: Option<Planner>,
 }
 
@@ -84,23 +89,30 @@ impl DrlCodec {
             encoder: ObsEncoder::new(map, params, scale),
             params: *params,
             scale,
-            planner: (goal == DrlGoal::Waypoint).then(|| Planner::new(map, params)),
+            goal,
+            planner: (goal != DrlGoal::Enemy).then(|| Planner::new(map, params)),
         }
     }
 
     /// What the goal slot holds.
     pub fn goal_kind(&self) -> DrlGoal {
-        if self.planner.is_some() {
-            DrlGoal::Waypoint
-        } else {
-            DrlGoal::Enemy
-        }
+        self.goal
     }
 
-    /// The goal fed to agent `a`: the nearest enemy of the team intel, or the planner's next
-    /// waypoint toward it ([`DrlGoal`]); `None` without intel.
+    /// The goal fed to agent `a` ([`DrlGoal`]): the nearest enemy of the team intel, or the
+    /// planner's next waypoint toward it or toward the enemy nearest the team's centroid;
+    /// `None` without intel.
     pub fn goal(&self, view: &TeamView, a: &AgentView) -> Option<Vec2f> {
-        let enemy = nearest_enemy(&view.intel, a.me.pos)?.pos;
+        let from = match self.goal {
+            DrlGoal::Focus => {
+                let n = view.agents.len().max(1) as f32;
+                view.agents
+                    .iter()
+                    .fold(Vec2f::new(0.0, 0.0), |c, x| c + x.me.pos * (1.0 / n))
+            }
+            DrlGoal::Enemy | DrlGoal::Waypoint => a.me.pos,
+        };
+        let enemy = nearest_enemy(&view.intel, from)?.pos;
         Some(match &self.planner {
             Some(p) => to_sdk(p.next_waypoint(to_glam(a.me.pos), to_glam(enemy))),
             None => enemy,
@@ -300,8 +312,40 @@ mod tests {
     }
 
     #[test]
+    fn focus_goal_is_the_enemy_nearest_the_team_for_every_agent() {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        let p = Params::default();
+        let mut v = team();
+        // Agents at x = 2 and 16 (centroid 9); enemies at 0, 10 and 20.
+        v.agents[1].me.pos = Vec2f::new(16.0, 5.0);
+        v.intel.push(EnemyInfo {
+            id: 2,
+            pos: Vec2f::new(0.0, 5.0),
+            vel: Vec2f::ZERO,
+            heading: 0.0,
+        });
+        let own = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Waypoint);
+        assert_eq!(own.goal(&v, &v.agents[0]), Some(Vec2f::new(0.0, 5.0)));
+        let focus = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Focus);
+        assert_eq!(focus.goal_kind(), DrlGoal::Focus);
+        for a in v.agents.iter() {
+            assert_eq!(
+                focus.goal(&v, a),
+                Some(Vec2f::new(10.0, 5.0)),
+                "agent {}",
+                a.me.id
+            );
+        }
+    }
+
+    #[test]
     fn goal_names_round_trip_through_serde() {
-        for g in [DrlGoal::Enemy, DrlGoal::Waypoint] {
+        for g in [DrlGoal::Enemy, DrlGoal::Waypoint, DrlGoal::Focus] {
             let text = serde_json::to_string(&g).expect("serialises");
             assert_eq!(text, format!("\"{}\"", g.name()));
             assert_eq!(serde_json::from_str::<DrlGoal>(&text).expect("parses"), g);

@@ -250,6 +250,7 @@ fn the_documented_commands_parse() {
         "eval-drl --scale 9 --vs expert,heuristic,rush --plugin-dir target/release",
         "eval-drl --scale 5 --vs expert,heuristic,rush --plugin-dir target/release --instances 100",
         "eval-drl --model old/v9.safetensors --vs expert,heuristic,rush",
+        "eval-drl --scale 5 --model runs/wp/v5.safetensors --vs rush --fit-to heuristic --seed0 1000010 --instances 10",
         "hrl --scale 9 --vs expert,heuristic --no-feedback",
         "hrl --scale 9 --vs expert,heuristic --plugin-dir target/release --episodes 100000 \
          --max-env-steps 1800000 --eval-every 200 --noise-decay-steps 600000 \

@@ -166,3 +166,44 @@ impl ImitationArgs {
         })
     }
 }
+
+/// Prints what `--fit-to` measured against opponent `name`: the teacher's disagreement with
+/// itself (`noise`, the floor) and the model's fit to it on its own states (`fit`), with the
+/// upper layer's task agreement when `tasks` (HRL).
+pub fn print_fit(
+    teacher: &str,
+    name: &str,
+    noise: &arena_train::imitation::FitStats,
+    fit: &arena_train::imitation::FitStats,
+    tasks: bool,
+) {
+    let line = |f: &arena_train::imitation::FitStats| {
+        format!(
+            "heading error {:.1}° (within 30°: {:.1}%; {:.1}° over the {:.1}% with an enemy in view), speed error {:.3} m/s",
+            f.heading_err_deg(),
+            100.0 * f.heading_close(),
+            f.engaged_heading_err_deg(),
+            100.0 * f.engaged_share(),
+            f.speed_err()
+        )
+    };
+    println!(
+        "  {teacher} against itself with another seed vs {name} (its own states): {}",
+        line(noise)
+    );
+    let upper = if tasks {
+        format!(
+            ", task agreement {:.1}% of {} decisions, teacher's task masked in {:.1}%",
+            100.0 * fit.agreement(),
+            fit.decisions,
+            100.0 * fit.infeasible_rate()
+        )
+    } else {
+        String::new()
+    };
+    println!(
+        "  fit to {teacher} vs {name}: {} agent-steps, {}{upper}",
+        fit.steps,
+        line(fit)
+    );
+}

@@ -37,7 +37,8 @@ pub struct DrlArgs {
     #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
     pub(crate) kill_weight: f32,
     /// What the actor's goal slot holds: `enemy` (the nearest known enemy in a straight line,
-    /// the paper's) or `waypoint` (the first waypoint of the static-map planner's path to it).
+    /// the paper's), `waypoint` (the first waypoint of the static-map planner's path to it) or
+    /// `focus` (the same toward the known enemy nearest the team's centroid).
     /// Recorded in the manifest; the `drl` plugin and `eval-drl` read it from there.
     #[arg(long, value_enum, default_value_t = GoalSlot::Enemy)]
     pub(crate) goal: GoalSlot,
@@ -52,6 +53,8 @@ pub enum GoalSlot {
     Enemy,
     /// The planner's next waypoint toward it.
     Waypoint,
+    /// The planner's next waypoint toward the known enemy nearest the team's centroid.
+    Focus,
 }
 
 impl From<GoalSlot> for DrlGoal {
@@ -59,6 +62,7 @@ impl From<GoalSlot> for DrlGoal {
         match g {
             GoalSlot::Enemy => DrlGoal::Enemy,
             GoalSlot::Waypoint => DrlGoal::Waypoint,
+            GoalSlot::Focus => DrlGoal::Focus,
         }
     }
 }
@@ -135,6 +139,10 @@ pub struct EvalArgs {
     /// Actor weights (manifest beside it). Default: models/drl/v<scale>.safetensors.
     #[arg(long)]
     pub(crate) model: Option<PathBuf>,
+    /// Also measure how close the actor's own choices are to this teacher's on the states it
+    /// visits (heading and speed error), beside the teacher's disagreement with itself.
+    #[arg(long, value_name = "TEACHER")]
+    pub(crate) fit_to: Option<String>,
 }
 
 /// Runs `arena-train eval-drl`.
@@ -157,11 +165,12 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
     let cfg = TrainConfig::new(c.scale, model.clone());
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);
+    let goal = man.drl_goal.unwrap_or_default();
     for opp in opponents(&c.host(), &a.vs, String::new())? {
         let t0 = std::time::Instant::now();
         let r = arena_train::drl::evaluate_detailed(
             &mut m,
-            man.drl_goal.unwrap_or_default(),
+            goal,
             c.scale,
             cfg.run.params,
             &opp.entrant,
@@ -177,6 +186,29 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
             opp.name,
             t0.elapsed().as_secs_f64()
         );
+        if let Some(t) = &a.fit_to {
+            let teacher = arena_train::drl::opponent(&c.host(), t, String::new())
+                .with_context(|| format!("loading the teacher {t:?}"))?;
+            let f = arena_train::drl::evaluate_fit(
+                &mut m,
+                goal,
+                c.scale,
+                cfg.run.params,
+                &opp.entrant,
+                &teacher,
+                c.seed0,
+                c.instances,
+            )?;
+            let noise = arena_train::imitation::teacher_noise(
+                &teacher,
+                &opp.entrant,
+                c.scale,
+                cfg.run.params,
+                c.seed0,
+                c.instances,
+            )?;
+            crate::common_cli::print_fit(t, &opp.name, &noise, &f, false);
+        }
     }
     Ok(())
 }

@@ -241,26 +241,7 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
                 c.seed0,
                 c.instances,
             )?;
-            println!(
-                "  {t} against itself with another seed vs {name} (its own states): heading error {:.1}° (within 30°: {:.1}%; {:.1}° over the {:.1}% with an enemy in view), speed error {:.3} m/s",
-                noise.heading_err_deg(),
-                100.0 * noise.heading_close(),
-                noise.engaged_heading_err_deg(),
-                100.0 * noise.engaged_share(),
-                noise.speed_err()
-            );
-            println!(
-                "  fit to {t} vs {name}: {} agent-steps, heading error {:.1}° (within 30°: {:.1}%; {:.1}° over the {:.1}% with an enemy in view), speed error {:.3} m/s, task agreement {:.1}% of {} decisions, teacher's task masked in {:.1}%",
-                f.steps,
-                f.heading_err_deg(),
-                100.0 * f.heading_close(),
-                f.engaged_heading_err_deg(),
-                100.0 * f.engaged_share(),
-                f.speed_err(),
-                100.0 * f.agreement(),
-                f.decisions,
-                100.0 * f.infeasible_rate()
-            );
+            crate::common_cli::print_fit(t, name, &noise, &f, true);
         }
     }
     Ok(())
