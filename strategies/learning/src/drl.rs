@@ -321,16 +321,16 @@ mod tests {
         };
         let p = Params::default();
         let mut v = team();
-        // Agents at x = 2 and 16 (centroid 9); enemies at 0, 10 and 20.
+        // Agents at x = 2 and 16 (centroid 9); enemies at 1, 10 and 20.
         v.agents[1].me.pos = Vec2f::new(16.0, 5.0);
         v.intel.push(EnemyInfo {
             id: 2,
-            pos: Vec2f::new(0.0, 5.0),
+            pos: Vec2f::new(1.0, 5.0),
             vel: Vec2f::ZERO,
             heading: 0.0,
         });
         let own = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Waypoint);
-        assert_eq!(own.goal(&v, &v.agents[0]), Some(Vec2f::new(0.0, 5.0)));
+        assert_eq!(own.goal(&v, &v.agents[0]), Some(Vec2f::new(1.0, 5.0)));
         let focus = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Focus);
         assert_eq!(focus.goal_kind(), DrlGoal::Focus);
         for a in v.agents.iter() {
