@@ -136,10 +136,11 @@ fn every_argument_reaches_the_run() {
     );
     let (cfg, _) = drl_cli::train_config(&drl(
         "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
-         --imitation-steps 4 --goal waypoint",
+         --imitation-steps 4 --goal waypoint --league 3",
     ))
     .expect("config");
     assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
+    assert_eq!(cfg.league, Some(3));
     let im = cfg.imitation.expect("imitation");
     assert_eq!(
         (

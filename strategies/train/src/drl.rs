@@ -10,6 +10,11 @@
 //! the opponents, each opponent's own at the end of the row) and the mean ± sd of the learner's
 //! return across all those matches (the paper's Fig. 4 style).
 //!
+//! With a league ([`TrainConfig::league`], [`crate::league`]) each pair of episodes (one
+//! instance, both colours, instance ⌊e/2⌋ mod `instances`) plays an opponent drawn among the
+//! mix and the learner's own snapshots, by how often it still beats the learner; validation
+//! plays the mix only.
+//!
 //! Per-agent training reward at each step (ours, see docs/learning.md):
 //! `r_i = r_env + ε1·r_a,i + κ·(d_i(t) − d_i(t+1)) + w_k·(kills_i − died_i)`, with r_env the
 //! team's eliminations minus losses of the step (SPEC §5), r_a,i = −1 on a collision event, a
@@ -38,6 +43,7 @@ use crate::imitation::{
     FitStats, Imitation, ImitationConfig, command_for, compare, create_teacher, target_of,
     teach as teach_commands,
 };
+use crate::league::{LeagueState, Member};
 /// One row of the learning curve (the curve file's format, [`arena_results::curve`]).
 pub use arena_results::curve::CurvePoint;
 /// Shaping weight κ per metre of approach to the nearest known enemy.
@@ -63,6 +69,9 @@ pub struct TrainConfig {
     pub imitation: Option<ImitationConfig>,
     /// What the actor's goal slot holds ([`DrlGoal::Enemy`]: the paper's).
     pub goal: DrlGoal,
+    /// A league of this many snapshots of the learner beside the fixed opponents
+    /// ([`crate::league`]); `None`: the fixed schedule over the fixed opponents.
+    pub league: Option<usize>,
 }
 
 impl TrainConfig {
@@ -77,6 +86,7 @@ impl TrainConfig {
             maddpg,
             imitation: None,
             goal: DrlGoal::Enemy,
+            league: None,
         }
     }
 
@@ -121,6 +131,9 @@ struct RunState {
     /// The actor's goal slot (a checkpoint from before it existed: the paper's).
     #[serde(default)]
     goal: DrlGoal,
+    /// The league's snapshots and scores (empty without `--league`).
+    #[serde(default)]
+    league: LeagueState,
 }
 
 /// One opponent of the training mix: its name (for the curve's columns) and the entrant.
@@ -557,6 +570,7 @@ pub fn train_mix_with(
         best: None,
         per_opponent: Vec::new(),
         goal: cfg.goal,
+        league: LeagueState::default(),
     };
     let ck = cfg.checkpoint_dir();
     if run.resume {
@@ -589,8 +603,24 @@ pub fn train_mix_with(
     while state.episode < run.episodes {
         let ep = state.episode;
         let side = RunConfig::side(ep);
-        let (o, instance) = schedule(ep, k, run.instances);
-        let opp = &opponents[o];
+        let (opp, instance) = match cfg.league {
+            None => {
+                let (o, instance) = schedule(ep, k, run.instances);
+                (opponents[o].clone(), instance)
+            }
+            Some(_) => {
+                let pair = ep / 2;
+                let mut names = names.clone();
+                names.extend(state.league.members.iter().map(|x| x.name.clone()));
+                let i = state.league.pick(&names, run.seed, pair);
+                let opp = match opponents.get(i) {
+                    Some(o) => o.clone(),
+                    None => snapshot_opponent(&state.league.members[i - opponents.len()]),
+                };
+                (opp, pair % run.instances.max(1))
+            }
+        };
+        let opp = &opp;
         let seed = run.train_seed0 + instance;
         let mut env = TrainEnv::new(run.scale, run.params, side, opp.entrant.clone());
         let t0 = Instant::now();
@@ -603,7 +633,7 @@ pub fn train_mix_with(
                 dagger: im.cfg.dagger(ep),
                 im,
             });
-        episode(
+        let (_, result, _) = episode(
             &mut env,
             seed,
             &mut m,
@@ -615,6 +645,9 @@ pub fn train_mix_with(
             teach.as_mut(),
         )
         .with_context(|| format!("training episode {ep} against {}", opp.name))?;
+        if cfg.league.is_some() {
+            state.league.record(&opp.name, 0.5 * (result + 1.0));
+        }
         state.train_wall_s += t0.elapsed().as_secs_f64();
         state.episode += 1;
         bar.inc(1);
@@ -661,6 +694,24 @@ pub fn train_mix_with(
                 eprintln!("episode {}: val win {:.1}%{fit}", state.episode, 100.0 * wr);
             }
             write_curve(&cfg.curve_path(), &state.curve, &names, &state.per_opponent)?;
+            if let Some(size) = cfg.league {
+                let dir = ck.join("league");
+                std::fs::create_dir_all(&dir)
+                    .with_context(|| format!("creating {}", dir.display()))?;
+                let weights = dir.join(format!("ep{}.safetensors", state.episode));
+                save_weights(&m.actor().net, &weights)
+                    .with_context(|| format!("writing {}", weights.display()))?;
+                actor_manifest(cfg, &state, m.updates, &commit, state.episode, Some(wr))
+                    .write(&manifest_path(&weights))
+                    .with_context(|| format!("writing the manifest of {}", weights.display()))?;
+                state.league.add(
+                    Member {
+                        name: format!("self@{}", state.episode),
+                        weights,
+                    },
+                    size,
+                );
+            }
             if run.keep_best && state.best.is_none_or(|(b, _)| wr > b) {
                 state.best = Some((wr, state.episode));
                 std::fs::create_dir_all(&ck)
@@ -692,27 +743,14 @@ pub fn train_mix_with(
         shipped_episode = ep;
     }
     save_weights(&actor.net, &run.out).with_context(|| format!("writing {}", run.out.display()))?;
-    let manifest = Manifest {
-        algorithm: "maddpg".into(),
-        network: "actor".into(),
-        obs_layout_version: OBS_LAYOUT_VERSION,
-        input_dim: OBS_DIM,
-        hidden: cfg.maddpg.hidden.clone(),
-        output_dim: ACTION_DIM,
-        scale: run.scale,
-        opponent: cfg.opponent_name.clone(),
-        seed: run.seed,
-        train_seeds: run.train_seeds(),
-        eval_seeds: run.eval_seeds(),
-        episodes: shipped_episode,
-        env_steps: state.env_steps,
-        updates: m.updates,
-        git_commit: commit,
-        wall_time_s: state.train_wall_s,
-        command: run.command.clone(),
-        eval_win_rate: shipped_win_rate,
-        drl_goal: Some(cfg.goal),
-    };
+    let manifest = actor_manifest(
+        cfg,
+        &state,
+        m.updates,
+        &commit,
+        shipped_episode,
+        shipped_win_rate,
+    );
     let mpath = manifest_path(&run.out);
     manifest
         .write(&mpath)
@@ -724,6 +762,50 @@ pub fn train_mix_with(
         train_wall_s: state.train_wall_s,
         actor_params: actor.net.flat_params(),
     })
+}
+
+/// The manifest of an actor of the run `cfg` taken after `episodes` (validation win rate `win`).
+fn actor_manifest(
+    cfg: &TrainConfig,
+    state: &RunState,
+    updates: u64,
+    commit: &str,
+    episodes: u64,
+    win: Option<f64>,
+) -> Manifest {
+    let run = &cfg.run;
+    Manifest {
+        algorithm: "maddpg".into(),
+        network: "actor".into(),
+        obs_layout_version: OBS_LAYOUT_VERSION,
+        input_dim: OBS_DIM,
+        hidden: cfg.maddpg.hidden.clone(),
+        output_dim: ACTION_DIM,
+        scale: run.scale,
+        opponent: cfg.opponent_name.clone(),
+        seed: run.seed,
+        train_seeds: run.train_seeds(),
+        eval_seeds: run.eval_seeds(),
+        episodes,
+        env_steps: state.env_steps,
+        updates,
+        git_commit: commit.to_owned(),
+        wall_time_s: state.train_wall_s,
+        command: run.command.clone(),
+        eval_win_rate: win,
+        drl_goal: Some(cfg.goal),
+    }
+}
+
+/// A league member as an opponent: the `drl` strategy, in-process, on the snapshot's weights.
+fn snapshot_opponent(member: &Member) -> Opponent {
+    Opponent {
+        name: member.name.clone(),
+        entrant: Entrant {
+            source: Arc::new(arena_host::plugin::InProcess::new::<strategy_drl::Drl>()),
+            config: format!("model = {:?}", member.weights.display().to_string()),
+        },
+    }
 }
 
 /// The opponents of a comma-separated mix (`expert,heuristic`), each with `config` (which only

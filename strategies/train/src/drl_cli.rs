@@ -42,6 +42,11 @@ pub struct DrlArgs {
     /// Recorded in the manifest; the `drl` plugin and `eval-drl` read it from there.
     #[arg(long, value_enum, default_value_t = GoalSlot::Enemy)]
     pub(crate) goal: GoalSlot,
+    /// A league: keep this many snapshots of the learner (one per validation point) beside the
+    /// --vs opponents, and pick each episode pair's opponent by how often it still beats the
+    /// learner (docs/learning.md, "League"; 0: off, the fixed schedule).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    pub(crate) league: usize,
     #[command(flatten)]
     pub(crate) imitation: ImitationArgs,
 }
@@ -83,6 +88,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
     cfg.goal = a.goal.into();
+    cfg.league = (a.league > 0).then_some(a.league);
     if a.imitation.consistent_labels {
         anyhow::bail!(
             "--consistent-labels filters the HRL lower layer's labels by its task and subgoal; \

@@ -14,4 +14,5 @@ pub mod drl;
 pub mod hrl;
 mod hrl_episode;
 pub mod imitation;
+pub mod league;
 mod rollout;

@@ -238,3 +238,51 @@ fn dagger_clones_the_teacher() {
     let f1 = fit(&mut after);
     crate::common::assert_cloned(&f0, &f1);
 }
+
+#[test]
+fn a_league_adds_the_learners_snapshots_as_opponents_and_is_seeded() {
+    let run = |dir: &std::path::Path| {
+        let mut cfg = short(dir, 5);
+        cfg.run.episodes = 6;
+        cfg.run.eval_every = 2;
+        cfg.run.checkpoint_every = 2;
+        cfg.league = Some(2);
+        let opps = [arena_train::drl::Opponent {
+            name: "rush".into(),
+            entrant: rush(),
+        }];
+        let r = arena_train::drl::train_mix(&cfg, &opps).expect("league run");
+        (cfg, r)
+    };
+    let (a, b) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let (cfg, ra) = run(a.path());
+    let (_, rb) = run(b.path());
+    assert_eq!(
+        ra.actor_params, rb.actor_params,
+        "same seed, same league run"
+    );
+    let text = std::fs::read_to_string(cfg.checkpoint_dir().join("run.json")).expect("run.json");
+    let state: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let members: Vec<&str> = state["league"]["members"]
+        .as_array()
+        .expect("members")
+        .iter()
+        .map(|m| m["name"].as_str().expect("name"))
+        .collect();
+    assert_eq!(members, ["self@4", "self@6"], "the newest two snapshots");
+    // The snapshot met in episodes 4–5 was played (it has a score), and its weights load.
+    let scored: Vec<&str> = state["league"]["scores"]
+        .as_array()
+        .expect("scores")
+        .iter()
+        .map(|s| s[0].as_str().expect("name"))
+        .collect();
+    assert!(scored.contains(&"rush"), "{scored:?}");
+    let snap = cfg.checkpoint_dir().join("league/ep4.safetensors");
+    let m = Manifest::read(&manifest_path(&snap)).expect("snapshot manifest");
+    m.check_layout().expect("layout");
+    load_weights(&snap, m.input_dim, &m.hidden, m.output_dim, &burn_device()).expect("weights");
+}
