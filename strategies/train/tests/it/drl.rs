@@ -237,6 +237,23 @@ fn dagger_clones_the_teacher() {
     after.set_actor(net);
     let f1 = fit(&mut after);
     crate::common::assert_cloned(&f0, &f1);
+
+    // --imitation-only: the same DAgger episodes leave the critic alone (no RL phase reads it;
+    // the actor's imitation steps never do), so no MADDPG update is made, and the actor learns
+    // exactly as with the critic trained beside it.
+    let only_dir = tempfile::tempdir().expect("dir");
+    let mut only = cfg.clone();
+    only.run.out = only_dir.path().join("v2.safetensors");
+    if let Some(im) = only.imitation.as_mut() {
+        im.only = true;
+    }
+    let r = train_mix_with(&only, &opp, Some(named("rush"))).expect("imitation only");
+    assert_eq!(r.updates, 0, "no critic or actor-critic update");
+    let with_critic = shipped_actor(&cfg.run.out).flat_params();
+    assert_eq!(
+        r.actor_params, with_critic,
+        "the DAgger episodes' actor does not depend on the critic"
+    );
 }
 
 #[test]
