@@ -167,6 +167,28 @@ impl ImitationArgs {
     }
 }
 
+/// `--fit-to TEACHER` of an evaluation against `opp` (named `name`): loads the teacher, measures
+/// the model's fit with `fit` and the teacher's disagreement with itself on the same instances,
+/// and prints both ([`print_fit`]).
+pub fn fit_report(
+    c: &CommonEvalArgs,
+    params: plugins_sdk::Params,
+    teacher: &str,
+    name: &str,
+    opp: &arena_host::game::Entrant,
+    tasks: bool,
+    fit: impl FnOnce(&arena_host::game::Entrant) -> anyhow::Result<arena_train::imitation::FitStats>,
+) -> anyhow::Result<()> {
+    use anyhow::Context;
+    let t = arena_train::drl::opponent(&c.host(), teacher, String::new())
+        .with_context(|| format!("loading the teacher {teacher:?}"))?;
+    let f = fit(&t)?;
+    let noise =
+        arena_train::imitation::teacher_noise(&t, opp, c.scale, params, c.seed0, c.instances)?;
+    print_fit(teacher, name, &noise, &f, tasks);
+    Ok(())
+}
+
 /// Prints what `--fit-to` measured against opponent `name`: the teacher's disagreement with
 /// itself (`noise`, the floor) and the model's fit to it on its own states (`fit`), with the
 /// upper layer's task agreement when `tasks` (HRL).

@@ -445,6 +445,19 @@ pub fn evaluate_mix(
     })
 }
 
+/// One episode of the deterministic actor without learning (evaluation), the teacher watching
+/// when `teach` is given.
+fn play_greedy(
+    env: &mut TrainEnv,
+    seed: u64,
+    m: &mut Maddpg,
+    goal: DrlGoal,
+    teach: Option<&mut Teach<'_>>,
+) -> Result<(f64, f64, u64)> {
+    let mut steps = 0u64;
+    episode(env, seed, m, goal, false, 1, 0.0, &mut steps, teach)
+}
+
 /// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,
@@ -456,21 +469,10 @@ pub fn evaluate_detailed(
     instances: u64,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
-    let mut dummy = 0u64;
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = episode(
-                &mut env,
-                seed0 + i,
-                m,
-                goal,
-                false,
-                1,
-                0.0,
-                &mut dummy,
-                None,
-            )?;
+            let (_, result, _) = play_greedy(&mut env, seed0 + i, m, goal, None)?;
             c.add(result);
         }
     }
@@ -492,7 +494,6 @@ pub fn evaluate_fit(
 ) -> Result<FitStats> {
     let name = teacher.id().name.to_string();
     let mut im = Imitation::new(ImitationConfig::new(&name), teacher.clone(), 0);
-    let mut dummy = 0u64;
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
@@ -502,17 +503,7 @@ pub fn evaluate_fit(
                 weight: 0.0,
                 dagger: false,
             };
-            episode(
-                &mut env,
-                seed0 + i,
-                m,
-                goal,
-                false,
-                1,
-                0.0,
-                &mut dummy,
-                Some(&mut teach),
-            )?;
+            play_greedy(&mut env, seed0 + i, m, goal, Some(&mut teach))?;
         }
     }
     Ok(im.stats.take())

@@ -193,27 +193,27 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
             t0.elapsed().as_secs_f64()
         );
         if let Some(t) = &a.fit_to {
-            let teacher = arena_train::drl::opponent(&c.host(), t, String::new())
-                .with_context(|| format!("loading the teacher {t:?}"))?;
-            let f = arena_train::drl::evaluate_fit(
-                &mut m,
-                goal,
-                c.scale,
-                cfg.run.params,
+            let params = cfg.run.params;
+            crate::common_cli::fit_report(
+                c,
+                params,
+                t,
+                &opp.name,
                 &opp.entrant,
-                &teacher,
-                c.seed0,
-                c.instances,
+                false,
+                |teacher| {
+                    arena_train::drl::evaluate_fit(
+                        &mut m,
+                        goal,
+                        c.scale,
+                        params,
+                        &opp.entrant,
+                        teacher,
+                        c.seed0,
+                        c.instances,
+                    )
+                },
             )?;
-            let noise = arena_train::imitation::teacher_noise(
-                &teacher,
-                &opp.entrant,
-                c.scale,
-                cfg.run.params,
-                c.seed0,
-                c.instances,
-            )?;
-            crate::common_cli::print_fit(t, &opp.name, &noise, &f, false);
         }
     }
     Ok(())

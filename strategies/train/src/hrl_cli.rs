@@ -222,26 +222,18 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
             t0.elapsed().as_secs_f64()
         );
         if let Some(t) = &a.fit_to {
-            let teacher = arena_train::drl::opponent(&c.host(), t, String::new())
-                .with_context(|| format!("loading the teacher {t:?}"))?;
-            let f = evaluate_fit(
-                &mut l,
-                c.scale,
-                cfg.run.params,
-                std::slice::from_ref(opp),
-                &teacher,
-                c.seed0,
-                c.instances,
-            )?;
-            let noise = arena_train::imitation::teacher_noise(
-                &teacher,
-                opp,
-                c.scale,
-                cfg.run.params,
-                c.seed0,
-                c.instances,
-            )?;
-            crate::common_cli::print_fit(t, name, &noise, &f, true);
+            let params = cfg.run.params;
+            crate::common_cli::fit_report(c, params, t, name, opp, true, |teacher| {
+                evaluate_fit(
+                    &mut l,
+                    c.scale,
+                    params,
+                    std::slice::from_ref(opp),
+                    teacher,
+                    c.seed0,
+                    c.instances,
+                )
+            })?;
         }
     }
     Ok(())
