@@ -40,10 +40,13 @@ pub struct LeagueState {
 }
 
 impl LeagueState {
-    /// Adds a snapshot, dropping the oldest beyond `size`; returns the dropped one.
+    /// Adds a snapshot, dropping the oldest beyond `size` (and its scores); returns the dropped
+    /// one.
     pub fn add(&mut self, member: Member, size: usize) -> Option<Member> {
         self.members.push(member);
-        (self.members.len() > size.max(1)).then(|| self.members.remove(0))
+        let dropped = (self.members.len() > size.max(1)).then(|| self.members.remove(0))?;
+        self.scores.retain(|(n, _)| *n != dropped.name);
+        Some(dropped)
     }
 
     /// Records the learner's score (1 win, ½ draw, 0 loss) in one episode against `name`.
@@ -112,8 +115,12 @@ mod tests {
         let mut l = LeagueState::default();
         assert_eq!(l.add(member(1), 2), None);
         assert_eq!(l.add(member(2), 2), None);
+        l.record("self@1", 0.0);
+        l.record("self@2", 1.0);
         assert_eq!(l.add(member(3), 2), Some(member(1)));
         assert_eq!(l.members, vec![member(2), member(3)]);
+        let scored: Vec<&str> = l.scores.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(scored, ["self@2"], "a dropped snapshot's scores go with it");
     }
 
     #[test]
