@@ -221,6 +221,21 @@ fn dagger_clones_the_teacher() {
     crate::common::assert_cloned(&f0, &f1);
     let log = std::fs::read_to_string(cfg.log_path()).expect("training log");
     assert_eq!(log.lines().count(), 1 + 2, "{log}");
+
+    // --imitation-only leaves the lower critic alone, and both layers learn exactly as with it.
+    let only_dir = tempfile::tempdir().expect("dir");
+    let mut only = cfg.clone();
+    only.run.out = only_dir.path().join("dagger");
+    if let Some(im) = only.imitation.as_mut() {
+        im.only = true;
+    }
+    train_with(&only, &opp, Some(named("rush"))).expect("imitation only");
+    let twin = load_learners(&only, &only.run.out).expect("trained networks");
+    assert_eq!(
+        twin.lower.actor().net.flat_params(),
+        after.lower.actor().net.flat_params(),
+        "the lower actor does not depend on its critic during DAgger"
+    );
 }
 
 /// A curriculum promotes once the validation win rate against its stage reaches the threshold
