@@ -14,7 +14,8 @@
 //!
 //! **Goal slot.** The observation's goal slot holds what the model's manifest names in
 //! `drl_goal` (`enemy`, the paper's, when absent; `waypoint`: the planner's next waypoint
-//! toward the nearest known enemy, [`learning::drl::DrlGoal`]).
+//! toward the nearest known enemy; `focus`: the same toward the known enemy nearest the team's
+//! centroid; [`learning::drl::DrlGoal`]).
 //!
 //! **Declared task and subgoal.** `Chase` when an enemy is in the agent's window, else `Search`;
 //! the subgoal is the point it is heading to, `p + h·δt·v` (SPEC §5).
@@ -84,7 +85,7 @@ fn shipped_for(scale: u32) -> &'static Shipped {
 /// The actor and the goal slot its manifest says it was trained with.
 fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
     let device = Device::flex();
-    match &config.model {
+    let (manifest, net) = match &config.model {
         Some(path) => {
             let mpath = manifest_path(path);
             let manifest = Manifest::read(&mpath).map_err(|e| {
@@ -101,12 +102,8 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
                 &manifest.hidden,
                 manifest.output_dim,
                 &device,
-            )
-            .map_err(|e| e.to_string())?;
-            Ok((
-                Actor::new(net, device),
-                manifest.drl_goal.unwrap_or_default(),
-            ))
+            );
+            (manifest, net)
         }
         None => {
             let s = shipped_for(scale);
@@ -120,14 +117,15 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
                 &manifest.hidden,
                 manifest.output_dim,
                 &device,
-            )
-            .map_err(|e| e.to_string())?;
-            Ok((
-                Actor::new(net, device),
-                manifest.drl_goal.unwrap_or_default(),
-            ))
+            );
+            (manifest, net)
         }
-    }
+    };
+    let net = net.map_err(|e| e.to_string())?;
+    Ok((
+        Actor::new(net, device),
+        manifest.drl_goal.unwrap_or_default(),
+    ))
 }
 
 impl Strategy for Drl {

@@ -5,9 +5,10 @@
 //! - Observation: [`crate::obs`] with the goal slot set from the nearest enemy in the team's intel
 //!   (SPEC §3; in the default `global` mode every living enemy), so an agent knows where to go
 //!   even when no enemy is inside its own 5 m window: that enemy's position itself
-//!   ([`DrlGoal::Enemy`], the paper's) or the first waypoint of the static-map planner's path to
+//!   ([`DrlGoal::Enemy`], the paper's), the first waypoint of the static-map planner's path to
 //!   it ([`DrlGoal::Waypoint`], ours: the cue for which way round an obstacle, the same the HRL
-//!   lower layer gets). A model's manifest records which one it was trained with.
+//!   lower layer gets), or that waypoint toward the enemy nearest the team's centroid
+//!   ([`DrlGoal::Focus`]). A model's manifest records which one it was trained with.
 //! - Declared task: `Chase` when an enemy is inside the agent's window, else `Search`; declared
 //!   subgoal: the point it is heading to, `p + h·δt·v` with the commanded velocity (SPEC §5).
 //! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
@@ -47,6 +48,9 @@ pub enum DrlGoal {
 }
 
 impl DrlGoal {
+    /// Every choice, the default first.
+    pub const ALL: [DrlGoal; 3] = [DrlGoal::Enemy, DrlGoal::Waypoint, DrlGoal::Focus];
+
     /// The name used on the command line and in manifests.
     pub fn name(self) -> &'static str {
         match self {
@@ -54,6 +58,24 @@ impl DrlGoal {
             DrlGoal::Waypoint => "waypoint",
             DrlGoal::Focus => "focus",
         }
+    }
+}
+
+impl std::str::FromStr for DrlGoal {
+    type Err = String;
+
+    /// The choice named `s` ([`DrlGoal::name`]).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        DrlGoal::ALL
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = DrlGoal::ALL.iter().map(|g| g.name()).collect();
+                format!(
+                    "unknown goal slot {s:?}: expected one of {}",
+                    names.join(", ")
+                )
+            })
     }
 }
 
@@ -345,10 +367,13 @@ mod tests {
 
     #[test]
     fn goal_names_round_trip_through_serde() {
-        for g in [DrlGoal::Enemy, DrlGoal::Waypoint, DrlGoal::Focus] {
+        for g in DrlGoal::ALL {
             let text = serde_json::to_string(&g).expect("serialises");
             assert_eq!(text, format!("\"{}\"", g.name()));
             assert_eq!(serde_json::from_str::<DrlGoal>(&text).expect("parses"), g);
+            assert_eq!(g.name().parse::<DrlGoal>(), Ok(g));
         }
+        let e = "nearest".parse::<DrlGoal>().expect_err("unknown");
+        assert!(e.contains("enemy, waypoint, focus"), "{e}");
     }
 }

@@ -332,13 +332,10 @@ fn episode(
             if (*steps_so_far).is_multiple_of(update_every.max(1)) {
                 match teach.as_deref_mut() {
                     Some(t) => {
-                        if !t.dagger {
+                        if t.dagger {
+                            t.im.dagger_critic_step(m);
+                        } else {
                             m.update();
-                        } else if !t.im.cfg.only {
-                            // The critic learns the cloned policy's values for the RL phase;
-                            // with --imitation-only there is none, and the actor's updates
-                            // never read the critic, so it is left alone.
-                            m.update_critic();
                         }
                         t.im.step_lower(m, t.weight);
                     }

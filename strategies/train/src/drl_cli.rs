@@ -40,8 +40,8 @@ pub struct DrlArgs {
     /// the paper's), `waypoint` (the first waypoint of the static-map planner's path to it) or
     /// `focus` (the same toward the known enemy nearest the team's centroid).
     /// Recorded in the manifest; the `drl` plugin and `eval-drl` read it from there.
-    #[arg(long, value_enum, default_value_t = GoalSlot::Enemy)]
-    pub(crate) goal: GoalSlot,
+    #[arg(long, default_value = "enemy", value_parser = goal_parser())]
+    pub(crate) goal: DrlGoal,
     /// A league: keep this many snapshots of the learner (one per validation point) beside the
     /// --vs opponents, and pick each episode pair's opponent by how often it still beats the
     /// learner (docs/learning.md, "League"; 0: off, the fixed schedule).
@@ -51,25 +51,11 @@ pub struct DrlArgs {
     pub(crate) imitation: ImitationArgs,
 }
 
-/// `--goal`'s values.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GoalSlot {
-    /// The nearest known enemy (the paper's).
-    Enemy,
-    /// The planner's next waypoint toward it.
-    Waypoint,
-    /// The planner's next waypoint toward the known enemy nearest the team's centroid.
-    Focus,
-}
-
-impl From<GoalSlot> for DrlGoal {
-    fn from(g: GoalSlot) -> DrlGoal {
-        match g {
-            GoalSlot::Enemy => DrlGoal::Enemy,
-            GoalSlot::Waypoint => DrlGoal::Waypoint,
-            GoalSlot::Focus => DrlGoal::Focus,
-        }
-    }
+/// `--goal`'s parser: the names of [`DrlGoal::ALL`] (listed by `--help` and in errors).
+fn goal_parser() -> impl clap::builder::TypedValueParser<Value = DrlGoal> {
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(DrlGoal::ALL.map(DrlGoal::name))
+        .try_map(|s| s.parse::<DrlGoal>())
 }
 
 /// The run `a` describes and the opponent's configuration text (read from `--vs-config`).
@@ -87,7 +73,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     }
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
-    cfg.goal = a.goal.into();
+    cfg.goal = a.goal;
     cfg.league = (a.league > 0).then_some(a.league);
     if a.imitation.consistent_labels {
         anyhow::bail!(

@@ -126,12 +126,14 @@ impl Brain for Live<'_> {
         self.l.lower.remember(t);
         *self.steps += 1;
         if (*self.steps).is_multiple_of(self.update_every.max(1)) {
-            if !self.dagger {
-                self.l.lower.update();
-            } else if !self.im.as_ref().is_some_and(|im| im.cfg.only) {
-                // As in the DRL trainer: no RL phase follows --imitation-only, and the lower
-                // actor's imitation steps never read its critic.
-                self.l.lower.update_critic();
+            match (self.dagger, self.im.as_ref()) {
+                (true, Some(im)) => im.dagger_critic_step(&mut self.l.lower),
+                (true, None) => {
+                    self.l.lower.update_critic();
+                }
+                (false, _) => {
+                    self.l.lower.update();
+                }
             }
             if let Some(im) = self.im.as_mut() {
                 im.step_lower(&mut self.l.lower, self.weight);

@@ -281,18 +281,19 @@ impl Imitation {
         });
     }
 
-    /// One imitation step of the lower actor with weight `weight` (nothing before a batch is
-    /// held).
-    /// [`ImitationConfig::lower_steps`] mini-batches in a row.
+    /// [`ImitationConfig::lower_steps`] imitation steps of the lower actor with weight `weight`,
+    /// one mini-batch each (nothing before a batch is held).
     pub fn step_lower(&mut self, lower: &mut learning::maddpg::Maddpg, weight: f32) {
         let b = self.cfg.batch.max(1);
         if self.lower.len() < b {
             return;
         }
+        let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
+        let mut tgt = Vec::with_capacity(b * 2);
         for _ in 0..self.cfg.lower_steps.max(1) {
             let idx = self.lower.sample_indices(&mut self.rng, b);
-            let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
-            let mut tgt = Vec::with_capacity(b * 2);
+            obs.clear();
+            tgt.clear();
             for i in idx {
                 let s = self.lower.get(i);
                 obs.extend_from_slice(&s.obs);
@@ -323,6 +324,15 @@ impl Imitation {
         self.stats.upper_loss +=
             f64::from(upper.imitate(&obs, &masks, &labels, weight, self.cfg.margin));
         self.stats.upper_updates += 1;
+    }
+
+    /// The lower critic's update at an update point of a DAgger episode: it learns the cloned
+    /// policy's values for the RL phase that follows; with [`ImitationConfig::only`] there is no
+    /// such phase, and the actor's imitation steps never read the critic, so it is left alone.
+    pub fn dagger_critic_step(&self, lower: &mut learning::maddpg::Maddpg) {
+        if !self.cfg.only {
+            lower.update_critic();
+        }
     }
 
     /// Whether an agent executes the teacher's action, with probability `beta`.
