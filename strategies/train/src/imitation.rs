@@ -474,6 +474,29 @@ mod tests {
     }
 
     #[test]
+    fn lower_steps_take_that_many_mini_batches() {
+        use learning::maddpg::{Maddpg, MaddpgConfig};
+        let teacher = Entrant {
+            source: std::sync::Arc::new(arena_host::plugin::InProcess::new::<strategy_rush::Rush>()),
+            config: String::new(),
+        };
+        let mut cfg = ImitationConfig::new("rush");
+        cfg.batch = 4;
+        cfg.lower_steps = 3;
+        let mut im = Imitation::new(cfg, teacher, 1);
+        let mut m = Maddpg::new(MaddpgConfig::new(6, 0, 0), 1);
+        im.step_lower(&mut m, 1.0);
+        assert_eq!(im.stats.updates, 0, "nothing before a batch is held");
+        for k in 0..8 {
+            im.push_lower(&[k as f32 * 0.1; 6], [0.5, -0.5]);
+        }
+        let before = m.actor().net.flat_params();
+        im.step_lower(&mut m, 1.0);
+        assert_eq!(im.stats.updates, 3);
+        assert_ne!(m.actor().net.flat_params(), before, "the actor learned");
+    }
+
+    #[test]
     fn a_target_stands_for_the_teacher_command() {
         let c = Command {
             id: 0,
