@@ -15,7 +15,9 @@
 //! **Goal slot.** The observation's goal slot holds what the model's manifest names in
 //! `drl_goal` (`enemy`, the paper's, when absent; `waypoint`: the planner's next waypoint
 //! toward the nearest known enemy; `focus`: the same toward the known enemy nearest the team's
-//! centroid; [`learning::drl::DrlGoal`]).
+//! centroid; [`learning::drl::DrlGoal`]). Likewise the feature set, `drl_features`
+//! (`base`, the paper's, when absent; `team`: the base observation followed by the team block
+//! of [`learning::drl::DrlFeatures::Team`]).
 //!
 //! **Declared task and subgoal.** `Chase` when an enemy is in the agent's window, else `Search`;
 //! the subgoal is the point it is heading to, `p + h·δt·v` (SPEC §5).
@@ -23,7 +25,7 @@
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
-use learning::drl::{DrlCodec, DrlGoal};
+use learning::drl::{DrlCodec, DrlInput};
 use learning::maddpg::Actor;
 use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
@@ -82,8 +84,8 @@ fn shipped_for(scale: u32) -> &'static Shipped {
         .unwrap_or(&SHIPPED[SHIPPED.len() - 1])
 }
 
-/// The actor and the goal slot its manifest says it was trained with.
-fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
+/// The actor and the input (goal slot, feature set) its manifest says it was trained with.
+fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> {
     let device = Device::flex();
     let (manifest, net) = match &config.model {
         Some(path) => {
@@ -95,7 +97,9 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
                     mpath.display()
                 )
             })?;
-            manifest.check_layout().map_err(|e| e.to_string())?;
+            manifest
+                .check_layout_dim(manifest.drl_input().obs_dim())
+                .map_err(|e| format!("model = {path:?}: {e}"))?;
             let net = load_weights(
                 Path::new(path),
                 manifest.input_dim,
@@ -109,7 +113,9 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
             let s = shipped_for(scale);
             let manifest =
                 Manifest::parse(s.manifest, Path::new(s.name)).map_err(|e| e.to_string())?;
-            manifest.check_layout().map_err(|e| e.to_string())?;
+            manifest
+                .check_layout_dim(manifest.drl_input().obs_dim())
+                .map_err(|e| e.to_string())?;
             let net = load_weights_bytes(
                 s.weights,
                 s.name,
@@ -122,10 +128,7 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlGoal), String> {
         }
     };
     let net = net.map_err(|e| e.to_string())?;
-    Ok((
-        Actor::new(net, device),
-        manifest.drl_goal.unwrap_or_default(),
-    ))
+    Ok((Actor::new(net, device), manifest.drl_input()))
 }
 
 impl Strategy for Drl {
@@ -142,10 +145,10 @@ impl Strategy for Drl {
         let config = Config {
             model: cfg.get_opt("model")?,
         };
-        let (actor, goal) = load_actor(&config, info.scale)?;
+        let (actor, input) = load_actor(&config, info.scale)?;
         let shield = cfg.get("shield", false)?.then(|| Shield::new(info));
         Ok(Drl {
-            codec: DrlCodec::with_goal(&info.map, &info.params, info.scale, goal),
+            codec: DrlCodec::with_input(&info.map, &info.params, info.scale, input),
             actor,
             shield,
             obs: Vec::new(),
@@ -182,8 +185,8 @@ mod tests {
     #[test]
     fn shipped_models_load() {
         for s in &SHIPPED {
-            let (a, _) = load_actor(&Config::default(), s.scale).expect("shipped model loads");
-            assert_eq!(a.net.input_dim(), learning::obs::OBS_DIM);
+            let (a, input) = load_actor(&Config::default(), s.scale).expect("shipped model loads");
+            assert_eq!(a.net.input_dim(), input.obs_dim());
         }
     }
 }

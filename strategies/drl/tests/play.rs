@@ -8,7 +8,7 @@ use std::sync::Arc;
 use arena_host::game::{Entrant, MatchResult, MatchSpec, play};
 use arena_host::plugin::InProcess;
 use arena_host::replay::{Frame, FrameAgent, read_replay};
-use learning::drl::DrlGoal;
+use learning::drl::{DrlFeatures, DrlGoal, DrlInput};
 use learning::maddpg::Actor;
 use learning::mlp::HIDDEN;
 use learning::obs::{OBS_DIM, OBS_LAYOUT_VERSION};
@@ -66,14 +66,26 @@ fn write_random(dir: &Path) -> PathBuf {
 
 /// [`write_random`] as `name`, its manifest naming `goal` as the goal slot.
 fn write_random_with(dir: &Path, name: &str, goal: Option<DrlGoal>) -> PathBuf {
+    write_random_input(dir, name, goal, None, OBS_DIM)
+}
+
+/// An untrained actor `width` floats wide as `name`, its manifest naming `goal` and
+/// `features`.
+fn write_random_input(
+    dir: &Path,
+    name: &str,
+    goal: Option<DrlGoal>,
+    features: Option<DrlFeatures>,
+    width: usize,
+) -> PathBuf {
     let path = dir.join(format!("{name}.safetensors"));
-    let actor = Actor::seeded(OBS_DIM, &HIDDEN, 77);
+    let actor = Actor::seeded(width, &HIDDEN, 77);
     save_weights(&actor.net, &path).expect("save");
     Manifest {
         algorithm: "maddpg".into(),
         network: "actor".into(),
         obs_layout_version: OBS_LAYOUT_VERSION,
-        input_dim: OBS_DIM,
+        input_dim: width,
         hidden: HIDDEN.to_vec(),
         output_dim: 2,
         scale: 5,
@@ -89,6 +101,7 @@ fn write_random_with(dir: &Path, name: &str, goal: Option<DrlGoal>) -> PathBuf {
         command: "test".into(),
         eval_win_rate: None,
         drl_goal: goal,
+        drl_features: features,
     }
     .write(&manifest_path(&path))
     .expect("manifest");
@@ -181,6 +194,37 @@ fn manifest_goal_slot_is_what_plays() {
     // obstacles between the teams).
     let waypoint = play_goal("waypoint", Some(DrlGoal::Waypoint));
     assert_ne!(waypoint, enemy, "the goal slot the manifest names is used");
+}
+
+#[test]
+fn manifest_feature_set_is_what_plays() {
+    let dir = tempfile::tempdir().expect("dir");
+    let replay = |name: &str| dir.path().join(format!("{name}.jsonl"));
+    let team = DrlInput {
+        goal: DrlGoal::Enemy,
+        features: DrlFeatures::Team,
+    };
+    let wide = write_random_input(
+        dir.path(),
+        "team",
+        None,
+        Some(DrlFeatures::Team),
+        team.obs_dim(),
+    );
+    let (_, frames) = match_frames(&model_config(&wide), &replay("team"));
+    let base = match_frames(&model_config(&write_random(dir.path())), &replay("base")).1;
+    assert_ne!(frames, base, "a team-features actor plays its own match");
+    // A manifest naming the team features beside base-wide weights is refused, naming both
+    // widths.
+    let wrong = write_random_input(dir.path(), "wrong", None, Some(DrlFeatures::Team), OBS_DIM);
+    let spec = MatchSpec::new(4, 5);
+    let bad = play(&spec, &drl(&model_config(&wrong)), &rush()).expect("match");
+    assert_eq!(bad.faults.len(), 1);
+    let msg = &bad.faults[0].message;
+    assert!(
+        msg.contains(&OBS_DIM.to_string()) && msg.contains(&team.obs_dim().to_string()),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -11,6 +11,12 @@
 //!   ([`DrlGoal::Focus`]). A model's manifest records which one it was trained with.
 //! - Declared task: `Chase` when an enemy is inside the agent's window, else `Search`; declared
 //!   subgoal: the point it is heading to, `p + h·δt·v` with the commanded velocity (SPEC §5).
+//! - Feature set ([`DrlFeatures`]): the base observation alone ([`DrlFeatures::Base`], the
+//!   paper's), or followed by a team block of [`TEAM_DIM`] floats ([`DrlFeatures::Team`], ours):
+//!   what the Heuristic teacher decides from and a per-agent window does not hold — the
+//!   [`K_INTEL`] nearest enemies of the team intel with their headings, the team's centroid,
+//!   the agent's own ring slot around the team's focus enemy, and the head counts. A model's
+//!   manifest records which one it was trained with (`drl_features`).
 //! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
 //!   agent's frame, plus the living fractions of both teams.
 
@@ -18,9 +24,10 @@ use plugins_sdk::{AgentView, Command, EnemyInfo, MapInfo, Params, Task, TeamView
 use serde::{Deserialize, Serialize};
 use toolkit::geometry::{to_glam, to_sdk};
 use toolkit::planner::Planner;
+use toolkit::team::slot_or_centre;
 
 use crate::action::{ACTION_DIM, to_command};
-use crate::obs::{OBS_DIM, ObsEncoder, to_local};
+use crate::obs::{GOAL_SCALE, OBS_DIM, ObsEncoder, to_local};
 
 /// Intel enemies in the critic-only features.
 pub const K_INTEL: usize = 4;
@@ -30,6 +37,101 @@ pub const INTEL_FEATURES: usize = 5;
 pub const EXTRA_DIM: usize = K_INTEL * INTEL_FEATURES + 2;
 /// Intel offsets are divided by this, m.
 pub const INTEL_SCALE: f32 = 10.0;
+/// Floats per intel slot of the team block: mask, offset (2), relative velocity (2), cos and
+/// sin of its heading − ψ.
+pub const TEAM_INTEL_FEATURES: usize = 7;
+/// Offset, inside the team block, of the centroid's offset (2 floats).
+pub const TEAM_CENTROID_OFFSET: usize = K_INTEL * TEAM_INTEL_FEATURES;
+/// Offset, inside the team block, of the ring slot: mask, offset (2).
+pub const TEAM_SLOT_OFFSET: usize = TEAM_CENTROID_OFFSET + 2;
+/// Offset, inside the team block, of the counts: living team-mates / N, ahead in numbers (0/1).
+pub const TEAM_COUNT_OFFSET: usize = TEAM_SLOT_OFFSET + 3;
+/// Width of the team block of [`DrlFeatures::Team`].
+pub const TEAM_DIM: usize = TEAM_COUNT_OFFSET + 2;
+/// Within this distance of the focus enemy the ring slot is the enemy itself, m (the
+/// Heuristic's `SLOT_NEAR`).
+pub const TEAM_SLOT_NEAR: f32 = 3.0;
+
+/// Which features the DRL actor sees (recorded in a model's manifest as `drl_features`; a
+/// manifest without it means [`DrlFeatures::Base`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DrlFeatures {
+    /// The base observation of [`crate::obs`] alone (the paper's).
+    #[default]
+    Base,
+    /// The base observation followed by the team block ([`TEAM_DIM`] floats): the
+    /// [`K_INTEL`] nearest intel enemies (mask, offset / [`INTEL_SCALE`], relative velocity /
+    /// max speed, cos and sin of heading − ψ), the team centroid's offset / `GOAL_SCALE`, the
+    /// agent's ring slot around the intel enemy nearest the centroid (mask, offset /
+    /// `GOAL_SCALE`; the enemy itself within [`TEAM_SLOT_NEAR`]), living team-mates / N and
+    /// whether the team is ahead in numbers. All offsets in the agent's own frame.
+    Team,
+}
+
+impl DrlFeatures {
+    /// Every choice, the default first.
+    pub const ALL: [DrlFeatures; 2] = [DrlFeatures::Base, DrlFeatures::Team];
+
+    /// The name used on the command line and in manifests.
+    pub fn name(self) -> &'static str {
+        match self {
+            DrlFeatures::Base => "base",
+            DrlFeatures::Team => "team",
+        }
+    }
+
+    /// Width of the actor's input with these features.
+    pub fn obs_dim(self) -> usize {
+        match self {
+            DrlFeatures::Base => OBS_DIM,
+            DrlFeatures::Team => OBS_DIM + TEAM_DIM,
+        }
+    }
+}
+
+impl std::str::FromStr for DrlFeatures {
+    type Err = String;
+
+    /// The choice named `s` ([`DrlFeatures::name`]).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        DrlFeatures::ALL
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = DrlFeatures::ALL.iter().map(|g| g.name()).collect();
+                format!(
+                    "unknown feature set {s:?}: expected one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// What the DRL actor's input holds beyond the fixed base layout: its goal slot and its
+/// feature set (both recorded in a model's manifest).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct DrlInput {
+    /// What the goal slot holds.
+    pub goal: DrlGoal,
+    /// Which features follow the base observation.
+    pub features: DrlFeatures,
+}
+
+impl DrlInput {
+    /// The input with goal slot `goal` and the base features (the shipped models').
+    pub fn goal(goal: DrlGoal) -> Self {
+        Self {
+            goal,
+            features: DrlFeatures::Base,
+        }
+    }
+
+    /// Width of one agent's input row.
+    pub fn obs_dim(self) -> usize {
+        self.features.obs_dim()
+    }
+}
 
 /// What the goal slot of the DRL observation holds (recorded in a model's manifest as
 /// `drl_goal`; a manifest without it means [`DrlGoal::Enemy`]).
@@ -87,8 +189,17 @@ pub struct DrlCodec {
     params: Params,
     scale: u32,
     goal: DrlGoal,
+    features: DrlFeatures,
     /// The planner of [`DrlGoal::Waypoint`] and [`DrlGoal::Focus`] (`None`: [`DrlGoal::Enemy`]).
     planner: Option<Planner>,
+}
+
+/// The centroid of the team's living agents (the origin for none).
+fn centroid(view: &TeamView) -> Vec2f {
+    let n = view.agents.len().max(1) as f32;
+    view.agents
+        .iter()
+        .fold(Vec2f::new(0.0, 0.0), |c, x| c + x.me.pos * (1.0 / n))
 }
 
 /// The nearest intel enemy to `p`, ties by id.
@@ -105,13 +216,20 @@ impl DrlCodec {
         Self::with_goal(map, params, scale, DrlGoal::Enemy)
     }
 
-    /// A codec whose goal slot holds `goal`.
+    /// A codec whose goal slot holds `goal`, base features.
     pub fn with_goal(map: &MapInfo, params: &Params, scale: u32, goal: DrlGoal) -> Self {
+        Self::with_input(map, params, scale, DrlInput::goal(goal))
+    }
+
+    /// A codec for the actor input `input` (goal slot and feature set).
+    pub fn with_input(map: &MapInfo, params: &Params, scale: u32, input: DrlInput) -> Self {
+        let goal = input.goal;
         Self {
             encoder: ObsEncoder::new(map, params, scale),
             params: *params,
             scale,
             goal,
+            features: input.features,
             planner: (goal != DrlGoal::Enemy).then(|| Planner::new(map, params)),
         }
     }
@@ -121,17 +239,25 @@ impl DrlCodec {
         self.goal
     }
 
+    /// The goal slot and feature set of this codec.
+    pub fn input(&self) -> DrlInput {
+        DrlInput {
+            goal: self.goal,
+            features: self.features,
+        }
+    }
+
+    /// Width of one agent's row of [`DrlCodec::observe`].
+    pub fn obs_dim(&self) -> usize {
+        self.features.obs_dim()
+    }
+
     /// The goal fed to agent `a` ([`DrlGoal`]): the nearest enemy of the team intel, or the
     /// planner's next waypoint toward it or toward the enemy nearest the team's centroid;
     /// `None` without intel.
     pub fn goal(&self, view: &TeamView, a: &AgentView) -> Option<Vec2f> {
         let from = match self.goal {
-            DrlGoal::Focus => {
-                let n = view.agents.len().max(1) as f32;
-                view.agents
-                    .iter()
-                    .fold(Vec2f::new(0.0, 0.0), |c, x| c + x.me.pos * (1.0 / n))
-            }
+            DrlGoal::Focus => centroid(view),
             DrlGoal::Enemy | DrlGoal::Waypoint => a.me.pos,
         };
         let enemy = nearest_enemy(&view.intel, from)?.pos;
@@ -141,19 +267,74 @@ impl DrlCodec {
         })
     }
 
-    /// Observations of every living agent, row by row in `view.agents` order.
+    /// Observations of every living agent, row by row in `view.agents` order
+    /// ([`DrlCodec::obs_dim`] floats a row).
     pub fn observe(&self, view: &TeamView, out: &mut Vec<f32>) {
+        let d = self.obs_dim();
         out.clear();
-        out.resize(view.agents.len() * OBS_DIM, 0.0);
+        out.resize(view.agents.len() * d, 0.0);
+        let team = (self.features == DrlFeatures::Team).then(|| {
+            let c = centroid(view);
+            (c, nearest_enemy(&view.intel, c).map(|e| e.pos))
+        });
         for (i, a) in view.agents.iter().enumerate() {
             let goal = self.goal(view, a);
-            self.encoder.encode(
-                a,
-                goal,
-                view.enemies_alive,
-                &mut out[i * OBS_DIM..(i + 1) * OBS_DIM],
-            );
+            let row = &mut out[i * d..(i + 1) * d];
+            self.encoder
+                .encode(a, goal, view.enemies_alive, &mut row[..OBS_DIM]);
+            if let Some((c, focus)) = team {
+                self.team_block(view, a, c, focus, &mut row[OBS_DIM..]);
+            }
         }
+    }
+
+    /// The team block of [`DrlFeatures::Team`] for agent `a` into `out` ([`TEAM_DIM`] floats,
+    /// zeroed by the caller): `c` is the team's centroid, `focus` the intel enemy nearest it.
+    fn team_block(
+        &self,
+        view: &TeamView,
+        a: &AgentView,
+        c: Vec2f,
+        focus: Option<Vec2f>,
+        out: &mut [f32],
+    ) {
+        let (p, psi) = (a.me.pos, a.me.heading);
+        let n = self.scale.max(1) as f32;
+        let mut intel: Vec<&EnemyInfo> = view.intel.iter().collect();
+        intel.sort_by(|x, y| {
+            x.pos
+                .distance(p)
+                .total_cmp(&y.pos.distance(p))
+                .then(x.id.cmp(&y.id))
+        });
+        for (s, e) in intel.iter().take(K_INTEL).enumerate() {
+            let d = to_local(e.pos - p, psi);
+            let v = to_local(e.vel - a.me.vel, psi);
+            let f = &mut out[s * TEAM_INTEL_FEATURES..(s + 1) * TEAM_INTEL_FEATURES];
+            f[0] = 1.0;
+            f[1] = d.x / INTEL_SCALE;
+            f[2] = d.y / INTEL_SCALE;
+            f[3] = v.x / self.params.max_speed;
+            f[4] = v.y / self.params.max_speed;
+            f[5] = (e.heading - psi).cos();
+            f[6] = (e.heading - psi).sin();
+        }
+        let d = to_local(c - p, psi);
+        out[TEAM_CENTROID_OFFSET] = d.x / GOAL_SCALE;
+        out[TEAM_CENTROID_OFFSET + 1] = d.y / GOAL_SCALE;
+        if let Some(t) = focus {
+            let slot = slot_or_centre(to_glam(p), to_glam(t), a.me.id, self.scale, TEAM_SLOT_NEAR);
+            let d = to_local(to_sdk(slot) - p, psi);
+            out[TEAM_SLOT_OFFSET] = 1.0;
+            out[TEAM_SLOT_OFFSET + 1] = d.x / GOAL_SCALE;
+            out[TEAM_SLOT_OFFSET + 2] = d.y / GOAL_SCALE;
+        }
+        out[TEAM_COUNT_OFFSET] = view.agents.len() as f32 / n;
+        out[TEAM_COUNT_OFFSET + 1] = if view.agents.len() > view.enemies_alive as usize {
+            1.0
+        } else {
+            0.0
+        };
     }
 
     /// Critic-only features of every living agent, row by row in `view.agents` order.
@@ -363,6 +544,88 @@ mod tests {
                 a.me.id
             );
         }
+    }
+
+    #[test]
+    fn team_features_follow_the_base_observation_and_base_is_unchanged() {
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        };
+        let p = Params::default();
+        let v = team();
+        let base = DrlCodec::new(&map, &p, 2);
+        let input = DrlInput {
+            goal: DrlGoal::Enemy,
+            features: DrlFeatures::Team,
+        };
+        let teamc = DrlCodec::with_input(&map, &p, 2, input);
+        assert_eq!(teamc.input(), input);
+        assert_eq!(
+            (base.obs_dim(), teamc.obs_dim()),
+            (OBS_DIM, OBS_DIM + TEAM_DIM)
+        );
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        base.observe(&v, &mut a);
+        teamc.observe(&v, &mut b);
+        let d = teamc.obs_dim();
+        assert_eq!(b.len(), 2 * d);
+        for i in 0..2 {
+            assert_eq!(
+                &b[i * d..i * d + OBS_DIM],
+                &a[i * OBS_DIM..(i + 1) * OBS_DIM],
+                "agent {i}: the base part is the base observation"
+            );
+        }
+        // Agent 0 at (2, 5) heading 0; intel at (10, 5) then (20, 5), both heading 3.
+        let t = &b[OBS_DIM..d];
+        assert_eq!(t[0], 1.0);
+        assert!(
+            (t[1] - 0.8).abs() < 1e-6 && t[2].abs() < 1e-6,
+            "nearest intel first"
+        );
+        assert!((t[5] - 3f32.cos()).abs() < 1e-6 && (t[6] - 3f32.sin()).abs() < 1e-6);
+        assert_eq!(t[TEAM_INTEL_FEATURES], 1.0);
+        assert!((t[TEAM_INTEL_FEATURES + 1] - 1.8).abs() < 1e-6);
+        assert_eq!(
+            t[2 * TEAM_INTEL_FEATURES],
+            0.0,
+            "two enemies known: slot 3 empty"
+        );
+        // Centroid (3, 5): 1 m ahead.
+        assert!((t[TEAM_CENTROID_OFFSET] - 0.1).abs() < 1e-6);
+        // Focus: the enemy nearest the centroid, (10, 5), 8 m away: agent 0's ring slot at
+        // angle 0 on a ring of 0.45·√2 m.
+        assert_eq!(t[TEAM_SLOT_OFFSET], 1.0);
+        let ring = 0.45 * 2f32.sqrt();
+        assert!((t[TEAM_SLOT_OFFSET + 1] - (8.0 + ring) / GOAL_SCALE).abs() < 1e-5);
+        assert!(t[TEAM_SLOT_OFFSET + 2].abs() < 1e-5);
+        assert_eq!(t[TEAM_COUNT_OFFSET], 1.0, "both of 2 alive");
+        assert_eq!(t[TEAM_COUNT_OFFSET + 1], 0.0, "2 against 2: not ahead");
+        // Without intel the intel slots and the ring slot are empty.
+        let mut blind = v.clone();
+        blind.intel = RVec::new();
+        teamc.observe(&blind, &mut b);
+        let t = &b[OBS_DIM..d];
+        assert!(t[..TEAM_CENTROID_OFFSET].iter().all(|&x| x == 0.0));
+        assert_eq!(&t[TEAM_SLOT_OFFSET..TEAM_SLOT_OFFSET + 3], &[0.0; 3]);
+    }
+
+    #[test]
+    fn feature_names_round_trip_through_serde() {
+        for f in DrlFeatures::ALL {
+            let text = serde_json::to_string(&f).expect("serialises");
+            assert_eq!(text, format!("\"{}\"", f.name()));
+            assert_eq!(
+                serde_json::from_str::<DrlFeatures>(&text).expect("parses"),
+                f
+            );
+            assert_eq!(f.name().parse::<DrlFeatures>(), Ok(f));
+        }
+        let e = "all".parse::<DrlFeatures>().expect_err("unknown");
+        assert!(e.contains("base, team"), "{e}");
     }
 
     #[test]

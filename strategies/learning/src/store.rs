@@ -101,6 +101,10 @@ pub struct Manifest {
     /// [`crate::drl::DrlGoal::Enemy`]) in manifests written before it existed and in the HRL's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drl_goal: Option<crate::drl::DrlGoal>,
+    /// The DRL actor's feature set ([`crate::drl::DrlFeatures`]); absent (the paper's
+    /// [`crate::drl::DrlFeatures::Base`]) in manifests written before it existed and in the HRL's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drl_features: Option<crate::drl::DrlFeatures>,
 }
 
 impl Manifest {
@@ -121,6 +125,14 @@ impl Manifest {
             });
         }
         Ok(())
+    }
+
+    /// The DRL actor input these weights were trained for (absent fields: the paper's).
+    pub fn drl_input(&self) -> crate::drl::DrlInput {
+        crate::drl::DrlInput {
+            goal: self.drl_goal.unwrap_or_default(),
+            features: self.drl_features.unwrap_or_default(),
+        }
     }
 
     /// Reads a manifest file.
@@ -317,6 +329,7 @@ mod tests {
             command: "arena-train drl".into(),
             eval_win_rate: Some(0.5),
             drl_goal: Some(crate::drl::DrlGoal::Waypoint),
+            drl_features: None,
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let p = dir.path().join("m.json");
@@ -334,6 +347,15 @@ mod tests {
             .replace("\"eval_win_rate\": 0.5,", "\"eval_win_rate\": 0.5");
         let older = Manifest::parse(&without, &p).expect("an older manifest parses");
         assert_eq!(older.drl_goal, None);
+        assert_eq!(older.drl_input(), crate::drl::DrlInput::default());
+        let team = Manifest {
+            drl_features: Some(crate::drl::DrlFeatures::Team),
+            ..m.clone()
+        };
+        team.write(&p).expect("write");
+        let back = Manifest::read(&p).expect("read");
+        assert_eq!(back.drl_input().features, crate::drl::DrlFeatures::Team);
+        assert_eq!(back.drl_input().goal, crate::drl::DrlGoal::Waypoint);
         let old = Manifest {
             obs_layout_version: 0,
             ..m

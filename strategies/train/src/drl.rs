@@ -29,9 +29,9 @@ use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
 use arena_host::game::Entrant;
 use learning::{
-    drl::{DrlCodec, DrlGoal, EXTRA_DIM},
+    drl::{DrlCodec, DrlFeatures, DrlGoal, DrlInput, EXTRA_DIM},
     maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
-    obs::{K_ALLIES, OBS_DIM, OBS_LAYOUT_VERSION},
+    obs::{K_ALLIES, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, manifest_path, save_weights},
 };
 use plugins_sdk::{Command, Params, Side, TeamView};
@@ -69,6 +69,9 @@ pub struct TrainConfig {
     pub imitation: Option<ImitationConfig>,
     /// What the actor's goal slot holds ([`DrlGoal::Enemy`]: the paper's).
     pub goal: DrlGoal,
+    /// Which features the actor sees ([`DrlFeatures::Base`]: the paper's); the actor's input
+    /// width follows it (set it with [`TrainConfig::set_features`]).
+    pub features: DrlFeatures,
     /// A league of this many snapshots of the learner beside the fixed opponents
     /// ([`crate::league`]); `None`: the fixed schedule over the fixed opponents.
     pub league: Option<usize>,
@@ -77,7 +80,7 @@ pub struct TrainConfig {
 impl TrainConfig {
     /// SPEC defaults for scale N.
     pub fn new(scale: u32, out: PathBuf) -> Self {
-        let mut maddpg = MaddpgConfig::new(OBS_DIM, EXTRA_DIM, K_ALLIES);
+        let mut maddpg = MaddpgConfig::new(DrlFeatures::Base.obs_dim(), EXTRA_DIM, K_ALLIES);
         maddpg.warmup = 300;
         Self {
             run: RunConfig::new(scale, out),
@@ -86,7 +89,22 @@ impl TrainConfig {
             maddpg,
             imitation: None,
             goal: DrlGoal::Enemy,
+            features: DrlFeatures::Base,
             league: None,
+        }
+    }
+
+    /// Sets the actor's feature set and the input width of its networks to match.
+    pub fn set_features(&mut self, features: DrlFeatures) {
+        self.features = features;
+        self.maddpg.obs_dim = features.obs_dim();
+    }
+
+    /// The actor's input: goal slot and feature set.
+    pub fn input(&self) -> DrlInput {
+        DrlInput {
+            goal: self.goal,
+            features: self.features,
         }
     }
 
@@ -131,6 +149,9 @@ struct RunState {
     /// The actor's goal slot (a checkpoint from before it existed: the paper's).
     #[serde(default)]
     goal: DrlGoal,
+    /// The actor's feature set (a checkpoint from before it existed: the paper's).
+    #[serde(default)]
+    features: DrlFeatures,
     /// The league's snapshots and scores (empty without `--league`).
     #[serde(default)]
     league: LeagueState,
@@ -178,16 +199,16 @@ fn by_id(codec: &DrlCodec, view: &TeamView, n: usize, scratch: &mut (Vec<f32>, V
     codec.observe(view, &mut scratch.0);
     codec.extra(view, &mut scratch.1);
     let slots = codec.ally_slots(view, K_ALLIES);
+    let d = codec.obs_dim();
     let mut out = ById {
-        obs: vec![0.0; n * OBS_DIM],
+        obs: vec![0.0; n * d],
         extra: vec![0.0; n * EXTRA_DIM],
         allies: vec![-1; n * K_ALLIES],
         dist: vec![0.0; n],
     };
     for (i, a) in view.agents.iter().enumerate() {
         let id = a.me.id as usize;
-        out.obs[id * OBS_DIM..(id + 1) * OBS_DIM]
-            .copy_from_slice(&scratch.0[i * OBS_DIM..(i + 1) * OBS_DIM]);
+        out.obs[id * d..(id + 1) * d].copy_from_slice(&scratch.0[i * d..(i + 1) * d]);
         out.extra[id * EXTRA_DIM..(id + 1) * EXTRA_DIM]
             .copy_from_slice(&scratch.1[i * EXTRA_DIM..(i + 1) * EXTRA_DIM]);
         out.allies[id * K_ALLIES..(id + 1) * K_ALLIES]
@@ -218,7 +239,7 @@ fn episode(
     env: &mut TrainEnv,
     seed: u64,
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     learn: bool,
     update_every: u64,
     kill_weight: f32,
@@ -233,7 +254,8 @@ fn episode(
         None => None,
     };
     let mut teacher_cmds = plugins_sdk::RVec::new();
-    let codec = DrlCodec::with_goal(env.map(), &params, env.scale(), goal);
+    let codec = DrlCodec::with_input(env.map(), &params, env.scale(), input);
+    let d = codec.obs_dim();
     let mut scratch = (Vec::new(), Vec::new());
     let mut cmds: Vec<Command> = Vec::new();
     let mut cur = by_id(&codec, &view, n, &mut scratch);
@@ -256,7 +278,7 @@ fn episode(
                 };
                 let target = target_of(c, a.me.heading, params.max_speed);
                 let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
-                t.im.push_lower(&scratch.0[i * OBS_DIM..(i + 1) * OBS_DIM], target);
+                t.im.push_lower(&scratch.0[i * d..(i + 1) * d], target);
                 let u = [acts[row.start], acts[row.start + 1]];
                 compare(
                     &mut t.im.stats,
@@ -312,7 +334,7 @@ fn episode(
             let (next_obs, next_extra, next_allies) = match &next {
                 Some(nx) => (nx.obs.clone(), nx.extra.clone(), nx.allies.clone()),
                 None => (
-                    vec![0.0; n * OBS_DIM],
+                    vec![0.0; n * d],
                     vec![0.0; n * EXTRA_DIM],
                     vec![-1; n * K_ALLIES],
                 ),
@@ -360,7 +382,7 @@ fn episode(
 /// Returns (win rate with draws ½, the returns of every match).
 fn validate(
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -377,7 +399,7 @@ fn validate(
                 &mut env,
                 EVAL_SEED0 + i,
                 m,
-                goal,
+                input,
                 false,
                 1,
                 kill_weight,
@@ -403,13 +425,13 @@ fn mean_sd(xs: &[f64]) -> (f64, f64) {
 /// Returns (win rate with draws ½, mean return, sd of return).
 pub fn evaluate(
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     scale: u32,
     params: Params,
     opponent: &Entrant,
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
-    let (wr, returns) = validate(m, goal, scale, params, opponent, instances, KILL_WEIGHT)?;
+    let (wr, returns) = validate(m, input, scale, params, opponent, instances, KILL_WEIGHT)?;
     let (mean, sd) = mean_sd(&returns);
     Ok((wr, mean, sd))
 }
@@ -418,7 +440,7 @@ pub fn evaluate(
 /// the return's mean and sd are over all matches.
 pub fn evaluate_mix(
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     scale: u32,
     params: Params,
     opponents: &[Opponent],
@@ -428,7 +450,7 @@ pub fn evaluate_mix(
     let mut per_opponent = Vec::with_capacity(opponents.len());
     let mut all = Vec::new();
     for o in opponents {
-        let (wr, returns) = validate(m, goal, scale, params, &o.entrant, instances, kill_weight)
+        let (wr, returns) = validate(m, input, scale, params, &o.entrant, instances, kill_weight)
             .with_context(|| format!("validating against {}", o.name))?;
         per_opponent.push(wr);
         all.extend(returns);
@@ -448,17 +470,17 @@ fn play_greedy(
     env: &mut TrainEnv,
     seed: u64,
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     teach: Option<&mut Teach<'_>>,
 ) -> Result<(f64, f64, u64)> {
     let mut steps = 0u64;
-    episode(env, seed, m, goal, false, 1, 0.0, &mut steps, teach)
+    episode(env, seed, m, input, false, 1, 0.0, &mut steps, teach)
 }
 
 /// Win / draw / loss counts of the deterministic actor on instances `seed0 ..`, both colours.
 pub fn evaluate_detailed(
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -469,7 +491,7 @@ pub fn evaluate_detailed(
     for i in 0..instances {
         for side in [Side::Blue, Side::Red] {
             let mut env = TrainEnv::new(scale, params, side, opponent.clone());
-            let (_, result, _) = play_greedy(&mut env, seed0 + i, m, goal, None)?;
+            let (_, result, _) = play_greedy(&mut env, seed0 + i, m, input, None)?;
             c.add(result);
         }
     }
@@ -481,7 +503,7 @@ pub fn evaluate_detailed(
 #[allow(clippy::too_many_arguments)]
 pub fn evaluate_fit(
     m: &mut Maddpg,
-    goal: DrlGoal,
+    input: DrlInput,
     scale: u32,
     params: Params,
     opponent: &Entrant,
@@ -500,7 +522,7 @@ pub fn evaluate_fit(
                 weight: 0.0,
                 dagger: false,
             };
-            play_greedy(&mut env, seed0 + i, m, goal, Some(&mut teach))?;
+            play_greedy(&mut env, seed0 + i, m, input, Some(&mut teach))?;
         }
     }
     Ok(im.stats.take())
@@ -561,6 +583,7 @@ pub fn train_mix_with(
         best: None,
         per_opponent: Vec::new(),
         goal: cfg.goal,
+        features: cfg.features,
         league: LeagueState::default(),
     };
     let ck = cfg.checkpoint_dir();
@@ -579,6 +602,16 @@ pub fn train_mix_with(
                 state.goal.name(),
                 cfg.goal.name(),
                 state.goal.name()
+            );
+        }
+        if state.features != cfg.features {
+            bail!(
+                "{}: the run was started with --features {}, not {}: resume with --features {} \
+                 or start a new run with another --out",
+                p.display(),
+                state.features.name(),
+                cfg.features.name(),
+                state.features.name()
             );
         }
     }
@@ -628,7 +661,7 @@ pub fn train_mix_with(
             &mut env,
             seed,
             &mut m,
-            cfg.goal,
+            cfg.input(),
             true,
             run.update_every,
             cfg.kill_weight,
@@ -646,7 +679,7 @@ pub fn train_mix_with(
         if run.evaluates_after(state.episode, last) {
             let ev = evaluate_mix(
                 &mut m,
-                cfg.goal,
+                cfg.input(),
                 run.scale,
                 run.params,
                 opponents,
@@ -723,7 +756,7 @@ pub fn train_mix_with(
         let best = ck.join("best_actor.safetensors");
         let net = learning::store::load_weights(
             &best,
-            OBS_DIM,
+            cfg.maddpg.obs_dim,
             &cfg.maddpg.hidden,
             ACTION_DIM,
             actor.device(),
@@ -769,7 +802,7 @@ fn actor_manifest(
         algorithm: "maddpg".into(),
         network: "actor".into(),
         obs_layout_version: OBS_LAYOUT_VERSION,
-        input_dim: OBS_DIM,
+        input_dim: cfg.maddpg.obs_dim,
         hidden: cfg.maddpg.hidden.clone(),
         output_dim: ACTION_DIM,
         scale: run.scale,
@@ -785,6 +818,7 @@ fn actor_manifest(
         command: run.command.clone(),
         eval_win_rate: win,
         drl_goal: Some(cfg.goal),
+        drl_features: Some(cfg.features),
     }
 }
 

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use arena_train::drl::{TrainConfig, opponents, train_mix_with};
-use learning::drl::DrlGoal;
+use learning::drl::{DrlFeatures, DrlGoal};
 
 use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
@@ -40,8 +40,14 @@ pub struct DrlArgs {
     /// the paper's), `waypoint` (the first waypoint of the static-map planner's path to it) or
     /// `focus` (the same toward the known enemy nearest the team's centroid).
     /// Recorded in the manifest; the `drl` plugin and `eval-drl` read it from there.
-    #[arg(long, default_value = "enemy", value_parser = goal_parser())]
+    #[arg(long, default_value = "enemy", value_parser = choice_parser::<DrlGoal>(DrlGoal::ALL.map(DrlGoal::name)))]
     pub(crate) goal: DrlGoal,
+    /// Which features the actor sees: `base` (the per-agent observation, the paper's) or
+    /// `team` (followed by the team block: the nearest known enemies with their headings, the
+    /// team's centroid, the agent's ring slot around the team's focus enemy, the head counts;
+    /// docs/learning.md). Recorded in the manifest; the `drl` plugin and `eval-drl` read it.
+    #[arg(long, default_value = "base", value_parser = choice_parser::<DrlFeatures>(DrlFeatures::ALL.map(DrlFeatures::name)))]
+    pub(crate) features: DrlFeatures,
     /// A league: keep this many snapshots of the learner (one per validation point) beside the
     /// --vs opponents, and pick each episode pair's opponent by how often it still beats the
     /// learner (docs/learning.md, "League"; 0: off, the fixed schedule).
@@ -51,11 +57,16 @@ pub struct DrlArgs {
     pub(crate) imitation: ImitationArgs,
 }
 
-/// `--goal`'s parser: the names of [`DrlGoal::ALL`] (listed by `--help` and in errors).
-fn goal_parser() -> impl clap::builder::TypedValueParser<Value = DrlGoal> {
+/// The parser of a choice among `names` (listed by `--help` and in errors), each parsed by
+/// `T`'s own `FromStr` (`--goal`, `--features`).
+fn choice_parser<T>(
+    names: impl IntoIterator<Item = &'static str>,
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
     use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(DrlGoal::ALL.map(DrlGoal::name))
-        .try_map(|s| s.parse::<DrlGoal>())
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
 /// The run `a` describes and the opponent's configuration text (read from `--vs-config`).
@@ -74,6 +85,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
     cfg.goal = a.goal;
+    cfg.set_features(a.features);
     cfg.league = (a.league > 0).then_some(a.league);
     if a.imitation.consistent_labels {
         anyhow::bail!(
@@ -146,7 +158,9 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", c.scale)));
     let man = Manifest::read(&manifest_path(&model))?;
-    man.check_layout()?;
+    let input = man.drl_input();
+    man.check_layout_dim(input.obs_dim())
+        .with_context(|| format!("{}", model.display()))?;
     let net = load_weights(
         &model,
         man.input_dim,
@@ -154,15 +168,15 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         man.output_dim,
         &learning::burn::tensor::Device::flex(),
     )?;
-    let cfg = TrainConfig::new(c.scale, model.clone());
+    let mut cfg = TrainConfig::new(c.scale, model.clone());
+    cfg.set_features(input.features);
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);
-    let goal = man.drl_goal.unwrap_or_default();
     for opp in opponents(&c.host(), &a.vs, String::new())? {
         let t0 = std::time::Instant::now();
         let r = arena_train::drl::evaluate_detailed(
             &mut m,
-            goal,
+            input,
             c.scale,
             cfg.run.params,
             &opp.entrant,
@@ -190,7 +204,7 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
                 |teacher| {
                     arena_train::drl::evaluate_fit(
                         &mut m,
-                        goal,
+                        input,
                         c.scale,
                         params,
                         &opp.entrant,

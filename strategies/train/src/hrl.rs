@@ -853,6 +853,7 @@ pub fn train_with(
         command: run.command.clone(),
         eval_win_rate: shipped_win_rate,
         drl_goal: None,
+        drl_features: None,
     };
     let actor = l.lower.actor();
     for (path, net, m) in [

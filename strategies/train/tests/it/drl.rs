@@ -93,6 +93,31 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
         rw.actor_params, ra.actor_params,
         "the same seed with another goal slot learns from other observations"
     );
+
+    // The team features train a wider actor, its manifest says so, and a resume with the
+    // base features is refused.
+    let t = tempfile::tempdir().expect("dir");
+    let mut team = short(t.path(), 5);
+    team.set_features(learning::drl::DrlFeatures::Team);
+    train(&team, rush()).expect("train with the team features");
+    let mt = Manifest::read(&manifest_path(&team.run.out)).expect("manifest");
+    assert_eq!(mt.drl_features, Some(learning::drl::DrlFeatures::Team));
+    assert_eq!(
+        mt.input_dim,
+        learning::obs::OBS_DIM + learning::drl::TEAM_DIM
+    );
+    mt.check_layout_dim(mt.drl_input().obs_dim())
+        .expect("the manifest's own width");
+    assert_eq!(
+        shipped_actor(&team.run.out).input_dim(),
+        mt.input_dim,
+        "weights as wide as the manifest says"
+    );
+    team.run.episodes = 3;
+    team.run.resume = true;
+    team.set_features(learning::drl::DrlFeatures::Base);
+    let e = train(&team, rush()).expect_err("another --features on resume");
+    assert!(format!("{e:#}").contains("--features team"), "{e:#}");
 }
 
 /// The actor a run wrote to `out`, read with its manifest's shapes.
@@ -219,7 +244,7 @@ fn dagger_clones_the_teacher() {
     let fit = |m: &mut learning::maddpg::Maddpg| {
         evaluate_fit(
             m,
-            learning::drl::DrlGoal::Enemy,
+            learning::drl::DrlInput::default(),
             n,
             params,
             &named("idle"),
