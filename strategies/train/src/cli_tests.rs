@@ -134,12 +134,28 @@ fn every_argument_reaches_the_run() {
         learning::drl::DrlGoal::Enemy,
         "the paper's goal slot by default"
     );
+    assert_eq!(
+        (
+            cfg.features,
+            cfg.maddpg.obs_dim,
+            cfg.maddpg.hidden.as_slice()
+        ),
+        (
+            learning::drl::DrlFeatures::Base,
+            learning::obs::OBS_DIM,
+            &learning::mlp::HIDDEN[..]
+        ),
+        "the paper's features and networks by default"
+    );
     let (cfg, _) = drl_cli::train_config(&drl(
         "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
-         --imitation-steps 4 --goal waypoint --league 3",
+         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128",
     ))
     .expect("config");
     assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
+    assert_eq!(cfg.features, learning::drl::DrlFeatures::Team);
+    assert_eq!(cfg.maddpg.obs_dim, cfg.input().obs_dim());
+    assert_eq!(cfg.maddpg.hidden, vec![256, 128]);
     assert_eq!(cfg.league, Some(3));
     let im = cfg.imitation.expect("imitation");
     assert_eq!(
@@ -152,11 +168,18 @@ fn every_argument_reaches_the_run() {
         ),
         ("expert", 40, 0.5, 60, 4)
     );
-    for bad in ["--imitation-steps 0", "--goal nearest"] {
+    for bad in [
+        "--imitation-steps 0",
+        "--goal nearest",
+        "--features all",
+        "--hidden 64,x",
+    ] {
         let mut args = vec!["arena-train", "drl", "--imitate", "expert"];
         args.extend(bad.split(' '));
         assert!(Cli::try_parse_from(args).is_err(), "{bad} refused");
     }
+    let e = drl_cli::train_config(&drl("--hidden 64,0")).expect_err("a layer of width 0");
+    assert!(e.to_string().contains("at least 1"), "{e}");
     let e = drl_cli::train_config(&drl("--imitate expert --consistent-labels"))
         .expect_err("--consistent-labels is HRL's");
     assert!(e.to_string().contains("arena-train hrl only"), "{e}");

@@ -152,6 +152,9 @@ struct RunState {
     /// The actor's feature set (a checkpoint from before it existed: the paper's).
     #[serde(default)]
     features: DrlFeatures,
+    /// The networks' hidden widths (absent in checkpoints from before it was recorded).
+    #[serde(default)]
+    hidden: Option<Vec<usize>>,
     /// The league's snapshots and scores (empty without `--league`).
     #[serde(default)]
     league: LeagueState,
@@ -584,16 +587,31 @@ pub fn train_mix_with(
         per_opponent: Vec::new(),
         goal: cfg.goal,
         features: cfg.features,
+        hidden: Some(cfg.maddpg.hidden.clone()),
         league: LeagueState::default(),
     };
     let ck = cfg.checkpoint_dir();
     if run.resume {
-        m.load_checkpoint(&ck)
-            .with_context(|| format!("resuming from {}", ck.display()))?;
         let p = ck.join("run.json");
         let text =
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+        if let Some(h) = state.hidden.as_ref().filter(|h| **h != cfg.maddpg.hidden) {
+            let list = |h: &[usize]| {
+                h.iter()
+                    .map(|w| w.to_string())
+                    .collect::<Vec<_>>()
+                    .join(",")
+            };
+            bail!(
+                "{}: the run was started with --hidden {}, not {}: resume with --hidden {} or \
+                 start a new run with another --out",
+                p.display(),
+                list(h),
+                list(&cfg.maddpg.hidden),
+                list(h)
+            );
+        }
         if state.goal != cfg.goal {
             bail!(
                 "{}: the run was started with --goal {}, not {}: resume with --goal {} or \
@@ -614,6 +632,8 @@ pub fn train_mix_with(
                 state.features.name()
             );
         }
+        m.load_checkpoint(&ck)
+            .with_context(|| format!("resuming from {}", ck.display()))?;
     }
     let bar = run.progress_bar(state.episode, "");
     let save_checkpoint = |m: &Maddpg, state: &RunState| -> Result<()> {

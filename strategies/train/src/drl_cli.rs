@@ -48,6 +48,10 @@ pub struct DrlArgs {
     /// docs/learning.md). Recorded in the manifest; the `drl` plugin and `eval-drl` read it.
     #[arg(long, default_value = "base", value_parser = choice_parser::<DrlFeatures>(DrlFeatures::ALL.map(DrlFeatures::name)))]
     pub(crate) features: DrlFeatures,
+    /// Hidden layer widths of the actor and its critic, comma-separated (SPEC §8's 128,64,32 by
+    /// default). Recorded in the manifest; the `drl` plugin builds the network from there.
+    #[arg(long, value_delimiter = ',', default_values_t = learning::mlp::HIDDEN, value_name = "W,W,…")]
+    pub(crate) hidden: Vec<usize>,
     /// A league: keep this many snapshots of the learner (one per validation point) beside the
     /// --vs opponents, and pick each episode pair's opponent by how often it still beats the
     /// learner (docs/learning.md, "League"; 0: off, the fixed schedule).
@@ -86,6 +90,13 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     cfg.kill_weight = a.kill_weight;
     cfg.goal = a.goal;
     cfg.set_features(a.features);
+    if a.hidden.is_empty() || a.hidden.contains(&0) {
+        anyhow::bail!(
+            "--hidden {:?}: every layer needs a width of at least 1 (e.g. --hidden 128,64,32)",
+            a.hidden
+        );
+    }
+    cfg.maddpg.hidden = a.hidden.clone();
     cfg.league = (a.league > 0).then_some(a.league);
     if a.imitation.consistent_labels {
         anyhow::bail!(

@@ -94,14 +94,16 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
         "the same seed with another goal slot learns from other observations"
     );
 
-    // The team features train a wider actor, its manifest says so, and a resume with the
-    // base features is refused.
+    // The team features train a wider actor (here with other hidden widths), its manifest
+    // says so, and a resume with other widths or the base features is refused.
     let t = tempfile::tempdir().expect("dir");
     let mut team = short(t.path(), 5);
     team.set_features(learning::drl::DrlFeatures::Team);
+    team.maddpg.hidden = vec![16, 8];
     train(&team, rush()).expect("train with the team features");
     let mt = Manifest::read(&manifest_path(&team.run.out)).expect("manifest");
     assert_eq!(mt.drl_features, Some(learning::drl::DrlFeatures::Team));
+    assert_eq!(mt.hidden, vec![16, 8]);
     assert_eq!(
         mt.input_dim,
         learning::obs::OBS_DIM + learning::drl::TEAM_DIM
@@ -115,6 +117,10 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     );
     team.run.episodes = 3;
     team.run.resume = true;
+    team.maddpg.hidden = vec![16, 16];
+    let e = train(&team, rush()).expect_err("other --hidden on resume");
+    assert!(format!("{e:#}").contains("--hidden 16,8"), "{e:#}");
+    team.maddpg.hidden = vec![16, 8];
     team.set_features(learning::drl::DrlFeatures::Base);
     let e = train(&team, rush()).expect_err("another --features on resume");
     assert!(format!("{e:#}").contains("--features team"), "{e:#}");
