@@ -102,6 +102,7 @@ fn write_random_input(
         eval_win_rate: None,
         drl_goal: goal,
         drl_features: features,
+        drl_action: None,
     }
     .write(&manifest_path(&path))
     .expect("manifest");
@@ -201,8 +202,8 @@ fn manifest_feature_set_is_what_plays() {
     let dir = tempfile::tempdir().expect("dir");
     let replay = |name: &str| dir.path().join(format!("{name}.jsonl"));
     let team = DrlInput {
-        goal: DrlGoal::Enemy,
         features: DrlFeatures::Team,
+        ..DrlInput::default()
     };
     let wide = write_random_input(
         dir.path(),

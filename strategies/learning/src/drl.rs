@@ -17,6 +17,10 @@
 //!   [`K_INTEL`] nearest enemies of the team intel with their headings, the team's centroid,
 //!   the agent's own ring slot around the team's focus enemy, and the head counts. A model's
 //!   manifest records which one it was trained with (`drl_features`).
+//! - Action reference ([`DrlAction`]): the heading output u₁ is relative to the agent's own
+//!   heading ([`DrlAction::Own`], the paper's), or to the direction of its goal slot's point
+//!   ([`DrlAction::Goal`], ours, as the HRL lower layer's is to its waypoint: with a planner
+//!   goal slot u₁ = 0 follows the planned path round the obstacles). Recorded as `drl_action`.
 //! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
 //!   agent's frame, plus the living fractions of both teams.
 
@@ -108,22 +112,69 @@ impl std::str::FromStr for DrlFeatures {
     }
 }
 
-/// What the DRL actor's input holds beyond the fixed base layout: its goal slot and its
-/// feature set (both recorded in a model's manifest).
+/// What the DRL actor's heading output is relative to (recorded in a model's manifest as
+/// `drl_action`; a manifest without it means [`DrlAction::Own`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DrlAction {
+    /// The agent's own heading (the paper's: u₁ = 0 keeps the course).
+    #[default]
+    Own,
+    /// The direction from the agent to its goal slot's point (its own heading without one):
+    /// u₁ = 0 heads for the goal, along the planned path with a planner goal slot.
+    Goal,
+}
+
+impl DrlAction {
+    /// Every choice, the default first.
+    pub const ALL: [DrlAction; 2] = [DrlAction::Own, DrlAction::Goal];
+
+    /// The name used on the command line and in manifests.
+    pub fn name(self) -> &'static str {
+        match self {
+            DrlAction::Own => "own",
+            DrlAction::Goal => "goal",
+        }
+    }
+}
+
+impl std::str::FromStr for DrlAction {
+    type Err = String;
+
+    /// The choice named `s` ([`DrlAction::name`]).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        DrlAction::ALL
+            .into_iter()
+            .find(|g| g.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = DrlAction::ALL.iter().map(|g| g.name()).collect();
+                format!(
+                    "unknown action reference {s:?}: expected one of {}",
+                    names.join(", ")
+                )
+            })
+    }
+}
+
+/// What the DRL actor's input and output stand for beyond the fixed base layout: its goal
+/// slot, its feature set and its heading reference (all recorded in a model's manifest).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub struct DrlInput {
     /// What the goal slot holds.
     pub goal: DrlGoal,
     /// Which features follow the base observation.
     pub features: DrlFeatures,
+    /// What the heading output is relative to.
+    pub action: DrlAction,
 }
 
 impl DrlInput {
-    /// The input with goal slot `goal` and the base features (the shipped models').
+    /// The input with goal slot `goal`, the base features and the own-heading reference (the
+    /// shipped models').
     pub fn goal(goal: DrlGoal) -> Self {
         Self {
             goal,
-            features: DrlFeatures::Base,
+            ..Self::default()
         }
     }
 
@@ -190,6 +241,7 @@ pub struct DrlCodec {
     scale: u32,
     goal: DrlGoal,
     features: DrlFeatures,
+    action: DrlAction,
     /// The planner of [`DrlGoal::Waypoint`] and [`DrlGoal::Focus`] (`None`: [`DrlGoal::Enemy`]).
     planner: Option<Planner>,
 }
@@ -230,6 +282,7 @@ impl DrlCodec {
             scale,
             goal,
             features: input.features,
+            action: input.action,
             planner: (goal != DrlGoal::Enemy).then(|| Planner::new(map, params)),
         }
     }
@@ -244,6 +297,18 @@ impl DrlCodec {
         DrlInput {
             goal: self.goal,
             features: self.features,
+            action: self.action,
+        }
+    }
+
+    /// The heading that u₁ = 0 stands for for agent `a` ([`DrlAction`]).
+    pub fn reference_heading(&self, view: &TeamView, a: &AgentView) -> f32 {
+        let psi = a.me.heading;
+        match self.action {
+            DrlAction::Own => psi,
+            DrlAction::Goal => self.goal(view, a).map_or(psi, |g| {
+                toolkit::geometry::heading_of(to_glam(g - a.me.pos), psi)
+            }),
         }
     }
 
@@ -379,13 +444,15 @@ impl DrlCodec {
         out
     }
 
-    /// Commands for `view.agents` from actor outputs (`2` per agent, same order).
+    /// Commands for `view.agents` from actor outputs (`2` per agent, same order): speed
+    /// `(u₀ + 1)/2 · max_speed`, heading [`DrlCodec::reference_heading`] `+ π·u₁`.
     pub fn commands(&self, view: &TeamView, actions: &[f32], out: &mut Vec<Command>) {
         out.clear();
         let h = self.params.subtask_steps.max(1) as f32;
         for (i, a) in view.agents.iter().enumerate() {
             let u = [actions[i * ACTION_DIM], actions[i * ACTION_DIM + 1]];
-            let (speed, heading) = to_command(u, a.me.heading, self.params.max_speed);
+            let (speed, heading) =
+                to_command(u, self.reference_heading(view, a), self.params.max_speed);
             let v = Vec2f::new(heading.cos(), heading.sin()) * speed;
             let task = if a.enemies.is_empty() {
                 Task::Search
@@ -558,8 +625,8 @@ mod tests {
         let v = team();
         let base = DrlCodec::new(&map, &p, 2);
         let input = DrlInput {
-            goal: DrlGoal::Enemy,
             features: DrlFeatures::Team,
+            ..DrlInput::default()
         };
         let teamc = DrlCodec::with_input(&map, &p, 2, input);
         assert_eq!(teamc.input(), input);
@@ -611,6 +678,54 @@ mod tests {
         let t = &b[OBS_DIM..d];
         assert!(t[..TEAM_CENTROID_OFFSET].iter().all(|&x| x == 0.0));
         assert_eq!(&t[TEAM_SLOT_OFFSET..TEAM_SLOT_OFFSET + 3], &[0.0; 3]);
+    }
+
+    #[test]
+    fn goal_reference_heads_u1_zero_for_the_goal_point() {
+        let mut rects = RVec::new();
+        // A wall between agent 0 at (2, 5) and the enemy at (10, 5).
+        rects.push(plugins_sdk::Rect {
+            min: Vec2f::new(5.0, 2.0),
+            max: Vec2f::new(6.0, 8.0),
+        });
+        let map = MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects,
+            circles: RVec::new(),
+        };
+        let p = Params::default();
+        let mut v = team();
+        v.agents[0].me.heading = 2.0;
+        let input = DrlInput {
+            goal: DrlGoal::Waypoint,
+            action: DrlAction::Goal,
+            ..DrlInput::default()
+        };
+        let c = DrlCodec::with_input(&map, &p, 2, input);
+        let g = c.goal(&v, &v.agents[0]).expect("a waypoint");
+        let toward = (g.y - 5.0).atan2(g.x - 2.0);
+        assert!((c.reference_heading(&v, &v.agents[0]) - toward).abs() < 1e-6);
+        let mut cmds = Vec::new();
+        c.commands(&v, &[1.0, 0.0, 1.0, 0.5], &mut cmds);
+        assert!(
+            (cmds[0].heading - toward).abs() < 1e-6,
+            "u₁ = 0: along the path"
+        );
+        // The paper's reference keeps the agent's own course for u₁ = 0.
+        let own = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Waypoint);
+        assert_eq!(own.reference_heading(&v, &v.agents[0]), 2.0);
+        own.commands(&v, &[1.0, 0.0, 1.0, 0.5], &mut cmds);
+        assert!((cmds[0].heading - 2.0).abs() < 1e-6);
+        // Without intel there is no goal: the own heading.
+        v.intel = RVec::new();
+        assert_eq!(c.reference_heading(&v, &v.agents[0]), 2.0);
+        for a in DrlAction::ALL {
+            let text = serde_json::to_string(&a).expect("serialises");
+            assert_eq!(text, format!("\"{}\"", a.name()));
+            assert_eq!(a.name().parse::<DrlAction>(), Ok(a));
+        }
+        assert!("enemy".parse::<DrlAction>().is_err());
     }
 
     #[test]

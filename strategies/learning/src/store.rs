@@ -105,6 +105,10 @@ pub struct Manifest {
     /// [`crate::drl::DrlFeatures::Base`]) in manifests written before it existed and in the HRL's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drl_features: Option<crate::drl::DrlFeatures>,
+    /// The DRL actor's heading reference ([`crate::drl::DrlAction`]); absent (the paper's
+    /// [`crate::drl::DrlAction::Own`]) in manifests written before it existed and in the HRL's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drl_action: Option<crate::drl::DrlAction>,
 }
 
 impl Manifest {
@@ -132,6 +136,7 @@ impl Manifest {
         crate::drl::DrlInput {
             goal: self.drl_goal.unwrap_or_default(),
             features: self.drl_features.unwrap_or_default(),
+            action: self.drl_action.unwrap_or_default(),
         }
     }
 
@@ -330,6 +335,7 @@ mod tests {
             eval_win_rate: Some(0.5),
             drl_goal: Some(crate::drl::DrlGoal::Waypoint),
             drl_features: None,
+            drl_action: None,
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let p = dir.path().join("m.json");
@@ -350,12 +356,14 @@ mod tests {
         assert_eq!(older.drl_input(), crate::drl::DrlInput::default());
         let team = Manifest {
             drl_features: Some(crate::drl::DrlFeatures::Team),
+            drl_action: Some(crate::drl::DrlAction::Goal),
             ..m.clone()
         };
         team.write(&p).expect("write");
         let back = Manifest::read(&p).expect("read");
         assert_eq!(back.drl_input().features, crate::drl::DrlFeatures::Team);
         assert_eq!(back.drl_input().goal, crate::drl::DrlGoal::Waypoint);
+        assert_eq!(back.drl_input().action, crate::drl::DrlAction::Goal);
         let old = Manifest {
             obs_layout_version: 0,
             ..m

@@ -147,15 +147,21 @@ fn every_argument_reaches_the_run() {
         ),
         "the paper's features and networks by default"
     );
+    assert_eq!(
+        cfg.action,
+        learning::drl::DrlAction::Own,
+        "the paper's heading reference by default"
+    );
     let (cfg, _) = drl_cli::train_config(&drl(
         "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
-         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128",
+         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128 --action goal",
     ))
     .expect("config");
     assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
     assert_eq!(cfg.features, learning::drl::DrlFeatures::Team);
     assert_eq!(cfg.maddpg.obs_dim, cfg.input().obs_dim());
     assert_eq!(cfg.maddpg.hidden, vec![256, 128]);
+    assert_eq!(cfg.action, learning::drl::DrlAction::Goal);
     assert_eq!(cfg.league, Some(3));
     let im = cfg.imitation.expect("imitation");
     assert_eq!(
@@ -173,6 +179,7 @@ fn every_argument_reaches_the_run() {
         "--goal nearest",
         "--features all",
         "--hidden 64,x",
+        "--action enemy",
     ] {
         let mut args = vec!["arena-train", "drl", "--imitate", "expert"];
         args.extend(bad.split(' '));

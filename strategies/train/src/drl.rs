@@ -29,7 +29,7 @@ use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
 use arena_host::game::Entrant;
 use learning::{
-    drl::{DrlCodec, DrlFeatures, DrlGoal, DrlInput, EXTRA_DIM},
+    drl::{DrlAction, DrlCodec, DrlFeatures, DrlGoal, DrlInput, EXTRA_DIM},
     maddpg::{ACTION_DIM, Maddpg, MaddpgConfig, TeamTransition},
     obs::{K_ALLIES, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, manifest_path, save_weights},
@@ -72,6 +72,8 @@ pub struct TrainConfig {
     /// Which features the actor sees ([`DrlFeatures::Base`]: the paper's); the actor's input
     /// width follows it (set it with [`TrainConfig::set_features`]).
     pub features: DrlFeatures,
+    /// What the actor's heading output is relative to ([`DrlAction::Own`]: the paper's).
+    pub action: DrlAction,
     /// A league of this many snapshots of the learner beside the fixed opponents
     /// ([`crate::league`]); `None`: the fixed schedule over the fixed opponents.
     pub league: Option<usize>,
@@ -90,6 +92,7 @@ impl TrainConfig {
             imitation: None,
             goal: DrlGoal::Enemy,
             features: DrlFeatures::Base,
+            action: DrlAction::Own,
             league: None,
         }
     }
@@ -105,6 +108,7 @@ impl TrainConfig {
         DrlInput {
             goal: self.goal,
             features: self.features,
+            action: self.action,
         }
     }
 
@@ -152,6 +156,9 @@ struct RunState {
     /// The actor's feature set (a checkpoint from before it existed: the paper's).
     #[serde(default)]
     features: DrlFeatures,
+    /// The actor's heading reference (a checkpoint from before it existed: the paper's).
+    #[serde(default)]
+    action: DrlAction,
     /// The networks' hidden widths (absent in checkpoints from before it was recorded).
     #[serde(default)]
     hidden: Option<Vec<usize>>,
@@ -279,14 +286,15 @@ fn episode(
                 let Some(c) = command_for(&teacher_cmds, a.me.id) else {
                     continue;
                 };
-                let target = target_of(c, a.me.heading, params.max_speed);
+                let reference = codec.reference_heading(&view, a);
+                let target = target_of(c, reference, params.max_speed);
                 let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
                 t.im.push_lower(&scratch.0[i * d..(i + 1) * d], target);
                 let u = [acts[row.start], acts[row.start + 1]];
                 compare(
                     &mut t.im.stats,
                     u,
-                    a.me.heading,
+                    reference,
                     c,
                     params.max_speed,
                     !a.enemies.is_empty(),
@@ -587,6 +595,7 @@ pub fn train_mix_with(
         per_opponent: Vec::new(),
         goal: cfg.goal,
         features: cfg.features,
+        action: cfg.action,
         hidden: Some(cfg.maddpg.hidden.clone()),
         league: LeagueState::default(),
     };
@@ -630,6 +639,16 @@ pub fn train_mix_with(
                 state.features.name(),
                 cfg.features.name(),
                 state.features.name()
+            );
+        }
+        if state.action != cfg.action {
+            bail!(
+                "{}: the run was started with --action {}, not {}: resume with --action {} \
+                 or start a new run with another --out",
+                p.display(),
+                state.action.name(),
+                cfg.action.name(),
+                state.action.name()
             );
         }
         m.load_checkpoint(&ck)
@@ -839,6 +858,7 @@ fn actor_manifest(
         eval_win_rate: win,
         drl_goal: Some(cfg.goal),
         drl_features: Some(cfg.features),
+        drl_action: Some(cfg.action),
     }
 }
 

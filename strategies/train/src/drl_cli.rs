@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use arena_train::drl::{TrainConfig, opponents, train_mix_with};
-use learning::drl::{DrlFeatures, DrlGoal};
+use learning::drl::{DrlAction, DrlFeatures, DrlGoal};
 
 use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
 
@@ -48,6 +48,12 @@ pub struct DrlArgs {
     /// docs/learning.md). Recorded in the manifest; the `drl` plugin and `eval-drl` read it.
     #[arg(long, default_value = "base", value_parser = choice_parser::<DrlFeatures>(DrlFeatures::ALL.map(DrlFeatures::name)))]
     pub(crate) features: DrlFeatures,
+    /// What the actor's heading output is relative to: `own` (the agent's heading, the
+    /// paper's) or `goal` (the direction of the goal slot's point: with `--goal waypoint` or
+    /// `focus`, output 0 follows the planned path round the obstacles). Recorded in the
+    /// manifest; the `drl` plugin and `eval-drl` read it.
+    #[arg(long, default_value = "own", value_parser = choice_parser::<DrlAction>(DrlAction::ALL.map(DrlAction::name)))]
+    pub(crate) action: DrlAction,
     /// Hidden layer widths of the actor and its critic, comma-separated (SPEC §8's 128,64,32 by
     /// default). Recorded in the manifest; the `drl` plugin builds the network from there.
     #[arg(long, value_delimiter = ',', default_values_t = learning::mlp::HIDDEN, value_name = "W,W,…")]
@@ -90,6 +96,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     cfg.kill_weight = a.kill_weight;
     cfg.goal = a.goal;
     cfg.set_features(a.features);
+    cfg.action = a.action;
     if a.hidden.is_empty() || a.hidden.contains(&0) {
         anyhow::bail!(
             "--hidden {:?}: every layer needs a width of at least 1 (e.g. --hidden 128,64,32)",

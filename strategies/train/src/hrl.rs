@@ -854,6 +854,7 @@ pub fn train_with(
         eval_win_rate: shipped_win_rate,
         drl_goal: None,
         drl_features: None,
+        drl_action: None,
     };
     let actor = l.lower.actor();
     for (path, net, m) in [

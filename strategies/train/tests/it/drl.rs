@@ -99,10 +99,12 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     let t = tempfile::tempdir().expect("dir");
     let mut team = short(t.path(), 5);
     team.set_features(learning::drl::DrlFeatures::Team);
+    team.action = learning::drl::DrlAction::Goal;
     team.maddpg.hidden = vec![16, 8];
     train(&team, rush()).expect("train with the team features");
     let mt = Manifest::read(&manifest_path(&team.run.out)).expect("manifest");
     assert_eq!(mt.drl_features, Some(learning::drl::DrlFeatures::Team));
+    assert_eq!(mt.drl_action, Some(learning::drl::DrlAction::Goal));
     assert_eq!(mt.hidden, vec![16, 8]);
     assert_eq!(
         mt.input_dim,
@@ -121,6 +123,10 @@ fn seeded_training_is_deterministic_and_writes_its_outputs() {
     let e = train(&team, rush()).expect_err("other --hidden on resume");
     assert!(format!("{e:#}").contains("--hidden 16,8"), "{e:#}");
     team.maddpg.hidden = vec![16, 8];
+    team.action = learning::drl::DrlAction::Own;
+    let e = train(&team, rush()).expect_err("another --action on resume");
+    assert!(format!("{e:#}").contains("--action goal"), "{e:#}");
+    team.action = learning::drl::DrlAction::Goal;
     team.set_features(learning::drl::DrlFeatures::Base);
     let e = train(&team, rush()).expect_err("another --features on resume");
     assert!(format!("{e:#}").contains("--features team"), "{e:#}");
