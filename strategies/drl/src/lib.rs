@@ -73,6 +73,7 @@ pub struct Drl {
     actor: Actor,
     shield: Option<Shield>,
     obs: Vec<f32>,
+    goals: Vec<Option<plugins_sdk::Vec2f>>,
     cmds: Vec<Command>,
 }
 
@@ -152,14 +153,17 @@ impl Strategy for Drl {
             actor,
             shield,
             obs: Vec::new(),
+            goals: Vec::new(),
             cmds: Vec::new(),
         })
     }
 
     fn decide(&mut self, view: &TeamView, out: &mut RVec<Command>) -> Result<(), String> {
-        self.codec.observe(view, &mut self.obs);
+        self.codec.goals(view, &mut self.goals);
+        self.codec.observe_with(view, &self.goals, &mut self.obs);
         let actions = self.actor.act(&self.obs, view.agents.len());
-        self.codec.commands(view, &actions, &mut self.cmds);
+        self.codec
+            .commands_with(view, &self.goals, &actions, &mut self.cmds);
         if let Some(shield) = self.shield.as_mut() {
             shield.apply(view, &mut self.cmds);
         }

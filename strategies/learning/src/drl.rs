@@ -303,13 +303,28 @@ impl DrlCodec {
 
     /// The heading that u₁ = 0 stands for for agent `a` ([`DrlAction`]).
     pub fn reference_heading(&self, view: &TeamView, a: &AgentView) -> f32 {
+        let goal = match self.action {
+            DrlAction::Own => None,
+            DrlAction::Goal => self.goal(view, a),
+        };
+        self.reference_for(a, goal)
+    }
+
+    /// [`DrlCodec::reference_heading`] for agent `a` whose goal is `goal` (as
+    /// [`DrlCodec::goal`] gives it).
+    pub fn reference_for(&self, a: &AgentView, goal: Option<Vec2f>) -> f32 {
         let psi = a.me.heading;
-        match self.action {
-            DrlAction::Own => psi,
-            DrlAction::Goal => self.goal(view, a).map_or(psi, |g| {
-                toolkit::geometry::heading_of(to_glam(g - a.me.pos), psi)
-            }),
+        match (self.action, goal) {
+            (DrlAction::Goal, Some(g)) => toolkit::geometry::heading_of(to_glam(g - a.me.pos), psi),
+            _ => psi,
         }
+    }
+
+    /// The goal of every living agent ([`DrlCodec::goal`]) into `out`, in `view.agents` order:
+    /// computed once a step, for [`DrlCodec::observe_with`] and [`DrlCodec::commands_with`].
+    pub fn goals(&self, view: &TeamView, out: &mut Vec<Option<Vec2f>>) {
+        out.clear();
+        out.extend(view.agents.iter().map(|a| self.goal(view, a)));
     }
 
     /// Width of one agent's row of [`DrlCodec::observe`].
@@ -335,6 +350,13 @@ impl DrlCodec {
     /// Observations of every living agent, row by row in `view.agents` order
     /// ([`DrlCodec::obs_dim`] floats a row).
     pub fn observe(&self, view: &TeamView, out: &mut Vec<f32>) {
+        let mut goals = Vec::with_capacity(view.agents.len());
+        self.goals(view, &mut goals);
+        self.observe_with(view, &goals, out);
+    }
+
+    /// [`DrlCodec::observe`] with the agents' goals already computed ([`DrlCodec::goals`]).
+    pub fn observe_with(&self, view: &TeamView, goals: &[Option<Vec2f>], out: &mut Vec<f32>) {
         let d = self.obs_dim();
         out.clear();
         out.resize(view.agents.len() * d, 0.0);
@@ -343,7 +365,7 @@ impl DrlCodec {
             (c, nearest_enemy(&view.intel, c).map(|e| e.pos))
         });
         for (i, a) in view.agents.iter().enumerate() {
-            let goal = self.goal(view, a);
+            let goal = goals[i];
             let row = &mut out[i * d..(i + 1) * d];
             self.encoder
                 .encode(a, goal, view.enemies_alive, &mut row[..OBS_DIM]);
@@ -447,12 +469,29 @@ impl DrlCodec {
     /// Commands for `view.agents` from actor outputs (`2` per agent, same order): speed
     /// `(u₀ + 1)/2 · max_speed`, heading [`DrlCodec::reference_heading`] `+ π·u₁`.
     pub fn commands(&self, view: &TeamView, actions: &[f32], out: &mut Vec<Command>) {
+        let mut goals = Vec::new();
+        if self.action == DrlAction::Goal {
+            self.goals(view, &mut goals);
+        } else {
+            goals.resize(view.agents.len(), None);
+        }
+        self.commands_with(view, &goals, actions, out);
+    }
+
+    /// [`DrlCodec::commands`] with the agents' goals already computed ([`DrlCodec::goals`]).
+    pub fn commands_with(
+        &self,
+        view: &TeamView,
+        goals: &[Option<Vec2f>],
+        actions: &[f32],
+        out: &mut Vec<Command>,
+    ) {
         out.clear();
         let h = self.params.subtask_steps.max(1) as f32;
         for (i, a) in view.agents.iter().enumerate() {
             let u = [actions[i * ACTION_DIM], actions[i * ACTION_DIM + 1]];
             let (speed, heading) =
-                to_command(u, self.reference_heading(view, a), self.params.max_speed);
+                to_command(u, self.reference_for(a, goals[i]), self.params.max_speed);
             let v = Vec2f::new(heading.cos(), heading.sin()) * speed;
             let task = if a.enemies.is_empty() {
                 Task::Search

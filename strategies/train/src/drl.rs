@@ -271,8 +271,10 @@ fn episode(
     let mut cur = by_id(&codec, &view, n, &mut scratch);
     let mut total = 0.0f64;
     let mut steps = 0u64;
+    let mut goals = Vec::new();
     loop {
-        codec.observe(&view, &mut scratch.0);
+        codec.goals(&view, &mut goals);
+        codec.observe_with(&view, &goals, &mut scratch.0);
         let rows = view.agents.len();
         let greedy = !learn || teach.as_ref().is_some_and(|t| t.dagger);
         let mut acts = if greedy {
@@ -286,7 +288,7 @@ fn episode(
                 let Some(c) = command_for(&teacher_cmds, a.me.id) else {
                     continue;
                 };
-                let reference = codec.reference_heading(&view, a);
+                let reference = codec.reference_for(a, goals[i]);
                 let target = target_of(c, reference, params.max_speed);
                 let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
                 t.im.push_lower(&scratch.0[i * d..(i + 1) * d], target);
@@ -304,7 +306,7 @@ fn episode(
                 }
             }
         }
-        codec.commands(&view, &acts, &mut cmds);
+        codec.commands_with(&view, &goals, &acts, &mut cmds);
         let out = env.step(&cmds).context("step")?;
         steps += 1;
         *steps_so_far += 1;
