@@ -154,7 +154,7 @@ fn every_argument_reaches_the_run() {
     );
     let (cfg, _) = drl_cli::train_config(&drl(
         "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
-         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128 --action goal",
+         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128 --action goal --engaged-share 0.5",
     ))
     .expect("config");
     assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
@@ -164,6 +164,7 @@ fn every_argument_reaches_the_run() {
     assert_eq!(cfg.action, learning::drl::DrlAction::Goal);
     assert_eq!(cfg.league, Some(3));
     let im = cfg.imitation.expect("imitation");
+    assert_eq!(im.engaged_share, 0.5);
     assert_eq!(
         (
             im.teacher.as_str(),
@@ -180,6 +181,7 @@ fn every_argument_reaches_the_run() {
         "--features all",
         "--hidden 64,x",
         "--action enemy",
+        "--engaged-share 1.5",
     ] {
         let mut args = vec!["arena-train", "drl", "--imitate", "expert"];
         args.extend(bad.split(' '));

@@ -133,6 +133,11 @@ pub struct ImitationArgs {
     /// per labelled state (1: one, as the shipped models were trained).
     #[arg(long, default_value_t = 1, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=64))]
     pub imitation_steps: u32,
+    /// The share of each imitation mini-batch of the (lower) actor drawn from the labelled
+    /// states in contact (an enemy in the agent's view), kept apart (0: drawn from all states
+    /// alike, as the shipped models were trained; 0 ≤ F ≤ 1).
+    #[arg(long, default_value_t = 0.0, value_name = "F", value_parser = unit_fraction)]
+    pub engaged_share: f32,
     /// HRL: in contact, keep a lower-layer label only when the teacher's declared task (and,
     /// for chase and support, its subgoal) is the learner's own (needs --imitate).
     #[arg(long, requires = "imitate")]
@@ -161,9 +166,22 @@ impl ImitationArgs {
             im.fade_episodes = self.imitation_fade_episodes;
             im.only = self.imitation_only;
             im.lower_steps = self.imitation_steps;
+            im.engaged_share = self.engaged_share;
             im.consistent = self.consistent_labels;
             im
         })
+    }
+}
+
+/// A fraction in [0, 1] (`--engaged-share`).
+fn unit_fraction(s: &str) -> Result<f32, String> {
+    let f: f32 = s
+        .parse()
+        .map_err(|e| format!("{s:?} is not a number: {e}"))?;
+    if (0.0..=1.0).contains(&f) {
+        Ok(f)
+    } else {
+        Err(format!("{f} is not a share: give a number from 0 to 1"))
     }
 }
 

@@ -291,7 +291,11 @@ fn episode(
                 let reference = codec.reference_for(a, goals[i]);
                 let target = target_of(c, reference, params.max_speed);
                 let row = i * ACTION_DIM..(i + 1) * ACTION_DIM;
-                t.im.push_lower(&scratch.0[i * d..(i + 1) * d], target);
+                t.im.push_lower(
+                    &scratch.0[i * d..(i + 1) * d],
+                    target,
+                    !a.enemies.is_empty(),
+                );
                 let u = [acts[row.start], acts[row.start + 1]];
                 compare(
                     &mut t.im.stats,

@@ -66,8 +66,8 @@ pub(crate) trait Brain {
     fn decided(&mut self);
     /// One team step of the lower layer (its update point).
     fn lower_transition(&mut self, t: TeamTransition);
-    /// A lower state labelled by the teacher.
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2]);
+    /// A lower state labelled by the teacher; `engaged`: an enemy in the agent's view.
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool);
     /// An upper decision labelled by the teacher.
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize);
 }
@@ -140,9 +140,9 @@ impl Brain for Live<'_> {
             }
         }
     }
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2]) {
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
         if let Some(im) = self.im.as_mut() {
-            im.push_lower(obs, target);
+            im.push_lower(obs, target, engaged);
         }
     }
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
@@ -345,7 +345,7 @@ pub(crate) fn episode<B: Brain>(
                 let target = target_of(c, psi, vmax);
                 if !consistent || label_consistent(rt.assignment(a.me.id), c, !a.enemies.is_empty())
                 {
-                    brain.lower_label(&lo[i * dim..(i + 1) * dim], target);
+                    brain.lower_label(&lo[i * dim..(i + 1) * dim], target, !a.enemies.is_empty());
                 }
                 let u = [greedy[i * ACTION_DIM], greedy[i * ACTION_DIM + 1]];
                 compare(brain.fit(), u, psi, c, vmax, !a.enemies.is_empty());

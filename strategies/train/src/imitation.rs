@@ -50,6 +50,11 @@ pub struct ImitationConfig {
     pub batch: usize,
     /// Imitation mini-batches of the lower actor at each of its update points (1: one).
     pub lower_steps: u32,
+    /// The share of each lower mini-batch drawn from the labelled states in contact (an enemy
+    /// in the agent's view), kept in a ring of their own; 0: every sample drawn from the whole
+    /// data set alike (the shipped models'). In contact is where the clones are farthest from
+    /// the teacher and only about a tenth of the states.
+    pub engaged_share: f32,
     /// Imitation only (pure DAgger): after the β schedule the teacher keeps labelling every
     /// state and the actor keeps learning only by imitation (β stays 0); no RL fine-tuning.
     pub only: bool,
@@ -75,6 +80,7 @@ impl ImitationConfig {
             buffer: 200_000,
             batch: 128,
             lower_steps: 1,
+            engaged_share: 0.0,
             only: false,
             consistent: false,
         }
@@ -235,6 +241,8 @@ pub struct Imitation {
     /// The teacher strategy.
     pub teacher: Entrant,
     lower: Replay<LowerSample>,
+    /// The labelled lower states in contact (filled only with [`ImitationConfig::engaged_share`]).
+    engaged: Replay<LowerSample>,
     upper: Replay<UpperSample>,
     rng: ChaCha8Rng,
     /// Fit since the last log line.
@@ -246,6 +254,11 @@ impl Imitation {
     pub fn new(cfg: ImitationConfig, teacher: Entrant, seed: u64) -> Self {
         Self {
             lower: Replay::new(cfg.buffer),
+            engaged: Replay::new(if cfg.engaged_share > 0.0 {
+                (cfg.buffer / 2).max(1)
+            } else {
+                1
+            }),
             upper: Replay::new(cfg.buffer),
             rng: ChaCha8Rng::seed_from_u64(seed ^ 0x494d_4954),
             cfg,
@@ -264,12 +277,21 @@ impl Imitation {
         self.upper.len()
     }
 
-    /// Adds a labelled lower state.
-    pub fn push_lower(&mut self, obs: &[f32], target: [f32; 2]) {
-        self.lower.push(LowerSample {
+    /// Adds a labelled lower state; `engaged`: an enemy was in the agent's view.
+    pub fn push_lower(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
+        let s = LowerSample {
             obs: obs.to_vec(),
             target,
-        });
+        };
+        if engaged && self.cfg.engaged_share > 0.0 {
+            self.engaged.push(s.clone());
+        }
+        self.lower.push(s);
+    }
+
+    /// Labelled lower states in contact held (0 without [`ImitationConfig::engaged_share`]).
+    pub fn engaged_len(&self) -> usize {
+        self.engaged.len()
     }
 
     /// Adds a labelled upper decision.
@@ -290,14 +312,27 @@ impl Imitation {
         }
         let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
         let mut tgt = Vec::with_capacity(b * 2);
+        // Samples from the contact ring: none until it holds any.
+        let from_engaged = if self.engaged.is_empty() {
+            0
+        } else {
+            ((self.cfg.engaged_share.clamp(0.0, 1.0) * b as f32).round() as usize).min(b)
+        };
         for _ in 0..self.cfg.lower_steps.max(1) {
-            let idx = self.lower.sample_indices(&mut self.rng, b);
+            let idx = self.lower.sample_indices(&mut self.rng, b - from_engaged);
             obs.clear();
             tgt.clear();
             for i in idx {
                 let s = self.lower.get(i);
                 obs.extend_from_slice(&s.obs);
                 tgt.extend_from_slice(&s.target);
+            }
+            if from_engaged > 0 {
+                for i in self.engaged.sample_indices(&mut self.rng, from_engaged) {
+                    let s = self.engaged.get(i);
+                    obs.extend_from_slice(&s.obs);
+                    tgt.extend_from_slice(&s.target);
+                }
             }
             self.stats.lower_loss += f64::from(lower.imitate(&obs, &tgt, b, weight));
             self.stats.updates += 1;
@@ -488,12 +523,51 @@ mod tests {
         im.step_lower(&mut m, 1.0);
         assert_eq!(im.stats.updates, 0, "nothing before a batch is held");
         for k in 0..8 {
-            im.push_lower(&[k as f32 * 0.1; 6], [0.5, -0.5]);
+            im.push_lower(&[k as f32 * 0.1; 6], [0.5, -0.5], false);
         }
         let before = m.actor().net.flat_params();
         im.step_lower(&mut m, 1.0);
         assert_eq!(im.stats.updates, 3);
         assert_ne!(m.actor().net.flat_params(), before, "the actor learned");
+        assert_eq!(im.engaged_len(), 0, "no contact ring without a share");
+    }
+
+    #[test]
+    fn an_engaged_share_draws_the_contact_states_apart() {
+        use learning::maddpg::{Maddpg, MaddpgConfig};
+        let teacher = Entrant {
+            source: std::sync::Arc::new(arena_host::plugin::InProcess::new::<strategy_rush::Rush>()),
+            config: String::new(),
+        };
+        // One labelled state in contact among 63 out of it, with the opposite target: with
+        // the whole batch drawn from the contact ring the actor moves toward its target; drawn
+        // from all states alike it moves away from it.
+        let contact = [1.0f32; 6];
+        let run = |share: f32| {
+            let mut cfg = ImitationConfig::new("rush");
+            cfg.batch = 8;
+            cfg.engaged_share = share;
+            let mut im = Imitation::new(cfg, teacher.clone(), 1);
+            let mut m = Maddpg::new(MaddpgConfig::new(6, 0, 0), 1);
+            for k in 0..63 {
+                im.push_lower(&[k as f32 * 0.01; 6], [-0.9, -0.9], false);
+            }
+            im.push_lower(&contact, [0.9, 0.9], true);
+            let before = m.actor().act(&contact, 1);
+            for _ in 0..30 {
+                im.step_lower(&mut m, 1.0);
+            }
+            (im.engaged_len(), before, m.actor().act(&contact, 1))
+        };
+        let (held, before, after) = run(1.0);
+        assert_eq!(held, 1);
+        assert!(
+            after[0] > before[0] && after[1] > before[1],
+            "{before:?} → {after:?}"
+        );
+        let (held, before, after) = run(0.0);
+        assert_eq!(held, 0);
+        assert!(after[0] < before[0], "{before:?} → {after:?}");
     }
 
     #[test]

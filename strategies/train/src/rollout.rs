@@ -23,7 +23,7 @@ enum Event {
     Upper(DqnTransition),
     Decided,
     Lower(TeamTransition),
-    LowerLabel(Vec<f32>, [f32; 2]),
+    LowerLabel(Vec<f32>, [f32; 2], bool),
     UpperLabel(Vec<f32>, Vec<bool>, usize),
 }
 
@@ -117,8 +117,9 @@ impl Brain for Frozen {
     fn lower_transition(&mut self, t: TeamTransition) {
         self.events.push(Event::Lower(t));
     }
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2]) {
-        self.events.push(Event::LowerLabel(obs.to_vec(), target));
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
+        self.events
+            .push(Event::LowerLabel(obs.to_vec(), target, engaged));
     }
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
         self.events
@@ -138,7 +139,7 @@ pub(crate) fn apply(f: Frozen, live: &mut Live<'_>) {
             Event::Upper(t) => live.upper_transition(t),
             Event::Decided => live.decided(),
             Event::Lower(t) => live.lower_transition(t),
-            Event::LowerLabel(o, t) => live.lower_label(&o, t),
+            Event::LowerLabel(o, t, e) => live.lower_label(&o, t, e),
             Event::UpperLabel(o, m, l) => live.upper_label(&o, &m, l),
         }
     }
