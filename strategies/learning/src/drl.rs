@@ -123,17 +123,21 @@ pub enum DrlAction {
     /// The direction from the agent to its goal slot's point (its own heading without one):
     /// u₁ = 0 heads for the goal, along the planned path with a planner goal slot.
     Goal,
+    /// As [`DrlAction::Goal`] with no enemy in the agent's view; with one, the direction to
+    /// the nearest enemy in view (u₁ = 0 faces it, as the teacher's first candidate move does).
+    Face,
 }
 
 impl DrlAction {
     /// Every choice, the default first.
-    pub const ALL: [DrlAction; 2] = [DrlAction::Own, DrlAction::Goal];
+    pub const ALL: [DrlAction; 3] = [DrlAction::Own, DrlAction::Goal, DrlAction::Face];
 
     /// The name used on the command line and in manifests.
     pub fn name(self) -> &'static str {
         match self {
             DrlAction::Own => "own",
             DrlAction::Goal => "goal",
+            DrlAction::Face => "face",
         }
     }
 }
@@ -305,7 +309,7 @@ impl DrlCodec {
     pub fn reference_heading(&self, view: &TeamView, a: &AgentView) -> f32 {
         let goal = match self.action {
             DrlAction::Own => None,
-            DrlAction::Goal => self.goal(view, a),
+            DrlAction::Goal | DrlAction::Face => self.goal(view, a),
         };
         self.reference_for(a, goal)
     }
@@ -314,8 +318,20 @@ impl DrlCodec {
     /// [`DrlCodec::goal`] gives it).
     pub fn reference_for(&self, a: &AgentView, goal: Option<Vec2f>) -> f32 {
         let psi = a.me.heading;
+        let toward = |p: Vec2f| toolkit::geometry::heading_of(to_glam(p - a.me.pos), psi);
+        if self.action == DrlAction::Face {
+            let nearest = a.enemies.iter().min_by(|x, y| {
+                x.pos
+                    .distance(a.me.pos)
+                    .total_cmp(&y.pos.distance(a.me.pos))
+                    .then(x.id.cmp(&y.id))
+            });
+            if let Some(e) = nearest {
+                return toward(e.pos);
+            }
+        }
         match (self.action, goal) {
-            (DrlAction::Goal, Some(g)) => toolkit::geometry::heading_of(to_glam(g - a.me.pos), psi),
+            (DrlAction::Goal | DrlAction::Face, Some(g)) => toward(g),
             _ => psi,
         }
     }
@@ -470,7 +486,7 @@ impl DrlCodec {
     /// `(u₀ + 1)/2 · max_speed`, heading [`DrlCodec::reference_heading`] `+ π·u₁`.
     pub fn commands(&self, view: &TeamView, actions: &[f32], out: &mut Vec<Command>) {
         let mut goals = Vec::new();
-        if self.action == DrlAction::Goal {
+        if self.action != DrlAction::Own {
             self.goals(view, &mut goals);
         } else {
             goals.resize(view.agents.len(), None);
@@ -756,9 +772,33 @@ mod tests {
         assert_eq!(own.reference_heading(&v, &v.agents[0]), 2.0);
         own.commands(&v, &[1.0, 0.0, 1.0, 0.5], &mut cmds);
         assert!((cmds[0].heading - 2.0).abs() < 1e-6);
+        // Facing: the goal's direction out of contact, the nearest enemy in view in contact.
+        let face = DrlCodec::with_input(
+            &map,
+            &p,
+            2,
+            DrlInput {
+                action: DrlAction::Face,
+                ..input
+            },
+        );
+        assert!((face.reference_heading(&v, &v.agents[0]) - toward).abs() < 1e-6);
+        let mut seen = v.clone();
+        for (id, y) in [(7, 7.0), (8, 3.5)] {
+            seen.agents[0].enemies.push(EnemyInfo {
+                id,
+                pos: Vec2f::new(2.0, y),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            });
+        }
+        let down = -std::f32::consts::FRAC_PI_2;
+        assert!((face.reference_heading(&seen, &seen.agents[0]) - down).abs() < 1e-6);
+        assert!((c.reference_heading(&seen, &seen.agents[0]) - toward).abs() < 1e-6);
         // Without intel there is no goal: the own heading.
         v.intel = RVec::new();
         assert_eq!(c.reference_heading(&v, &v.agents[0]), 2.0);
+        assert_eq!(face.reference_heading(&v, &v.agents[0]), 2.0);
         for a in DrlAction::ALL {
             let text = serde_json::to_string(&a).expect("serialises");
             assert_eq!(text, format!("\"{}\"", a.name()));

@@ -49,9 +49,10 @@ pub struct DrlArgs {
     #[arg(long, default_value = "base", value_parser = choice_parser::<DrlFeatures>(DrlFeatures::ALL.map(DrlFeatures::name)))]
     pub(crate) features: DrlFeatures,
     /// What the actor's heading output is relative to: `own` (the agent's heading, the
-    /// paper's) or `goal` (the direction of the goal slot's point: with `--goal waypoint` or
-    /// `focus`, output 0 follows the planned path round the obstacles). Recorded in the
-    /// manifest; the `drl` plugin and `eval-drl` read it.
+    /// paper's), `goal` (the direction of the goal slot's point: with `--goal waypoint` or
+    /// `focus`, output 0 follows the planned path round the obstacles) or `face` (as `goal`,
+    /// but toward the nearest enemy in view when there is one). Recorded in the manifest; the
+    /// `drl` plugin and `eval-drl` read it.
     #[arg(long, default_value = "own", value_parser = choice_parser::<DrlAction>(DrlAction::ALL.map(DrlAction::name)))]
     pub(crate) action: DrlAction,
     /// Hidden layer widths of the actor and its critic, comma-separated (SPEC §8's 128,64,32 by
