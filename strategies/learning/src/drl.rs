@@ -20,7 +20,8 @@
 //! - Action reference ([`DrlAction`]): the heading output u₁ is relative to the agent's own
 //!   heading ([`DrlAction::Own`], the paper's), or to the direction of its goal slot's point
 //!   ([`DrlAction::Goal`], ours, as the HRL lower layer's is to its waypoint: with a planner
-//!   goal slot u₁ = 0 follows the planned path round the obstacles). Recorded as `drl_action`.
+//!   goal slot u₁ = 0 follows the planned path round the obstacles), or as that but toward the
+//!   nearest enemy in view in contact ([`DrlAction::Face`]). Recorded as `drl_action`.
 //! - Critic-only features (training): the [`K_INTEL`] nearest enemies of the team intel in the
 //!   agent's frame, plus the living fractions of both teams.
 
@@ -32,6 +33,46 @@ use toolkit::team::slot_or_centre;
 
 use crate::action::{ACTION_DIM, to_command};
 use crate::obs::{GOAL_SCALE, OBS_DIM, ObsEncoder, to_local};
+
+/// `ALL`, `name` and `FromStr` of a choice enum whose variants have command-line names.
+macro_rules! named_choices {
+    ($ty:ident, $what:literal, [$($variant:ident => $name:literal),+ $(,)?]) => {
+        impl $ty {
+            /// Every choice, the default first.
+            pub const ALL: [$ty; [$($name),+].len()] = [$($ty::$variant),+];
+
+            /// The name used on the command line and in manifests.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = String;
+
+            /// The choice of that name (`name`); the error lists the choices.
+            fn from_str(s: &str) -> Result<Self, Self::Err> {
+                parse_choice(s, &$ty::ALL, $ty::name, $what)
+            }
+        }
+    };
+}
+
+/// The choice among `all` whose [`name`](DrlGoal::name) is `s`; the error names `what` and
+/// lists the choices.
+fn parse_choice<T: Copy>(
+    s: &str,
+    all: &[T],
+    name: fn(T) -> &'static str,
+    what: &str,
+) -> Result<T, String> {
+    all.iter().copied().find(|c| name(*c) == s).ok_or_else(|| {
+        let names: Vec<&str> = all.iter().map(|c| name(*c)).collect();
+        format!("unknown {what} {s:?}: expected one of {}", names.join(", "))
+    })
+}
 
 /// Intel enemies in the critic-only features.
 pub const K_INTEL: usize = 4;
@@ -74,17 +115,6 @@ pub enum DrlFeatures {
 }
 
 impl DrlFeatures {
-    /// Every choice, the default first.
-    pub const ALL: [DrlFeatures; 2] = [DrlFeatures::Base, DrlFeatures::Team];
-
-    /// The name used on the command line and in manifests.
-    pub fn name(self) -> &'static str {
-        match self {
-            DrlFeatures::Base => "base",
-            DrlFeatures::Team => "team",
-        }
-    }
-
     /// Width of the actor's input with these features.
     pub fn obs_dim(self) -> usize {
         match self {
@@ -94,23 +124,7 @@ impl DrlFeatures {
     }
 }
 
-impl std::str::FromStr for DrlFeatures {
-    type Err = String;
-
-    /// The choice named `s` ([`DrlFeatures::name`]).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        DrlFeatures::ALL
-            .into_iter()
-            .find(|g| g.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = DrlFeatures::ALL.iter().map(|g| g.name()).collect();
-                format!(
-                    "unknown feature set {s:?}: expected one of {}",
-                    names.join(", ")
-                )
-            })
-    }
-}
+named_choices!(DrlFeatures, "feature set", [Base => "base", Team => "team"]);
 
 /// What the DRL actor's heading output is relative to (recorded in a model's manifest as
 /// `drl_action`; a manifest without it means [`DrlAction::Own`]).
@@ -128,37 +142,7 @@ pub enum DrlAction {
     Face,
 }
 
-impl DrlAction {
-    /// Every choice, the default first.
-    pub const ALL: [DrlAction; 3] = [DrlAction::Own, DrlAction::Goal, DrlAction::Face];
-
-    /// The name used on the command line and in manifests.
-    pub fn name(self) -> &'static str {
-        match self {
-            DrlAction::Own => "own",
-            DrlAction::Goal => "goal",
-            DrlAction::Face => "face",
-        }
-    }
-}
-
-impl std::str::FromStr for DrlAction {
-    type Err = String;
-
-    /// The choice named `s` ([`DrlAction::name`]).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        DrlAction::ALL
-            .into_iter()
-            .find(|g| g.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = DrlAction::ALL.iter().map(|g| g.name()).collect();
-                format!(
-                    "unknown action reference {s:?}: expected one of {}",
-                    names.join(", ")
-                )
-            })
-    }
-}
+named_choices!(DrlAction, "action reference", [Own => "own", Goal => "goal", Face => "face"]);
 
 /// What the DRL actor's input and output stand for beyond the fixed base layout: its goal
 /// slot, its feature set and its heading reference (all recorded in a model's manifest).
@@ -204,37 +188,7 @@ pub enum DrlGoal {
     Focus,
 }
 
-impl DrlGoal {
-    /// Every choice, the default first.
-    pub const ALL: [DrlGoal; 3] = [DrlGoal::Enemy, DrlGoal::Waypoint, DrlGoal::Focus];
-
-    /// The name used on the command line and in manifests.
-    pub fn name(self) -> &'static str {
-        match self {
-            DrlGoal::Enemy => "enemy",
-            DrlGoal::Waypoint => "waypoint",
-            DrlGoal::Focus => "focus",
-        }
-    }
-}
-
-impl std::str::FromStr for DrlGoal {
-    type Err = String;
-
-    /// The choice named `s` ([`DrlGoal::name`]).
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        DrlGoal::ALL
-            .into_iter()
-            .find(|g| g.name() == s)
-            .ok_or_else(|| {
-                let names: Vec<&str> = DrlGoal::ALL.iter().map(|g| g.name()).collect();
-                format!(
-                    "unknown goal slot {s:?}: expected one of {}",
-                    names.join(", ")
-                )
-            })
-    }
-}
+named_choices!(DrlGoal, "goal slot", [Enemy => "enemy", Waypoint => "waypoint", Focus => "focus"]);
 
 /// Encodes team views and decodes actor outputs for one match.
 #[derive(Clone, Debug)]
@@ -256,6 +210,18 @@ fn centroid(view: &TeamView) -> Vec2f {
     view.agents
         .iter()
         .fold(Vec2f::new(0.0, 0.0), |c, x| c + x.me.pos * (1.0 / n))
+}
+
+/// The intel enemies nearest `p` first, ties by id.
+fn intel_by_distance(intel: &[EnemyInfo], p: Vec2f) -> Vec<&EnemyInfo> {
+    let mut v: Vec<&EnemyInfo> = intel.iter().collect();
+    v.sort_by(|x, y| {
+        x.pos
+            .distance(p)
+            .total_cmp(&y.pos.distance(p))
+            .then(x.id.cmp(&y.id))
+    });
+    v
 }
 
 /// The nearest intel enemy to `p`, ties by id.
@@ -403,22 +369,13 @@ impl DrlCodec {
     ) {
         let (p, psi) = (a.me.pos, a.me.heading);
         let n = self.scale.max(1) as f32;
-        let mut intel: Vec<&EnemyInfo> = view.intel.iter().collect();
-        intel.sort_by(|x, y| {
-            x.pos
-                .distance(p)
-                .total_cmp(&y.pos.distance(p))
-                .then(x.id.cmp(&y.id))
-        });
-        for (s, e) in intel.iter().take(K_INTEL).enumerate() {
-            let d = to_local(e.pos - p, psi);
-            let v = to_local(e.vel - a.me.vel, psi);
+        for (s, e) in intel_by_distance(&view.intel, p)
+            .into_iter()
+            .take(K_INTEL)
+            .enumerate()
+        {
             let f = &mut out[s * TEAM_INTEL_FEATURES..(s + 1) * TEAM_INTEL_FEATURES];
-            f[0] = 1.0;
-            f[1] = d.x / INTEL_SCALE;
-            f[2] = d.y / INTEL_SCALE;
-            f[3] = v.x / self.params.max_speed;
-            f[4] = v.y / self.params.max_speed;
+            self.intel_slot(a, e, f);
             f[5] = (e.heading - psi).cos();
             f[6] = (e.heading - psi).sin();
         }
@@ -440,6 +397,18 @@ impl DrlCodec {
         };
     }
 
+    /// The first [`INTEL_FEATURES`] floats of an intel slot of agent `a` holding enemy `e`:
+    /// mask, offset / [`INTEL_SCALE`], relative velocity / max speed, in `a`'s frame.
+    fn intel_slot(&self, a: &AgentView, e: &EnemyInfo, f: &mut [f32]) {
+        let d = to_local(e.pos - a.me.pos, a.me.heading);
+        let v = to_local(e.vel - a.me.vel, a.me.heading);
+        f[0] = 1.0;
+        f[1] = d.x / INTEL_SCALE;
+        f[2] = d.y / INTEL_SCALE;
+        f[3] = v.x / self.params.max_speed;
+        f[4] = v.y / self.params.max_speed;
+    }
+
     /// Critic-only features of every living agent, row by row in `view.agents` order.
     pub fn extra(&self, view: &TeamView, out: &mut Vec<f32>) {
         out.clear();
@@ -447,23 +416,12 @@ impl DrlCodec {
         let n = self.scale.max(1) as f32;
         for (i, a) in view.agents.iter().enumerate() {
             let row = &mut out[i * EXTRA_DIM..(i + 1) * EXTRA_DIM];
-            let p = a.me.pos;
-            let mut intel: Vec<&EnemyInfo> = view.intel.iter().collect();
-            intel.sort_by(|x, y| {
-                x.pos
-                    .distance(p)
-                    .total_cmp(&y.pos.distance(p))
-                    .then(x.id.cmp(&y.id))
-            });
-            for (s, e) in intel.iter().take(K_INTEL).enumerate() {
-                let d = to_local(e.pos - p, a.me.heading);
-                let v = to_local(e.vel - a.me.vel, a.me.heading);
-                let f = &mut row[s * INTEL_FEATURES..(s + 1) * INTEL_FEATURES];
-                f[0] = 1.0;
-                f[1] = d.x / INTEL_SCALE;
-                f[2] = d.y / INTEL_SCALE;
-                f[3] = v.x / self.params.max_speed;
-                f[4] = v.y / self.params.max_speed;
+            for (s, e) in intel_by_distance(&view.intel, a.me.pos)
+                .into_iter()
+                .take(K_INTEL)
+                .enumerate()
+            {
+                self.intel_slot(a, e, &mut row[s * INTEL_FEATURES..(s + 1) * INTEL_FEATURES]);
             }
             row[K_INTEL * INTEL_FEATURES] = view.agents.len() as f32 / n;
             row[K_INTEL * INTEL_FEATURES + 1] = view.enemies_alive as f32 / n;
@@ -535,6 +493,29 @@ mod tests {
     use super::*;
     use plugins_sdk::{AgentState, RVec};
 
+    /// A 30 × 20 m field without obstacles.
+    fn open_map() -> MapInfo {
+        MapInfo {
+            width: 30.0,
+            height: 20.0,
+            rects: RVec::new(),
+            circles: RVec::new(),
+        }
+    }
+
+    /// [`open_map`] with a wall between agent 0 of [`team`] at (2, 5) and the enemy at (10, 5).
+    fn walled_map() -> MapInfo {
+        let mut rects = RVec::new();
+        rects.push(plugins_sdk::Rect {
+            min: Vec2f::new(5.0, 2.0),
+            max: Vec2f::new(6.0, 8.0),
+        });
+        MapInfo {
+            rects,
+            ..open_map()
+        }
+    }
+
     fn team() -> TeamView {
         let agent = |id: u32, x: f32| AgentView {
             me: AgentState {
@@ -573,12 +554,7 @@ mod tests {
 
     #[test]
     fn goal_is_the_nearest_intel_enemy_and_commands_declare_the_heading_point() {
-        let map = MapInfo {
-            width: 30.0,
-            height: 20.0,
-            rects: RVec::new(),
-            circles: RVec::new(),
-        };
+        let map = open_map();
         let c = DrlCodec::new(&map, &Params::default(), 2);
         let v = team();
         assert_eq!(c.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
@@ -604,18 +580,7 @@ mod tests {
 
     #[test]
     fn waypoint_goal_goes_round_an_obstacle_and_equals_the_enemy_when_clear() {
-        let mut rects = RVec::new();
-        // A wall between agent 0 at (2, 5) and the enemy at (10, 5).
-        rects.push(plugins_sdk::Rect {
-            min: Vec2f::new(5.0, 2.0),
-            max: Vec2f::new(6.0, 8.0),
-        });
-        let map = MapInfo {
-            width: 30.0,
-            height: 20.0,
-            rects,
-            circles: RVec::new(),
-        };
+        let map = walled_map();
         let p = Params::default();
         let c = DrlCodec::with_goal(&map, &p, 2, DrlGoal::Waypoint);
         assert_eq!(c.goal_kind(), DrlGoal::Waypoint);
@@ -628,22 +593,13 @@ mod tests {
         let straight = DrlCodec::new(&map, &p, 2);
         assert_eq!(straight.goal_kind(), DrlGoal::Enemy);
         assert_eq!(straight.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
-        let open = MapInfo {
-            rects: RVec::new(),
-            ..map
-        };
-        let c = DrlCodec::with_goal(&open, &p, 2, DrlGoal::Waypoint);
+        let c = DrlCodec::with_goal(&open_map(), &p, 2, DrlGoal::Waypoint);
         assert_eq!(c.goal(&v, &v.agents[0]), Some(Vec2f::new(10.0, 5.0)));
     }
 
     #[test]
     fn focus_goal_is_the_enemy_nearest_the_team_for_every_agent() {
-        let map = MapInfo {
-            width: 30.0,
-            height: 20.0,
-            rects: RVec::new(),
-            circles: RVec::new(),
-        };
+        let map = open_map();
         let p = Params::default();
         let mut v = team();
         // Agents at x = 2 and 16 (centroid 9); enemies at 1, 10 and 20.
@@ -670,12 +626,7 @@ mod tests {
 
     #[test]
     fn team_features_follow_the_base_observation_and_base_is_unchanged() {
-        let map = MapInfo {
-            width: 30.0,
-            height: 20.0,
-            rects: RVec::new(),
-            circles: RVec::new(),
-        };
+        let map = open_map();
         let p = Params::default();
         let v = team();
         let base = DrlCodec::new(&map, &p, 2);
@@ -737,18 +688,7 @@ mod tests {
 
     #[test]
     fn goal_reference_heads_u1_zero_for_the_goal_point() {
-        let mut rects = RVec::new();
-        // A wall between agent 0 at (2, 5) and the enemy at (10, 5).
-        rects.push(plugins_sdk::Rect {
-            min: Vec2f::new(5.0, 2.0),
-            max: Vec2f::new(6.0, 8.0),
-        });
-        let map = MapInfo {
-            width: 30.0,
-            height: 20.0,
-            rects,
-            circles: RVec::new(),
-        };
+        let map = walled_map();
         let p = Params::default();
         let mut v = team();
         v.agents[0].me.heading = 2.0;

@@ -611,52 +611,29 @@ pub fn train_mix_with(
         let text =
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
-        if let Some(h) = state.hidden.as_ref().filter(|h| **h != cfg.maddpg.hidden) {
-            let list = |h: &[usize]| {
-                h.iter()
-                    .map(|w| w.to_string())
-                    .collect::<Vec<_>>()
-                    .join(",")
-            };
+        // One actor cannot mix observations, actions or networks of two kinds.
+        let refuse = |flag: &str, started: &str, asked: &str| -> Result<()> {
+            if started == asked {
+                return Ok(());
+            }
             bail!(
-                "{}: the run was started with --hidden {}, not {}: resume with --hidden {} or \
-                 start a new run with another --out",
-                p.display(),
-                list(h),
-                list(&cfg.maddpg.hidden),
-                list(h)
-            );
+                "{}: the run was started with --{flag} {started}, not {asked}: resume with \
+                 --{flag} {started} or start a new run with another --out",
+                p.display()
+            )
+        };
+        let widths = |h: &[usize]| {
+            h.iter()
+                .map(|w| w.to_string())
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        if let Some(h) = &state.hidden {
+            refuse("hidden", &widths(h), &widths(&cfg.maddpg.hidden))?;
         }
-        if state.goal != cfg.goal {
-            bail!(
-                "{}: the run was started with --goal {}, not {}: resume with --goal {} or \
-                 start a new run with another --out",
-                p.display(),
-                state.goal.name(),
-                cfg.goal.name(),
-                state.goal.name()
-            );
-        }
-        if state.features != cfg.features {
-            bail!(
-                "{}: the run was started with --features {}, not {}: resume with --features {} \
-                 or start a new run with another --out",
-                p.display(),
-                state.features.name(),
-                cfg.features.name(),
-                state.features.name()
-            );
-        }
-        if state.action != cfg.action {
-            bail!(
-                "{}: the run was started with --action {}, not {}: resume with --action {} \
-                 or start a new run with another --out",
-                p.display(),
-                state.action.name(),
-                cfg.action.name(),
-                state.action.name()
-            );
-        }
+        refuse("goal", state.goal.name(), cfg.goal.name())?;
+        refuse("features", state.features.name(), cfg.features.name())?;
+        refuse("action", state.action.name(), cfg.action.name())?;
         m.load_checkpoint(&ck)
             .with_context(|| format!("resuming from {}", ck.display()))?;
     }
