@@ -205,8 +205,17 @@ struct ById {
     dist: Vec<f32>,
 }
 
-fn by_id(codec: &DrlCodec, view: &TeamView, n: usize, scratch: &mut (Vec<f32>, Vec<f32>)) -> ById {
-    codec.observe(view, &mut scratch.0);
+/// The rows of `view` by agent id; also leaves the agents' goals in `goals` and their
+/// observations in `scratch.0`, both in `view.agents` order, for the step that acts on `view`.
+fn by_id(
+    codec: &DrlCodec,
+    view: &TeamView,
+    n: usize,
+    scratch: &mut (Vec<f32>, Vec<f32>),
+    goals: &mut Vec<Option<plugins_sdk::Vec2f>>,
+) -> ById {
+    codec.goals(view, goals);
+    codec.observe_with(view, goals, &mut scratch.0);
     codec.extra(view, &mut scratch.1);
     let slots = codec.ally_slots(view, K_ALLIES);
     let d = codec.obs_dim();
@@ -268,13 +277,12 @@ fn episode(
     let d = codec.obs_dim();
     let mut scratch = (Vec::new(), Vec::new());
     let mut cmds: Vec<Command> = Vec::new();
-    let mut cur = by_id(&codec, &view, n, &mut scratch);
+    let mut goals = Vec::new();
+    let mut cur = by_id(&codec, &view, n, &mut scratch, &mut goals);
     let mut total = 0.0f64;
     let mut steps = 0u64;
-    let mut goals = Vec::new();
     loop {
-        codec.goals(&view, &mut goals);
-        codec.observe_with(&view, &goals, &mut scratch.0);
+        // `scratch.0` and `goals` hold `view`'s observations and goals (`by_id`).
         let rows = view.agents.len();
         let greedy = !learn || teach.as_ref().is_some_and(|t| t.dagger);
         let mut acts = if greedy {
@@ -321,7 +329,7 @@ fn episode(
         };
         let next = next_view
             .as_ref()
-            .map(|v| by_id(&codec, v, n, &mut scratch));
+            .map(|v| by_id(&codec, v, n, &mut scratch, &mut goals));
         let mut rewards = vec![0.0f32; n];
         let mut acted = vec![false; n];
         let mut done = vec![true; n];
