@@ -69,7 +69,7 @@ pub struct DrlArgs {
 }
 
 /// The parser of a choice among `names` (listed by `--help` and in errors), each parsed by
-/// `T`'s own `FromStr` (`--goal`, `--features`).
+/// `T`'s own `FromStr` (`--goal`, `--features`, `--action`).
 fn choice_parser<T>(
     names: impl IntoIterator<Item = &'static str>,
 ) -> impl clap::builder::TypedValueParser<Value = T>
