@@ -103,6 +103,7 @@ fn write_random_input(
         drl_goal: goal,
         drl_features: features,
         drl_action: None,
+        hrl_subgoals: None,
     }
     .write(&manifest_path(&path))
     .expect("manifest");

@@ -24,7 +24,7 @@
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
-use learning::hrl::{HrlRuntime, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM};
+use learning::hrl::{HrlRuntime, HrlSubgoals, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM};
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use learning::shield::Shield;
@@ -149,7 +149,7 @@ fn load_file(
     dim: usize,
     outputs: usize,
     device: &Device,
-) -> Result<Mlp, String> {
+) -> Result<(Mlp, Manifest), String> {
     let path = PathBuf::from(format!("{}.{part}.safetensors", stem.display()));
     let mpath = manifest_path(&path);
     let m = Manifest::read(&mpath).map_err(|e| {
@@ -160,13 +160,20 @@ fn load_file(
         )
     })?;
     check(&m, dim, outputs, &path.display().to_string())?;
-    load_weights(&path, m.input_dim, &m.hidden, m.output_dim, device).map_err(|e| e.to_string())
+    let net = load_weights(&path, m.input_dim, &m.hidden, m.output_dim, device)
+        .map_err(|e| e.to_string())?;
+    Ok((net, m))
 }
 
-fn load_shipped(net: &Net, dim: usize, outputs: usize, device: &Device) -> Result<Mlp, String> {
+fn load_shipped(
+    net: &Net,
+    dim: usize,
+    outputs: usize,
+    device: &Device,
+) -> Result<(Mlp, Manifest), String> {
     let m = Manifest::parse(net.manifest, Path::new(net.name)).map_err(|e| e.to_string())?;
     check(&m, dim, outputs, net.name)?;
-    load_weights_bytes(
+    let mlp = load_weights_bytes(
         net.weights,
         net.name,
         m.input_dim,
@@ -174,18 +181,23 @@ fn load_shipped(net: &Net, dim: usize, outputs: usize, device: &Device) -> Resul
         m.output_dim,
         device,
     )
-    .map_err(|e| e.to_string())
+    .map_err(|e| e.to_string())?;
+    Ok((mlp, m))
 }
 
-/// Both networks for `config` at match scale N.
-fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp), String> {
+/// Both networks for `config` at match scale N, and the subgoal rule the lower one's manifest
+/// names (absent: the paper's).
+fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSubgoals), String> {
+    let both = |(upper, _): (Mlp, Manifest), (lower, m): (Mlp, Manifest)| {
+        (upper, lower, m.hrl_subgoals.unwrap_or_default())
+    };
     if let Some(stem) = &config.model {
         if config.variant.is_some() || config.scale.is_some() {
             return Err(
                 "hrl: `model` replaces the shipped models; drop `variant` and `scale`".into(),
             );
         }
-        return Ok((
+        return Ok(both(
             load_file(stem, "upper", UPPER_DIM, TASK_COUNT, device)?,
             load_file(stem, "lower", LOWER_DIM, ACTION_DIM, device)?,
         ));
@@ -203,7 +215,7 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp), Stri
             "hrl: no shipped {variant} model for scale {want}; shipped scales are 5, 7 and 9"
         ));
     }
-    Ok((
+    Ok(both(
         load_shipped(&s.upper, UPPER_DIM, TASK_COUNT, device)?,
         load_shipped(&s.lower, LOWER_DIM, ACTION_DIM, device)?,
     ))
@@ -226,10 +238,12 @@ impl Strategy for Hrl {
             model: cfg.get_opt("model")?,
         };
         let device = Device::flex();
-        let (upper, lower) = load(&config, info.scale, &device)?;
+        let (upper, lower, subgoals) = load(&config, info.scale, &device)?;
         let layout = LowerLayout::from_dim(lower.input_dim()).unwrap_or_default();
         Ok(Hrl {
-            runtime: HrlRuntime::new(info).with_lower_layout(layout),
+            runtime: HrlRuntime::new(info)
+                .with_lower_layout(layout)
+                .with_subgoals(subgoals),
             upper,
             lower: Actor::new(lower, device.clone()),
             shield: cfg.get("shield", false)?.then(|| Shield::new(info)),

@@ -54,15 +54,16 @@ macro_rules! named_choices {
 
             /// The choice of that name (`name`); the error lists the choices.
             fn from_str(s: &str) -> Result<Self, Self::Err> {
-                parse_choice(s, &$ty::ALL, $ty::name, $what)
+                $crate::drl::parse_choice(s, &$ty::ALL, $ty::name, $what)
             }
         }
     };
 }
+pub(crate) use named_choices;
 
 /// The choice among `all` whose [`name`](DrlGoal::name) is `s`; the error names `what` and
 /// lists the choices.
-fn parse_choice<T: Copy>(
+pub(crate) fn parse_choice<T: Copy>(
     s: &str,
     all: &[T],
     name: fn(T) -> &'static str,
@@ -212,6 +213,13 @@ fn centroid(view: &TeamView) -> Vec2f {
         .fold(Vec2f::new(0.0, 0.0), |c, x| c + x.me.pos * (1.0 / n))
 }
 
+/// The centroid of the team's living agents and the intel enemy nearest it (the team's focus,
+/// `None` without intel).
+pub(crate) fn team_focus(view: &TeamView) -> (Vec2f, Option<Vec2f>) {
+    let c = centroid(view);
+    (c, nearest_enemy(&view.intel, c).map(|e| e.pos))
+}
+
 /// The intel enemies nearest `p` first, ties by id.
 fn intel_by_distance(intel: &[EnemyInfo], p: Vec2f) -> Vec<&EnemyInfo> {
     let mut v: Vec<&EnemyInfo> = intel.iter().collect();
@@ -342,10 +350,7 @@ impl DrlCodec {
         let d = self.obs_dim();
         out.clear();
         out.resize(view.agents.len() * d, 0.0);
-        let team = (self.features == DrlFeatures::Team).then(|| {
-            let c = centroid(view);
-            (c, nearest_enemy(&view.intel, c).map(|e| e.pos))
-        });
+        let team = (self.features == DrlFeatures::Team).then(|| team_focus(view));
         for (i, a) in view.agents.iter().enumerate() {
             let goal = goals[i];
             let row = &mut out[i * d..(i + 1) * d];
@@ -358,8 +363,9 @@ impl DrlCodec {
     }
 
     /// The team block of [`DrlFeatures::Team`] for agent `a` into `out` ([`TEAM_DIM`] floats,
-    /// zeroed by the caller): `c` is the team's centroid, `focus` the intel enemy nearest it.
-    fn team_block(
+    /// zeroed by the caller): `c` is the team's centroid, `focus` the intel enemy nearest it
+    /// ([`team_focus`]). Also the team block of the HRL's lower layout `team`.
+    pub(crate) fn team_block(
         &self,
         view: &TeamView,
         a: &AgentView,

@@ -19,6 +19,10 @@
 //!   visibility graph says which way round an obstacle is shorter), followed by the task and the
 //!   subgoal itself.
 //!
+//! Two additions, each off by default (docs/hrl.md): the lower layout [`LowerLayout::Team`]
+//! appends the DRL's team block, and the subgoal rule [`HrlSubgoals::Focus`] makes the search
+//! subgoal a staging point round the team's focus enemy.
+//!
 //! The declared task and subgoal of every agent are the chosen task and its subgoal q_i, so the
 //! arena's R_l (eq. 8) is computed from the same point the lower layer is steering to.
 
@@ -31,9 +35,11 @@ use toolkit::planner::Planner;
 use toolkit::predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale};
 
 use crate::action::to_command;
-use crate::drl::DrlCodec;
+use crate::drl::{DrlCodec, TEAM_DIM, TEAM_SLOT_NEAR, named_choices, team_focus};
 use crate::maddpg::ACTION_DIM;
 use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
+use serde::{Deserialize, Serialize};
+use toolkit::team::slot_or_centre;
 
 /// Number of tasks (SPEC §5).
 pub const TASK_COUNT: usize = 4;
@@ -62,6 +68,11 @@ pub const LOWER_ENGAGE_OFFSET: usize = LOWER_DIM;
 /// Width of the lower observation of [`LowerLayout::Engage`].
 pub const LOWER_DIM_ENGAGE: usize = LOWER_ENGAGE_OFFSET + K_ENEMIES * ENGAGE_FEATURES;
 
+/// Offset of the team block in the lower observation of [`LowerLayout::Team`].
+pub const LOWER_TEAM_OFFSET: usize = LOWER_DIM;
+/// Width of the lower observation of [`LowerLayout::Team`].
+pub const LOWER_DIM_TEAM: usize = LOWER_TEAM_OFFSET + TEAM_DIM;
+
 /// Which lower observation the actor takes; a model's lower manifest says which by its input
 /// width ([`LowerLayout::from_dim`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -76,6 +87,11 @@ pub enum LowerLayout {
     /// §8), and whether it is in my attack sector and I in its (1/0): who faces whom, in the
     /// frame the action is in.
     Engage,
+    /// The paper's, then the DRL's team block (ours, [`LOWER_DIM_TEAM`] floats,
+    /// [`crate::drl::DrlFeatures::Team`]): the 4 intel enemies nearest the agent, the team's
+    /// centroid, the agent's ring slot round the team's focus enemy, living team-mates / N and
+    /// whether the team is ahead in numbers.
+    Team,
 }
 
 impl LowerLayout {
@@ -84,16 +100,34 @@ impl LowerLayout {
         match self {
             LowerLayout::Paper => LOWER_DIM,
             LowerLayout::Engage => LOWER_DIM_ENGAGE,
+            LowerLayout::Team => LOWER_DIM_TEAM,
         }
     }
 
     /// The layout of a lower network with `dim` inputs.
     pub fn from_dim(dim: usize) -> Option<Self> {
-        [LowerLayout::Paper, LowerLayout::Engage]
+        [LowerLayout::Paper, LowerLayout::Engage, LowerLayout::Team]
             .into_iter()
             .find(|l| l.dim() == dim)
     }
 }
+
+/// Where the search task's subgoal lies (a model's lower manifest says which in
+/// `hrl_subgoals`; absent means [`HrlSubgoals::Paper`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum HrlSubgoals {
+    /// The paper's eq. 11: the nearest predicted cluster centre.
+    #[default]
+    Paper,
+    /// Ours: once the team intel holds an enemy, the agent's ring slot round the intel enemy
+    /// nearest the team's centroid (the Heuristic's approach point: one focus for the team, a
+    /// staging point rather than the enemy's position), followed as that enemy moves; before
+    /// that, the paper's.
+    Focus,
+}
+
+named_choices!(HrlSubgoals, "subgoal rule", [Paper => "paper", Focus => "focus"]);
 
 /// The output index of a task.
 pub fn task_index(t: Task) -> usize {
@@ -151,6 +185,9 @@ pub struct HrlRuntime {
     /// The waypoint toward each agent's subgoal at the last [`HrlRuntime::lower_obs`], by id.
     waypoints: Vec<Option<Vec2>>,
     lower_layout: LowerLayout,
+    subgoals: HrlSubgoals,
+    /// The intel enemy nearest the team's centroid at the last [`HrlRuntime::observe`].
+    focus: Option<Vec2>,
 }
 
 /// The visible enemy agent `a` would chase: the largest own advantage minus the enemy's
@@ -224,7 +261,20 @@ impl HrlRuntime {
             assigned: vec![None; n],
             waypoints: vec![None; n],
             lower_layout: LowerLayout::Paper,
+            subgoals: HrlSubgoals::Paper,
+            focus: None,
         }
+    }
+
+    /// The same runtime placing search subgoals by `rule`.
+    pub fn with_subgoals(mut self, rule: HrlSubgoals) -> Self {
+        self.subgoals = rule;
+        self
+    }
+
+    /// The subgoal rule.
+    pub fn subgoals(&self) -> HrlSubgoals {
+        self.subgoals
     }
 
     /// The same runtime writing lower observations of `layout`.
@@ -276,6 +326,7 @@ impl HrlRuntime {
     pub fn observe(&mut self, view: &TeamView) {
         self.tracker
             .update(view, &self.params, self.planner.rects());
+        self.focus = team_focus(view).1.map(to_glam);
         let n = self.tracker.tracks().len();
         if prediction_stale(self.predicted_at, n, view.step, self.params.subtask_steps) {
             self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
@@ -319,9 +370,19 @@ impl HrlRuntime {
     }
 
     /// The search subgoal: the nearest predicted centre, or (no enemy ever located) a lane of the
-    /// enemy's spawn zone.
+    /// enemy's spawn zone; under [`HrlSubgoals::Focus`] with an enemy in the intel, the agent's
+    /// ring slot round the team's focus.
     fn search_goal(&self, a: &AgentView) -> Vec2 {
         let me = to_glam(a.me.pos);
+        if let (HrlSubgoals::Focus, Some(t)) = (self.subgoals, self.focus) {
+            return self.planner.nearest_free(slot_or_centre(
+                me,
+                t,
+                a.me.id,
+                self.scale,
+                TEAM_SLOT_NEAR,
+            ));
+        }
         self.prediction.nearest_centre(me).unwrap_or_else(|| {
             let lane = (a.me.id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
             self.planner.nearest_free(Vec2::new(self.enemy_x, lane))
@@ -428,7 +489,8 @@ impl HrlRuntime {
         }
     }
 
-    /// Moves the subgoals of followed targets (chase: the enemy, support: the ally) to where they
+    /// Moves the subgoals of followed targets (chase: the enemy, support: the ally; search under
+    /// [`HrlSubgoals::Focus`]: the ring slot round the focus) to where they
     /// are now; a target out of sight keeps its last known point (chase falls back to the team
     /// intel first).
     pub fn follow_targets(&mut self, view: &TeamView) {
@@ -452,6 +514,9 @@ impl HrlRuntime {
                         s.goal = to_glam(x.state.pos);
                     }
                 }
+                (Task::Search, _) if self.subgoals == HrlSubgoals::Focus => {
+                    s.goal = self.search_goal(a);
+                }
                 _ => {}
             }
             self.assigned[a.me.id as usize] = Some(s);
@@ -464,6 +529,7 @@ impl HrlRuntime {
         let dim = self.lower_layout.dim();
         out.clear();
         out.resize(view.agents.len() * dim, 0.0);
+        let (centroid, focus) = team_focus(view);
         for (i, a) in view.agents.iter().enumerate() {
             let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
@@ -485,6 +551,10 @@ impl HrlRuntime {
             if self.lower_layout == LowerLayout::Engage {
                 let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
                 self.engagement(a, psi, &mut row[LOWER_ENGAGE_OFFSET..]);
+            }
+            if self.lower_layout == LowerLayout::Team {
+                self.drl
+                    .team_block(view, a, centroid, focus, &mut row[LOWER_TEAM_OFFSET..]);
             }
         }
     }
@@ -791,6 +861,92 @@ mod tests {
         let mut base = Vec::new();
         paper.lower_obs(&v, &mut base);
         assert_eq!(base[..], out[..LOWER_DIM]);
+    }
+
+    #[test]
+    fn the_team_layout_appends_the_drl_team_block() {
+        use crate::drl::{DrlFeatures, DrlInput};
+        let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Team);
+        assert_eq!(rt.lower_layout().dim(), LOWER_DIM_TEAM);
+        assert_eq!(
+            LowerLayout::from_dim(LOWER_DIM_TEAM),
+            Some(LowerLayout::Team)
+        );
+        let (a, b) = (agent(0, 5.0, 5.0, 0.3), agent(1, 6.0, 8.0, -0.2));
+        let intel = vec![enemy(4, 15.0, 6.0, 3.0), enemy(5, 17.0, 12.0, 2.5)];
+        let v = view(vec![a.clone(), b.clone()], intel);
+        rt.observe(&v);
+        rt.assign(&a, 0);
+        rt.assign(&b, 0);
+        let mut out = Vec::new();
+        rt.lower_obs(&v, &mut out);
+        assert_eq!(out.len(), 2 * LOWER_DIM_TEAM);
+        // The block is the DRL's team block, row by row; the paper's part is unchanged.
+        let drl = DrlCodec::with_input(
+            &info().map,
+            &Params::default(),
+            3,
+            DrlInput {
+                features: DrlFeatures::Team,
+                ..DrlInput::default()
+            },
+        );
+        let mut team = Vec::new();
+        drl.observe(&v, &mut team);
+        let d = drl.obs_dim();
+        let mut paper = HrlRuntime::new(&info());
+        paper.observe(&v);
+        paper.assign(&a, 0);
+        paper.assign(&b, 0);
+        let mut base = Vec::new();
+        paper.lower_obs(&v, &mut base);
+        for i in 0..2 {
+            let row = &out[i * LOWER_DIM_TEAM..(i + 1) * LOWER_DIM_TEAM];
+            assert_eq!(row[..LOWER_DIM], base[i * LOWER_DIM..(i + 1) * LOWER_DIM]);
+            assert_eq!(row[LOWER_TEAM_OFFSET..], team[i * d + OBS_DIM..(i + 1) * d]);
+            assert_eq!(
+                row[LOWER_TEAM_OFFSET], 1.0,
+                "the nearest intel slot is filled"
+            );
+        }
+    }
+
+    #[test]
+    fn the_focus_rule_stages_search_round_the_teams_focus_and_follows_it() {
+        let a = agent(0, 5.0, 5.0, 0.0);
+        let far = view(vec![a.clone()], vec![enemy(4, 20.0, 10.0, 0.0)]);
+        let mut paper = HrlRuntime::new(&info());
+        let mut focus = HrlRuntime::new(&info()).with_subgoals(HrlSubgoals::Focus);
+        assert_eq!(focus.subgoals(), HrlSubgoals::Focus);
+        for rt in [&mut paper, &mut focus] {
+            rt.observe(&far);
+            rt.assign(&a, 0);
+        }
+        let slot = |e: Vec2| slot_or_centre(Vec2::new(5.0, 5.0), e, 0, 3, TEAM_SLOT_NEAR);
+        let g = focus.assignment(0).expect("assigned").goal;
+        assert!(g.distance(slot(Vec2::new(20.0, 10.0))) < 1e-4, "{g}");
+        assert!(paper.assignment(0).expect("assigned").goal.distance(g) > 0.1);
+        // The staging point moves with the focus enemy; the paper's search goal stays put.
+        let moved = view(vec![a.clone()], vec![enemy(4, 18.0, 14.0, 0.0)]);
+        let before = paper.assignment(0).expect("assigned").goal;
+        for rt in [&mut paper, &mut focus] {
+            rt.observe(&moved);
+            rt.follow_targets(&moved);
+        }
+        let g = focus.assignment(0).expect("assigned").goal;
+        assert!(g.distance(slot(Vec2::new(18.0, 14.0))) < 1e-4, "{g}");
+        assert_eq!(paper.assignment(0).expect("assigned").goal, before);
+        // Without intel the focus rule searches as the paper's does.
+        let none = view(vec![a.clone()], Vec::new());
+        let mut blind = HrlRuntime::new(&info()).with_subgoals(HrlSubgoals::Focus);
+        let mut blind_paper = HrlRuntime::new(&info());
+        for rt in [&mut blind, &mut blind_paper] {
+            rt.observe(&none);
+            rt.assign(&a, 0);
+        }
+        assert_eq!(blind.assignment(0), blind_paper.assignment(0));
+        assert_eq!("focus".parse::<HrlSubgoals>(), Ok(HrlSubgoals::Focus));
+        assert!("near".parse::<HrlSubgoals>().is_err());
     }
 
     #[test]

@@ -109,6 +109,10 @@ pub struct Manifest {
     /// [`crate::drl::DrlAction::Own`]) in manifests written before it existed and in the HRL's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub drl_action: Option<crate::drl::DrlAction>,
+    /// The HRL's subgoal rule ([`crate::hrl::HrlSubgoals`]), in its lower manifest; absent (the
+    /// paper's [`crate::hrl::HrlSubgoals::Paper`]) in manifests written before it existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hrl_subgoals: Option<crate::hrl::HrlSubgoals>,
 }
 
 impl Manifest {
@@ -336,6 +340,7 @@ mod tests {
             drl_goal: Some(crate::drl::DrlGoal::Waypoint),
             drl_features: None,
             drl_action: None,
+            hrl_subgoals: None,
         };
         let dir = tempfile::tempdir().expect("temp dir");
         let p = dir.path().join("m.json");

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use arena_train::common::{EVAL_SEED0, RunConfig};
 use clap::Parser;
+use learning::hrl::{HrlSubgoals, LowerLayout};
 use plugins_sdk::Params;
 
 use crate::{Cli, Cmd, drl_cli, hrl_cli};
@@ -233,6 +234,20 @@ fn every_argument_reaches_the_run() {
         (40, 0.5, 60)
     );
     assert_eq!((cfg.dqn.epsilon_start, cfg.maddpg.noise_start), (0.1, 0.05));
+    assert_eq!(
+        (cfg.lower_layout, cfg.subgoals),
+        (LowerLayout::Paper, HrlSubgoals::Paper)
+    );
+    let cfg = hrl_cli::train_config(&hrl("--lower-obs team --subgoals focus"));
+    assert_eq!(
+        (cfg.lower_layout, cfg.subgoals),
+        (LowerLayout::Team, HrlSubgoals::Focus)
+    );
+    for bad in ["--subgoals staging", "--lower-obs all"] {
+        let mut args = vec!["arena-train", "hrl"];
+        args.extend(bad.split(' '));
+        assert!(Cli::try_parse_from(args).is_err(), "{bad} refused");
+    }
     assert!(
         Cli::try_parse_from([
             "arena-train",

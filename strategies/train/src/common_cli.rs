@@ -247,3 +247,15 @@ pub fn print_fit(
         line(fit)
     );
 }
+
+/// The parser of a choice among `names` (listed by `--help` and in errors), each parsed by
+/// `T`'s own `FromStr` (`--goal`, `--features`, `--action`, `--subgoals`).
+pub(crate) fn choice_parser<T>(
+    names: impl IntoIterator<Item = &'static str>,
+) -> impl clap::builder::TypedValueParser<Value = T>
+where
+    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
+{
+    use clap::builder::TypedValueParser;
+    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
+}

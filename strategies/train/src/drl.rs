@@ -850,6 +850,7 @@ fn actor_manifest(
         drl_goal: Some(cfg.goal),
         drl_features: Some(cfg.features),
         drl_action: Some(cfg.action),
+        hrl_subgoals: None,
     }
 }
 

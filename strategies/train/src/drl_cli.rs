@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use arena_train::drl::{TrainConfig, opponents, train_mix_with};
 use learning::drl::{DrlAction, DrlFeatures, DrlGoal};
 
-use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
+use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs, choice_parser};
 
 /// Train the single-layer DRL strategy (shared MADDPG actor).
 #[derive(clap::Args, Debug)]
@@ -66,18 +66,6 @@ pub struct DrlArgs {
     pub(crate) league: usize,
     #[command(flatten)]
     pub(crate) imitation: ImitationArgs,
-}
-
-/// The parser of a choice among `names` (listed by `--help` and in errors), each parsed by
-/// `T`'s own `FromStr` (`--goal`, `--features`, `--action`).
-fn choice_parser<T>(
-    names: impl IntoIterator<Item = &'static str>,
-) -> impl clap::builder::TypedValueParser<Value = T>
-where
-    T: std::str::FromStr<Err = String> + Clone + Send + Sync + 'static,
-{
-    use clap::builder::TypedValueParser;
-    clap::builder::PossibleValuesParser::new(names).try_map(|s| s.parse::<T>())
 }
 
 /// The run `a` describes and the opponent's configuration text (read from `--vs-config`).

@@ -34,7 +34,7 @@ use arena_host::game::Entrant;
 use learning::{
     dqn::{Dqn, DqnConfig},
     drl::EXTRA_DIM,
-    hrl::{LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM},
+    hrl::{HrlSubgoals, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM},
     maddpg::{ACTION_DIM, Maddpg, MaddpgConfig},
     obs::{K_ALLIES, OBS_LAYOUT_VERSION},
     store::{Manifest, git_commit, load_weights, manifest_path, save_weights},
@@ -94,6 +94,8 @@ pub struct HrlTrainConfig {
     pub threads: usize,
     /// The lower layer's observation ([`LowerLayout::Paper`]: the paper's).
     pub lower_layout: LowerLayout,
+    /// Where search subgoals lie ([`HrlSubgoals::Paper`]: the paper's eq. 11).
+    pub subgoals: HrlSubgoals,
     /// Team steps at the start of a run (fine-tuning from `init`) in which only the lower
     /// layer's critic learns, so the actor is not pulled by an untrained critic (0: none).
     pub critic_warmup_steps: u64,
@@ -126,6 +128,7 @@ impl HrlTrainConfig {
             envs: 0,
             threads: 0,
             lower_layout: LowerLayout::Paper,
+            subgoals: HrlSubgoals::Paper,
             critic_warmup_steps: 0,
         }
     }
@@ -170,6 +173,8 @@ pub struct Learners {
     pub lower: Maddpg,
     /// Upper layer (task allocation).
     pub upper: Dqn,
+    /// The subgoal rule the runtime plays them with.
+    pub subgoals: HrlSubgoals,
 }
 
 /// What a finished run reports.
@@ -203,6 +208,9 @@ struct RunState {
     stage: usize,
     #[serde(default)]
     stage_start: u64,
+    /// The run's subgoal rule (absent in checkpoints from before it existed: the paper's).
+    #[serde(default)]
+    subgoals: HrlSubgoals,
 }
 
 /// One step's share of an agent's upper-layer reward (eq. 13): the team's r_env of the step plus,
@@ -407,13 +415,14 @@ pub fn learners(cfg: &HrlTrainConfig) -> Learners {
     Learners {
         lower: Maddpg::new(mcfg, cfg.run.seed),
         upper: Dqn::new(cfg.dqn.clone(), cfg.run.seed.wrapping_add(1_000_003)),
+        subgoals: cfg.subgoals,
     }
 }
 
 /// Loads shipped or saved weights (`stem.upper.safetensors`, `stem.lower.safetensors`) into
 /// learners for evaluation.
-/// The lower layer's layout is the one its manifest's input width says, when it has one
-/// (else `cfg`'s).
+/// The lower layer's layout is the one its manifest's input width says and the subgoal rule
+/// the one it names, when it has one (else `cfg`'s).
 pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     let up = PathBuf::from(format!("{}.upper.safetensors", stem.display()));
     let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
@@ -421,12 +430,14 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     if let Ok(m) = Manifest::read(&manifest_path(&lo)) {
         cfg.lower_layout = LowerLayout::from_dim(m.input_dim).with_context(|| {
             format!(
-                "{}: {} inputs is no lower layout of this build ({LOWER_DIM} or {})",
+                "{}: {} inputs is no lower layout of this build ({LOWER_DIM}, {} or {})",
                 lo.display(),
                 m.input_dim,
-                LowerLayout::Engage.dim()
+                LowerLayout::Engage.dim(),
+                LowerLayout::Team.dim()
             )
         })?;
+        cfg.subgoals = m.hrl_subgoals.unwrap_or_default();
     }
     let mut l = learners(&cfg);
     set_networks(&mut l, &cfg, &up, &lo)?;
@@ -578,6 +589,7 @@ pub fn train_with(
         best: None,
         stage: 0,
         stage_start: 0,
+        subgoals: cfg.subgoals,
     };
     let ck = cfg.checkpoint_dir();
     if run.resume {
@@ -591,6 +603,14 @@ pub fn train_with(
         let text =
             std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?;
         state = serde_json::from_str(&text).with_context(|| format!("parsing {}", p.display()))?;
+        if state.subgoals != cfg.subgoals {
+            bail!(
+                "{} was trained with --subgoals {}; resume with --subgoals {} (or start a new run)",
+                ck.display(),
+                state.subgoals.name(),
+                state.subgoals.name()
+            );
+        }
     }
     let bar = run.progress_bar(state.episode, "(eta {eta}) ");
     let save_checkpoint = |l: &Learners, state: &RunState| -> Result<()> {
@@ -855,6 +875,7 @@ pub fn train_with(
         drl_goal: None,
         drl_features: None,
         drl_action: None,
+        hrl_subgoals: (cfg.subgoals != HrlSubgoals::Paper).then_some(cfg.subgoals),
     };
     let actor = l.lower.actor();
     for (path, net, m) in [

@@ -7,9 +7,9 @@ use arena_train::curriculum::Curriculum;
 use arena_train::hrl::{
     HrlTrainConfig, evaluate_detailed, evaluate_fit, load_learners, train_with,
 };
-use learning::hrl::LowerLayout;
+use learning::hrl::{HrlSubgoals, LowerLayout};
 
-use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs};
+use crate::common_cli::{CommonEvalArgs, CommonTrainArgs, ImitationArgs, choice_parser};
 
 /// Opponents from a comma-separated list of names (the DRL trainer's parser: no empty or
 /// repeated names).
@@ -90,11 +90,17 @@ pub struct HrlArgs {
     /// Threads for the rollouts and the validation matches (0: one per core).
     #[arg(long, default_value_t = 0)]
     pub(crate) threads: usize,
-    /// The lower layer's observation: `paper` (eq. 5 with the subgoal) or `engage` (the same
+    /// The lower layer's observation: `paper` (eq. 5 with the subgoal), `engage` (the same
     /// with an engagement block per enemy slot: bearing from the reference heading, distance,
-    /// both advantages, both sector flags; docs/hrl.md).
+    /// both advantages, both sector flags) or `team` (the same with the DRL's team block:
+    /// intel enemies, centroid, ring slot round the team's focus; docs/hrl.md).
     #[arg(long, value_enum, default_value_t = LowerObs::Paper)]
     pub(crate) lower_obs: LowerObs,
+    /// Where the search task's subgoal lies: `paper` (eq. 11, the nearest predicted cluster
+    /// centre) or `focus` (the agent's ring slot round the intel enemy nearest the team's
+    /// centroid, once one is known; docs/hrl.md).
+    #[arg(long, default_value = "paper", value_parser = choice_parser::<HrlSubgoals>(HrlSubgoals::ALL.map(HrlSubgoals::name)))]
+    pub(crate) subgoals: HrlSubgoals,
     /// Team steps at the start in which only the lower layer's critic learns (for fine-tuning
     /// with --init: the loaded actor is not pulled by a fresh critic).
     #[arg(long, default_value_t = 0, value_name = "STEPS")]
@@ -108,6 +114,8 @@ pub enum LowerObs {
     Paper,
     /// With the engagement block.
     Engage,
+    /// With the DRL's team block.
+    Team,
 }
 
 /// The run `a` describes (without its opponents).
@@ -136,7 +144,9 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
     cfg.lower_layout = match a.lower_obs {
         LowerObs::Paper => LowerLayout::Paper,
         LowerObs::Engage => LowerLayout::Engage,
+        LowerObs::Team => LowerLayout::Team,
     };
+    cfg.subgoals = a.subgoals;
     cfg.imitation = a.imitation.config();
     cfg
 }

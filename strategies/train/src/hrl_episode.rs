@@ -10,7 +10,7 @@ use arena_host::game::Entrant;
 use learning::{
     dqn::DqnTransition,
     drl::EXTRA_DIM,
-    hrl::{HrlRuntime, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
+    hrl::{HrlRuntime, HrlSubgoals, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
     maddpg::{ACTION_DIM, TeamTransition},
     obs::K_ALLIES,
 };
@@ -52,6 +52,8 @@ pub(crate) trait Brain {
     fn upper_explore(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize>;
     /// The lower observation the actor takes.
     fn lower_layout(&self) -> LowerLayout;
+    /// Where search subgoals lie.
+    fn subgoals(&self) -> HrlSubgoals;
     /// Greedy actor outputs of `n` rows.
     fn lower_greedy(&mut self, obs: &[f32], n: usize) -> Vec<f32>;
     /// Exploration noise on actor outputs (advances σ's schedule).
@@ -91,6 +93,9 @@ pub(crate) struct Live<'a> {
 impl Brain for Live<'_> {
     fn lower_layout(&self) -> LowerLayout {
         LowerLayout::from_dim(self.l.lower.cfg.obs_dim).unwrap_or_default()
+    }
+    fn subgoals(&self) -> HrlSubgoals {
+        self.l.subgoals
     }
     fn upper_greedy(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize> {
         self.l.upper.act(obs, mask)
@@ -248,7 +253,9 @@ pub(crate) fn episode<B: Brain>(
     let params = *env.params();
     let vmax = params.max_speed;
     let mut view = env.reset(seed).context("reset")?.clone();
-    let mut rt = HrlRuntime::new(&env.match_info()).with_lower_layout(brain.lower_layout());
+    let mut rt = HrlRuntime::new(&env.match_info())
+        .with_lower_layout(brain.lower_layout())
+        .with_subgoals(brain.subgoals());
     let dim = rt.lower_layout().dim();
     let mut teacher = match &teach {
         Some(t) => Some(create_teacher(t.teacher, &env.match_info())?),

@@ -7,7 +7,7 @@
 //! (K = 0) in that the networks an episode plays with lag the updates by up to K episodes.
 
 use learning::dqn::{DqnTransition, masked_argmax};
-use learning::hrl::LowerLayout;
+use learning::hrl::{HrlSubgoals, LowerLayout};
 use learning::maddpg::{Actor, TeamTransition};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use rand::{Rng, SeedableRng};
@@ -32,6 +32,7 @@ pub(crate) struct Frozen {
     upper: Mlp,
     lower: Actor,
     upper_dim: usize,
+    subgoals: HrlSubgoals,
     epsilon: f32,
     sigma: f32,
     rng: ChaCha8Rng,
@@ -49,6 +50,7 @@ impl Frozen {
             upper: l.upper.network().clone(),
             lower: l.lower.actor(),
             upper_dim: l.upper.cfg.obs_dim,
+            subgoals: l.subgoals,
             epsilon: l.upper.epsilon(),
             sigma: l.lower.noise(),
             rng: ChaCha8Rng::seed_from_u64(seed),
@@ -68,6 +70,9 @@ pub(crate) fn episode_seed(seed: u64, ep: u64) -> u64 {
 impl Brain for Frozen {
     fn lower_layout(&self) -> LowerLayout {
         LowerLayout::from_dim(self.lower.net.input_dim()).unwrap_or_default()
+    }
+    fn subgoals(&self) -> HrlSubgoals {
+        self.subgoals
     }
     fn upper_greedy(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize> {
         let q = to_vec(self.upper.forward(

@@ -302,3 +302,43 @@ fn parallel_rollouts_do_not_depend_on_the_thread_count() {
     assert_eq!((r1.env_steps, points(&r1)), (r2.env_steps, points(&r2)));
     assert_eq!(r1.episodes, 4);
 }
+
+/// A run with the team layout and the focus rule writes both into its lower manifest (width and
+/// `hrl_subgoals`), loads back with them, and refuses to resume under the paper's rule.
+#[test]
+fn the_team_layout_and_focus_rule_are_recorded_and_kept_on_resume() {
+    use arena_train::hrl::load_learners;
+    use learning::hrl::{HrlSubgoals, LOWER_DIM_TEAM, LowerLayout};
+    let dir = tempfile::tempdir().expect("dir");
+    let mut cfg = short(dir.path(), 7);
+    cfg.lower_layout = LowerLayout::Team;
+    cfg.subgoals = HrlSubgoals::Focus;
+    train(&cfg, &[named("rush")]).expect("train");
+    let m = Manifest::read(&manifest_path(&cfg.lower_path())).expect("manifest");
+    m.check_layout_dim(LOWER_DIM_TEAM).expect("team width");
+    assert_eq!(m.hrl_subgoals, Some(HrlSubgoals::Focus));
+    let up = Manifest::read(&manifest_path(&cfg.upper_path())).expect("manifest");
+    up.check_layout_dim(UPPER_DIM)
+        .expect("upper width unchanged");
+    // Loaded with the paper's settings, the model still plays with its own.
+    let plain = short(dir.path(), 7);
+    let l = load_learners(&plain, &cfg.run.out).expect("load");
+    assert_eq!(l.subgoals, HrlSubgoals::Focus);
+    assert_eq!(l.lower.cfg.obs_dim, LOWER_DIM_TEAM);
+    // A paper-recipe run writes no subgoal rule at all (its manifests are as before).
+    let paper_dir = tempfile::tempdir().expect("dir");
+    let paper = short(paper_dir.path(), 7);
+    train(&paper, &[named("rush")]).expect("train paper");
+    let pm = Manifest::read(&manifest_path(&paper.lower_path())).expect("manifest");
+    assert_eq!(pm.hrl_subgoals, None);
+    // Resuming under another rule is refused, naming the flag to resume with.
+    let mut other = cfg.clone();
+    other.subgoals = HrlSubgoals::Paper;
+    other.run.episodes = 3;
+    other.run.resume = true;
+    let e = format!(
+        "{:#}",
+        train(&other, &[named("rush")]).expect_err("other rule")
+    );
+    assert!(e.contains("--subgoals focus"), "{e}");
+}
