@@ -295,8 +295,16 @@ mod tests {
                     scale: Some(k),
                     model: None,
                 };
-                let (u, l) = load(&c, 3, &dev).expect("shipped model loads");
-                assert_eq!((u.input_dim(), l.input_dim()), (UPPER_DIM, LOWER_DIM));
+                let (u, l, rule) = load(&c, 3, &dev).expect("shipped model loads");
+                // V5 and V9 are the DAgger clones with the team block and focus subgoals, V7
+                // the paper recipe's networks (docs/hrl.md, "Shipped").
+                let want = if k == 7 {
+                    (LOWER_DIM, HrlSubgoals::Paper)
+                } else {
+                    (LowerLayout::Team.dim(), HrlSubgoals::Focus)
+                };
+                assert_eq!(u.input_dim(), UPPER_DIM);
+                assert_eq!((l.input_dim(), rule), want, "{v} v{k}");
             }
         }
         let bad = Config {

@@ -308,6 +308,10 @@ fn the_documented_commands_parse() {
          --noise-decay-steps 600000 --epsilon-decay-steps 1000000 --plugin-dir target/release \
          --out runs/full/hrl/v9 --resume --keep-last",
         "hrl --scale 5 --init models/hrl/v9 --shaping 0.5 --combat 1 --sector 0.5",
+        "hrl --scale 9 --vs idle,rush,expert-paper,heuristic-paper --imitate heuristic \
+         --dagger-episodes 1000 --imitation-only --episodes 1600 --eval-every 200 \
+         --eval-instances 8 --checkpoint-every 200 --plugin-dir target/release \
+         --lower-obs team --subgoals focus --out models/hrl/v9 --quiet",
         "eval-hrl --scale 9 --model models/hrl/v9 --plugin-dir target/release",
         "eval-hrl --seed0 1000000 --instances 100",
     ] {
@@ -372,7 +376,13 @@ fn the_shipped_models_commands_describe_their_runs() {
                 let cfg = hrl_cli::train_config(&a);
                 let algorithm = if cfg.feedback { "hrl" } else { "hrl-fb" };
                 assert_eq!(m.algorithm, algorithm, "{what}");
-                assert_eq!(a.vs, m.opponent, "{what}");
+                // The label is the opponents, then what an imitation run imitated.
+                let label = match &cfg.imitation {
+                    Some(im) => format!("{}; imitating {}", a.vs, im.teacher),
+                    None => a.vs.clone(),
+                };
+                assert!(m.opponent.starts_with(&label), "{what}: {}", m.opponent);
+                assert_eq!(m.hrl_subgoals.unwrap_or_default(), cfg.subgoals, "{what}");
                 cfg.run
             }
             other => panic!("{what}: {other:?}"),
