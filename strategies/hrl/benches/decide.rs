@@ -5,7 +5,8 @@
 //! Instances: seed 1, SPEC parameters, the view of the first step (`first`) and of a mid-match
 //! step (`engaged`, after 60 steps of both teams played by the rush strategy, `strategy-rush`
 //! in-process: the teams have met and the first agents have fallen; the counts are printed
-//! once).
+//! once). The `/paper` cases play the paper recipe's networks (`scale = 7`: the v7 files) on the
+//! same views, without the team block and the focus subgoals of the V5/V9 clones.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use plugins_sdk::{Command, MatchInfo, RVec, Side, Strategy, TeamView};
@@ -58,13 +59,18 @@ fn info(scale: u32, side: Side, map: &plugins_sdk::MapInfo) -> MatchInfo {
 
 fn decide(c: &mut Criterion) {
     let mut g = c.benchmark_group("hrl_decide");
-    for (name, scale, steps) in [
-        ("V5/first", 5, 0),
-        ("V9/first", 9, 0),
-        ("V9/engaged", 9, 60),
-        ("V20/first", 20, 0),
+    // `paper`: the paper recipe's networks (shipped as v7) with their paper layout and
+    // subgoals, on the same view: the cost of the team block and focus subgoals by difference.
+    for (name, scale, steps, config) in [
+        ("V5/first", 5, 0, ""),
+        ("V9/first", 9, 0, ""),
+        ("V9/first/paper", 9, 0, "scale = 7"),
+        ("V9/engaged", 9, 60, ""),
+        ("V9/engaged/paper", 9, 60, "scale = 7"),
+        ("V20/first", 20, 0, ""),
     ] {
-        let (mi, view) = view_after(scale, steps);
+        let (mut mi, view) = view_after(scale, steps);
+        mi.config = config.into();
         let mut hrl = Hrl::new(&mi).expect("hrl");
         let mut out = RVec::new();
         let mut v = view.clone();
