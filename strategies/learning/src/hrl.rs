@@ -326,7 +326,7 @@ impl HrlRuntime {
     pub fn observe(&mut self, view: &TeamView) {
         self.tracker
             .update(view, &self.params, self.planner.rects());
-        self.focus = team_focus(view).1.map(to_glam);
+        self.refresh_focus(view);
         let n = self.tracker.tracks().len();
         if prediction_stale(self.predicted_at, n, view.step, self.params.subtask_steps) {
             self.prediction = Prediction::compute(self.tracker.tracks(), &self.params, &self.map);
@@ -367,6 +367,14 @@ impl HrlRuntime {
             out[UPPER_MASK_OFFSET + k] = if ok { 1.0 } else { 0.0 };
         }
         out[UPPER_MARGIN_OFFSET] = chase_target(a).map_or(0.0, |(_, _, m)| m * 0.5);
+    }
+
+    /// Under [`HrlSubgoals::Focus`], takes the team's focus from `view` (nothing to do under the
+    /// paper's rule).
+    fn refresh_focus(&mut self, view: &TeamView) {
+        if self.subgoals == HrlSubgoals::Focus {
+            self.focus = team_focus(view).1.map(to_glam);
+        }
     }
 
     /// The search subgoal: the nearest predicted centre, or (no enemy ever located) a lane of the
@@ -494,6 +502,8 @@ impl HrlRuntime {
     /// are now; a target out of sight keeps its last known point (chase falls back to the team
     /// intel first).
     pub fn follow_targets(&mut self, view: &TeamView) {
+        // The trainer follows on the next view before observing it: the focus is this view's.
+        self.refresh_focus(view);
         for a in view.agents.iter() {
             let Some(mut s) = self.assignment(a.me.id) else {
                 continue;
@@ -529,7 +539,7 @@ impl HrlRuntime {
         let dim = self.lower_layout.dim();
         out.clear();
         out.resize(view.agents.len() * dim, 0.0);
-        let (centroid, focus) = team_focus(view);
+        let team = (self.lower_layout == LowerLayout::Team).then(|| team_focus(view));
         for (i, a) in view.agents.iter().enumerate() {
             let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
@@ -552,7 +562,7 @@ impl HrlRuntime {
                 let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
                 self.engagement(a, psi, &mut row[LOWER_ENGAGE_OFFSET..]);
             }
-            if self.lower_layout == LowerLayout::Team {
+            if let Some((centroid, focus)) = team {
                 self.drl
                     .team_block(view, a, centroid, focus, &mut row[LOWER_TEAM_OFFSET..]);
             }
@@ -936,6 +946,11 @@ mod tests {
         let g = focus.assignment(0).expect("assigned").goal;
         assert!(g.distance(slot(Vec2::new(18.0, 14.0))) < 1e-4, "{g}");
         assert_eq!(paper.assignment(0).expect("assigned").goal, before);
+        // Following a view not yet observed (the trainer's next view) uses that view's focus.
+        let again = view(vec![a.clone()], vec![enemy(4, 16.0, 3.0, 0.0)]);
+        focus.follow_targets(&again);
+        let g = focus.assignment(0).expect("assigned").goal;
+        assert!(g.distance(slot(Vec2::new(16.0, 3.0))) < 1e-4, "{g}");
         // Without intel the focus rule searches as the paper's does.
         let none = view(vec![a.clone()], Vec::new());
         let mut blind = HrlRuntime::new(&info()).with_subgoals(HrlSubgoals::Focus);
