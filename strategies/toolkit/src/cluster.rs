@@ -112,29 +112,35 @@ fn cut(n: usize, steps: &[kodama::Step<f32>], k: usize) -> (Vec<usize>, usize) {
     (labels, next)
 }
 
-/// Mean silhouette of a labelling over a full distance matrix; a point alone in its cluster
-/// scores 0 (the usual convention).
+/// Mean silhouette of a labelling over a full distance matrix (symmetric, as
+/// [`ward_silhouette`] builds it); a point alone in its cluster scores 0 (the usual convention).
+///
+/// Each point's summed distance to each cluster is accumulated over that cluster's members in
+/// ascending order, as a loop over the point's row would, but a member's whole row at a time
+/// (the matrix is symmetric, so row j holds every point's distance to j): the same additions in
+/// the same order, so the same bits, in contiguous slices the compiler vectorises.
 pub fn silhouette(dist: &[f32], n: usize, labels: &[usize], count: usize) -> f32 {
     let mut sizes = vec![0usize; count];
     for &l in labels {
         sizes[l] += 1;
     }
-    let mut sums = vec![0.0f32; count];
-    let mut total = 0.0f32;
-    for i in 0..n {
-        sums.iter_mut().for_each(|s| *s = 0.0);
-        let row = &dist[i * n..(i + 1) * n];
-        for (j, &d) in row.iter().enumerate() {
-            sums[labels[j]] += d;
+    // sums[c * n + i]: Σ over members j of cluster c, ascending, of d(i, j).
+    let mut sums = vec![0.0f32; count * n];
+    for (j, &l) in labels.iter().enumerate() {
+        let row = &dist[j * n..(j + 1) * n];
+        for (s, &d) in sums[l * n..(l + 1) * n].iter_mut().zip(row) {
+            *s += d;
         }
-        let li = labels[i];
+    }
+    let mut total = 0.0f32;
+    for (i, &li) in labels.iter().enumerate() {
         if sizes[li] <= 1 {
             continue;
         }
-        let a = sums[li] / (sizes[li] - 1) as f32;
+        let a = sums[li * n + i] / (sizes[li] - 1) as f32;
         let b = (0..count)
             .filter(|&c| c != li && sizes[c] > 0)
-            .map(|c| sums[c] / sizes[c] as f32)
+            .map(|c| sums[c * n + i] / sizes[c] as f32)
             .fold(f32::INFINITY, f32::min);
         let m = a.max(b);
         if m > 0.0 && b.is_finite() {
@@ -216,6 +222,67 @@ mod tests {
         let want = (9.5 / 10.5 + 8.5 / 9.5) / 2.0;
         assert!((cl.silhouette - want).abs() < 1e-5, "{}", cl.silhouette);
         assert_eq!(cl.centres, vec![Vec2::new(0.5, 0.0), Vec2::new(10.5, 0.0)]);
+    }
+
+    /// The row-by-row silhouette (each point's row scattered into per-cluster sums), the
+    /// definition [`silhouette`] must reproduce bit for bit.
+    fn silhouette_by_rows(dist: &[f32], n: usize, labels: &[usize], count: usize) -> f32 {
+        let mut sizes = vec![0usize; count];
+        for &l in labels {
+            sizes[l] += 1;
+        }
+        let mut sums = vec![0.0f32; count];
+        let mut total = 0.0f32;
+        for i in 0..n {
+            sums.iter_mut().for_each(|s| *s = 0.0);
+            for (j, &d) in dist[i * n..(i + 1) * n].iter().enumerate() {
+                sums[labels[j]] += d;
+            }
+            let li = labels[i];
+            if sizes[li] <= 1 {
+                continue;
+            }
+            let a = sums[li] / (sizes[li] - 1) as f32;
+            let b = (0..count)
+                .filter(|&c| c != li && sizes[c] > 0)
+                .map(|c| sums[c] / sizes[c] as f32)
+                .fold(f32::INFINITY, f32::min);
+            let m = a.max(b);
+            if m > 0.0 && b.is_finite() {
+                total += (b - a) / m;
+            }
+        }
+        total / n as f32
+    }
+
+    #[test]
+    fn silhouette_equals_the_row_by_row_definition_bit_for_bit() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for trial in 0..300 {
+            let n = rng.random_range(3..120);
+            let count = rng.random_range(1..13).min(n);
+            let pts: Vec<Vec2> = (0..n)
+                .map(|_| Vec2::new(rng.random_range(0.0..30.0), rng.random_range(0.0..20.0)))
+                .collect();
+            let mut dist = vec![0.0f32; n * n];
+            for i in 0..n {
+                for j in (i + 1)..n {
+                    let d = pts[i].distance(pts[j]);
+                    dist[i * n + j] = d;
+                    dist[j * n + i] = d;
+                }
+            }
+            let labels: Vec<usize> = (0..n).map(|_| rng.random_range(0..count)).collect();
+            let (fast, slow) = (
+                silhouette(&dist, n, &labels, count),
+                silhouette_by_rows(&dist, n, &labels, count),
+            );
+            assert_eq!(
+                fast.to_bits(),
+                slow.to_bits(),
+                "trial {trial}: {fast} vs {slow}"
+            );
+        }
     }
 
     #[test]

@@ -225,17 +225,6 @@ impl Planner {
         let mut dist = vec![f32::INFINITY; n + 2];
         let mut prev = vec![usize::MAX; n + 2];
         let mut done = vec![false; n + 2];
-        let to_goal: Vec<f32> = self
-            .nodes
-            .iter()
-            .map(|&c| {
-                if self.segment_clear(c, goal) {
-                    c.distance(goal)
-                } else {
-                    f32::INFINITY
-                }
-            })
-            .collect();
         dist[n] = 0.0;
         loop {
             let mut u = usize::MAX;
@@ -269,9 +258,15 @@ impl Planner {
                     prev[v] = u;
                 }
             }
-            if to_goal[u].is_finite() && best + to_goal[u] < dist[n + 1] {
-                dist[n + 1] = best + to_goal[u];
-                prev[n + 1] = u;
+            // A node's edge to the goal is tested only once the node is settled: nodes farther
+            // than the goal are never settled, so their tests are never needed.
+            let c = self.nodes[u];
+            if self.segment_clear(c, goal) {
+                let to_goal = c.distance(goal);
+                if best + to_goal < dist[n + 1] {
+                    dist[n + 1] = best + to_goal;
+                    prev[n + 1] = u;
+                }
             }
         }
         if !dist[n + 1].is_finite() {
