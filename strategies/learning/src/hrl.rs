@@ -19,9 +19,10 @@
 //!   visibility graph says which way round an obstacle is shorter), followed by the task and the
 //!   subgoal itself.
 //!
-//! Two additions, each off by default (docs/hrl.md): the lower layout [`LowerLayout::Team`]
-//! appends the DRL's team block, and the subgoal rule [`HrlSubgoals::Focus`] makes the search
-//! subgoal a staging point round the team's focus enemy.
+//! Additions, each off by default (docs/hrl.md): the lower layout [`LowerLayout::Team`]
+//! appends the DRL's team block, [`LowerLayout::Exposure`] also the one-step exposure block,
+//! and the subgoal rule [`HrlSubgoals::Focus`] makes the search subgoal a staging point round
+//! the team's focus enemy.
 //!
 //! The declared task and subgoal of every agent are the chosen task and its subgoal q_i, so the
 //! arena's R_l (eq. 8) is computed from the same point the lower layer is steering to.
@@ -38,8 +39,10 @@ use crate::action::to_command;
 use crate::drl::{DrlCodec, TEAM_DIM, TEAM_SLOT_NEAR, named_choices, team_focus};
 use crate::maddpg::ACTION_DIM;
 use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
+use crate::shield::{SHIELD_DISTANCE, enemy_models, step_outcome};
 use serde::{Deserialize, Serialize};
 use toolkit::team::slot_or_centre;
+use toolkit::threat::EnemyModel;
 
 /// Number of tasks (SPEC §5).
 pub const TASK_COUNT: usize = 4;
@@ -73,6 +76,17 @@ pub const LOWER_TEAM_OFFSET: usize = LOWER_DIM;
 /// Width of the lower observation of [`LowerLayout::Team`].
 pub const LOWER_DIM_TEAM: usize = LOWER_TEAM_OFFSET + TEAM_DIM;
 
+/// Headings scored per agent in the exposure block ([`LowerLayout::Exposure`]): u₁ = −1 + 2k/16
+/// for k = 0 … 15, every 22.5° round the waypoint direction.
+pub const EXPOSURE_HEADINGS: usize = 16;
+/// Offset of the exposure block in the lower observation of [`LowerLayout::Exposure`] (after
+/// the team block).
+pub const LOWER_EXPOSURE_OFFSET: usize = LOWER_DIM_TEAM;
+/// Width of the lower observation of [`LowerLayout::Exposure`].
+pub const LOWER_DIM_EXPOSURE: usize = LOWER_EXPOSURE_OFFSET + 1 + 2 * EXPOSURE_HEADINGS;
+/// Weighted hits taken above this are written as this in the exposure block.
+pub const EXPOSURE_TAKEN_CAP: f32 = 3.0;
+
 /// Which lower observation the actor takes; a model's lower manifest says which by its input
 /// width ([`LowerLayout::from_dim`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -92,6 +106,14 @@ pub enum LowerLayout {
     /// centroid, the agent's ring slot round the team's focus enemy, living team-mates / N and
     /// whether the team is ahead in numbers.
     Team,
+    /// The team layout, then a one-step exposure block (ours, [`LOWER_DIM_EXPOSURE`] floats):
+    /// 1 when an enemy model lies within [`crate::shield::SHIELD_DISTANCE`] of the agent (else
+    /// the block is zeros), then for each of [`EXPOSURE_HEADINGS`] headings at full speed, in
+    /// the action's frame, whether the agent could hit an enemy after that step (1/0) and the
+    /// weighted hits it would take (capped at [`EXPOSURE_TAKEN_CAP`]), both on the toolkit's
+    /// one-step enemy model, with the allies where they stand ([`crate::shield::step_outcome`]:
+    /// the predicates the Heuristic's fitness scores its moves with).
+    Exposure,
 }
 
 impl LowerLayout {
@@ -101,14 +123,25 @@ impl LowerLayout {
             LowerLayout::Paper => LOWER_DIM,
             LowerLayout::Engage => LOWER_DIM_ENGAGE,
             LowerLayout::Team => LOWER_DIM_TEAM,
+            LowerLayout::Exposure => LOWER_DIM_EXPOSURE,
         }
+    }
+
+    /// Whether the layout carries the DRL's team block.
+    pub fn has_team_block(self) -> bool {
+        matches!(self, LowerLayout::Team | LowerLayout::Exposure)
     }
 
     /// The layout of a lower network with `dim` inputs.
     pub fn from_dim(dim: usize) -> Option<Self> {
-        [LowerLayout::Paper, LowerLayout::Engage, LowerLayout::Team]
-            .into_iter()
-            .find(|l| l.dim() == dim)
+        [
+            LowerLayout::Paper,
+            LowerLayout::Engage,
+            LowerLayout::Team,
+            LowerLayout::Exposure,
+        ]
+        .into_iter()
+        .find(|l| l.dim() == dim)
     }
 }
 
@@ -539,7 +572,12 @@ impl HrlRuntime {
         let dim = self.lower_layout.dim();
         out.clear();
         out.resize(view.agents.len() * dim, 0.0);
-        let team = (self.lower_layout == LowerLayout::Team).then(|| team_focus(view));
+        let team = self.lower_layout.has_team_block().then(|| team_focus(view));
+        let exposure = (self.lower_layout == LowerLayout::Exposure).then(|| {
+            let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
+            let models = enemy_models(&self.tracker, view.step, &team, &self.planner, &self.params);
+            (team, models)
+        });
         for (i, a) in view.agents.iter().enumerate() {
             let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
@@ -566,6 +604,52 @@ impl HrlRuntime {
                 self.drl
                     .team_block(view, a, centroid, focus, &mut row[LOWER_TEAM_OFFSET..]);
             }
+            if let Some((team, models)) = &exposure {
+                let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
+                let others: Vec<Vec2> = team
+                    .iter()
+                    .enumerate()
+                    .filter(|&(j, _)| j != i)
+                    .map(|(_, p)| *p)
+                    .collect();
+                self.exposure(me, psi, models, &others, &mut row[LOWER_EXPOSURE_OFFSET..]);
+            }
+        }
+    }
+
+    /// The exposure block of the agent at `me` whose reference heading is `psi`
+    /// ([`LowerLayout::Exposure`]), `others` the allies where they stand.
+    fn exposure(
+        &self,
+        me: Vec2,
+        psi: f32,
+        models: &[EnemyModel],
+        others: &[Vec2],
+        out: &mut [f32],
+    ) {
+        let near: Vec<EnemyModel> = models
+            .iter()
+            .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
+            .copied()
+            .collect();
+        if near.is_empty() {
+            return;
+        }
+        out[0] = 1.0;
+        for k in 0..EXPOSURE_HEADINGS {
+            let u1 = -1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32;
+            let (speed, heading) = to_command([1.0, u1], psi, self.params.max_speed);
+            let (hit, taken) = step_outcome(
+                &self.planner,
+                &self.params,
+                me,
+                speed,
+                heading,
+                &near,
+                others,
+            );
+            out[1 + 2 * k] = f32::from(u8::from(hit));
+            out[2 + 2 * k] = taken.min(EXPOSURE_TAKEN_CAP);
         }
     }
 
@@ -641,6 +725,7 @@ impl HrlRuntime {
 mod tests {
     use super::*;
     use plugins_sdk::{AgentState, AllyInfo, EnemyInfo, MapInfo, RVec};
+    use std::f32::consts::PI;
 
     fn info() -> MatchInfo {
         MatchInfo {
@@ -689,6 +774,68 @@ mod tests {
             agents: agents.into_iter().collect(),
             intel: intel.into_iter().collect(),
         }
+    }
+
+    #[test]
+    fn the_exposure_layout_scores_each_heading_on_the_enemy_model() {
+        let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Exposure);
+        assert_eq!(rt.lower_layout().dim(), LOWER_DIM_EXPOSURE);
+        assert_eq!(
+            LowerLayout::from_dim(LOWER_DIM_EXPOSURE),
+            Some(LowerLayout::Exposure)
+        );
+        // Agent 0 stands 0.8 m in front of a standing enemy that faces it; agent 1 is far from
+        // every enemy.
+        let (a, b) = (agent(0, 5.0, 5.0, 0.0), agent(1, 20.0, 15.0, 0.0));
+        let intel = vec![enemy(4, 5.8, 5.0, PI)];
+        let v = view(vec![a.clone(), b.clone()], intel);
+        rt.observe(&v);
+        rt.assign(&a, 0);
+        rt.assign(&b, 0);
+        let mut out = Vec::new();
+        rt.lower_obs(&v, &mut out);
+        assert_eq!(out.len(), 2 * LOWER_DIM_EXPOSURE);
+        // The part before the block is the team layout's.
+        let mut team = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Team);
+        team.observe(&v);
+        team.assign(&a, 0);
+        team.assign(&b, 0);
+        let mut base = Vec::new();
+        team.lower_obs(&v, &mut base);
+        for i in 0..2 {
+            assert_eq!(
+                out[i * LOWER_DIM_EXPOSURE..i * LOWER_DIM_EXPOSURE + LOWER_DIM_TEAM],
+                base[i * LOWER_DIM_TEAM..(i + 1) * LOWER_DIM_TEAM]
+            );
+        }
+        let block = &out[LOWER_EXPOSURE_OFFSET..LOWER_DIM_EXPOSURE];
+        assert_eq!(block[0], 1.0, "an enemy is near");
+        // The slots whose heading is nearest to the enemy's bearing (0) and to its opposite.
+        let psi = rt.reference_heading(&a);
+        let slot_heading = |k: usize| {
+            plugins_sdk::wrap_angle(psi + PI * (-1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32))
+        };
+        let nearest = |target: f32| {
+            (0..EXPOSURE_HEADINGS)
+                .min_by(|&x, &y| {
+                    let dx = plugins_sdk::wrap_angle(slot_heading(x) - target).abs();
+                    let dy = plugins_sdk::wrap_angle(slot_heading(y) - target).abs();
+                    dx.total_cmp(&dy)
+                })
+                .expect("slots")
+        };
+        let (toward, away) = (nearest(0.0), nearest(PI));
+        assert_eq!(block[1 + 2 * toward], 1.0, "stepping at it, it can be hit");
+        assert_eq!(
+            block[2 + 2 * toward],
+            crate::shield::STATIC_EXPOSURE_WEIGHT,
+            "and it covers me, never having moved"
+        );
+        assert_eq!(block[1 + 2 * away], 0.0, "stepping away, out of my range");
+        assert!(block.iter().all(|x| (0.0..=EXPOSURE_TAKEN_CAP).contains(x)));
+        // Far from every enemy the block is zeros.
+        let far = &out[LOWER_DIM_EXPOSURE + LOWER_EXPOSURE_OFFSET..2 * LOWER_DIM_EXPOSURE];
+        assert!(far.iter().all(|&x| x == 0.0), "{far:?}");
     }
 
     #[test]
@@ -829,7 +976,6 @@ mod tests {
 
     #[test]
     fn the_engagement_block_says_who_faces_whom_in_the_action_frame() {
-        use std::f32::consts::PI;
         let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Engage);
         assert_eq!(rt.lower_layout().dim(), LOWER_DIM_ENGAGE);
         assert_eq!(LowerLayout::from_dim(LOWER_DIM), Some(LowerLayout::Paper));

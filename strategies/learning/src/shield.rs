@@ -36,7 +36,7 @@ pub const TOLERANCE: f32 = 0.05;
 /// Alternative headings tried per agent.
 pub const HEADINGS: usize = 16;
 /// A track not seen for this many steps is left out of the enemy models.
-const STALE_STEPS: u32 = 10;
+pub const STALE_STEPS: u32 = 10;
 
 /// The shield of one side of one match: it keeps its own enemy tracks.
 #[derive(Clone, Debug)]
@@ -72,27 +72,16 @@ impl Shield {
         models: &[EnemyModel],
         others: &[Vec2],
     ) -> f32 {
-        let p = self
-            .planner
-            .cut_move(me, me + unit(heading) * speed * self.params.dt);
+        let (hit, taken) = step_outcome(
+            &self.planner,
+            &self.params,
+            me,
+            speed,
+            heading,
+            models,
+            others,
+        );
         let eps = self.params.hit_probability;
-        let hit = models
-            .iter()
-            .any(|m| m.hittable_from(p, heading, &self.params, &self.planner));
-        let taken: f32 = models
-            .iter()
-            .filter(|m| {
-                m.threatens(p, others, &self.params, &self.planner)
-                    || m.traps(p, others, &self.params, &self.planner)
-            })
-            .map(|m| {
-                if m.active {
-                    EXPOSURE_WEIGHT
-                } else {
-                    STATIC_EXPOSURE_WEIGHT
-                }
-            })
-            .sum();
         let made = if hit { eps } else { 0.0 };
         made - eps * taken
     }
@@ -104,13 +93,7 @@ impl Shield {
         self.tracker
             .update(view, &self.params, self.planner.rects());
         let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
-        let models: Vec<EnemyModel> = self
-            .tracker
-            .tracks()
-            .iter()
-            .filter(|t| view.step.saturating_sub(t.seen) <= STALE_STEPS)
-            .map(|t| EnemyModel::from_track(t, &team, &self.planner, &self.params))
-            .collect();
+        let models = enemy_models(&self.tracker, view.step, &team, &self.planner, &self.params);
         if models.is_empty() {
             return;
         }
@@ -174,6 +157,55 @@ impl Shield {
             next[i] = step(c.speed, c.heading);
         }
     }
+}
+
+/// The one-step models of the enemies `tracker` holds, against our `team` (current positions),
+/// leaving out tracks not seen for more than [`STALE_STEPS`] steps before `step`.
+pub fn enemy_models(
+    tracker: &Tracker,
+    step: u32,
+    team: &[Vec2],
+    planner: &Planner,
+    params: &Params,
+) -> Vec<EnemyModel> {
+    tracker
+        .tracks()
+        .iter()
+        .filter(|t| step.saturating_sub(t.seen) <= STALE_STEPS)
+        .map(|t| EnemyModel::from_track(t, team, planner, params))
+        .collect()
+}
+
+/// What one step of the agent at `me` with `speed`, `heading` meets on the enemy `models`, with
+/// `others` the allies' positions after the step: whether it can hit an enemy from where it
+/// ends, and the weighted hits it takes ([`EXPOSURE_WEIGHT`] for each active enemy that would
+/// shoot or trap it, [`STATIC_EXPOSURE_WEIGHT`] for each that never moved). The shield's score
+/// and the HRL's exposure block ([`crate::hrl::LowerLayout::Exposure`]) are both made of it.
+pub fn step_outcome(
+    planner: &Planner,
+    params: &Params,
+    me: Vec2,
+    speed: f32,
+    heading: f32,
+    models: &[EnemyModel],
+    others: &[Vec2],
+) -> (bool, f32) {
+    let p = planner.cut_move(me, me + unit(heading) * speed * params.dt);
+    let hit = models
+        .iter()
+        .any(|m| m.hittable_from(p, heading, params, planner));
+    let taken: f32 = models
+        .iter()
+        .filter(|m| m.threatens(p, others, params, planner) || m.traps(p, others, params, planner))
+        .map(|m| {
+            if m.active {
+                EXPOSURE_WEIGHT
+            } else {
+                STATIC_EXPOSURE_WEIGHT
+            }
+        })
+        .sum();
+    (hit, taken)
 }
 
 #[cfg(test)]

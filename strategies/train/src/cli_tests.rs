@@ -243,6 +243,8 @@ fn every_argument_reaches_the_run() {
         (cfg.lower_layout, cfg.subgoals),
         (LowerLayout::Team, HrlSubgoals::Focus)
     );
+    let cfg = hrl_cli::train_config(&hrl("--lower-obs exposure"));
+    assert_eq!(cfg.lower_layout, LowerLayout::Exposure);
     for bad in ["--subgoals staging", "--lower-obs all"] {
         let mut args = vec!["arena-train", "hrl"];
         args.extend(bad.split(' '));

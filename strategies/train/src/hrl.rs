@@ -430,11 +430,12 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     if let Ok(m) = Manifest::read(&manifest_path(&lo)) {
         cfg.lower_layout = LowerLayout::from_dim(m.input_dim).with_context(|| {
             format!(
-                "{}: {} inputs is no lower layout of this build ({LOWER_DIM}, {} or {})",
+                "{}: {} inputs is no lower layout of this build ({LOWER_DIM}, {}, {} or {})",
                 lo.display(),
                 m.input_dim,
                 LowerLayout::Engage.dim(),
-                LowerLayout::Team.dim()
+                LowerLayout::Team.dim(),
+                LowerLayout::Exposure.dim()
             )
         })?;
         cfg.subgoals = m.hrl_subgoals.unwrap_or_default();

@@ -116,6 +116,8 @@ pub enum LowerObs {
     Engage,
     /// With the DRL's team block.
     Team,
+    /// With the DRL's team block and the one-step exposure block.
+    Exposure,
 }
 
 /// The run `a` describes (without its opponents).
@@ -145,6 +147,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
         LowerObs::Paper => LowerLayout::Paper,
         LowerObs::Engage => LowerLayout::Engage,
         LowerObs::Team => LowerLayout::Team,
+        LowerObs::Exposure => LowerLayout::Exposure,
     };
     cfg.subgoals = a.subgoals;
     cfg.imitation = a.imitation.config();
