@@ -617,6 +617,58 @@ impl HrlRuntime {
         }
     }
 
+    /// The canonical form of a teacher's heading for agent `a` moving at `speed` (trainer
+    /// labels, `--canonical-labels`): near an enemy model (within
+    /// [`crate::shield::SHIELD_DISTANCE`]) the heading among the exposure block's
+    /// [`EXPOSURE_HEADINGS`] (at `speed`) nearest the agent's waypoint direction whose one-step
+    /// outcome (hit or not, weighted hits taken) is the teacher's own; `heading` unchanged far
+    /// from every enemy or when no such heading has the teacher's outcome. The teacher's choice
+    /// among moves its model scores alike is its search's noise; this makes the label a function
+    /// of the state. Call after [`HrlRuntime::lower_obs`] on `view` (it reads the waypoints).
+    pub fn canonical_heading(
+        &self,
+        view: &TeamView,
+        a: &AgentView,
+        speed: f32,
+        heading: f32,
+    ) -> f32 {
+        let team: Vec<Vec2> = view.agents.iter().map(|x| to_glam(x.me.pos)).collect();
+        let me = to_glam(a.me.pos);
+        let near: Vec<EnemyModel> =
+            enemy_models(&self.tracker, view.step, &team, &self.planner, &self.params)
+                .into_iter()
+                .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
+                .collect();
+        if near.is_empty() {
+            return heading;
+        }
+        let others: Vec<Vec2> = view
+            .agents
+            .iter()
+            .filter(|x| x.me.id != a.me.id)
+            .map(|x| to_glam(x.me.pos))
+            .collect();
+        let outcome =
+            |h: f32| step_outcome(&self.planner, &self.params, me, speed, h, &near, &others);
+        let want = outcome(heading);
+        let psi = self.reference_heading(a);
+        // Slots by distance from the waypoint direction: u₁ = 0, then ±1/8, ±2/8, …
+        let half = EXPOSURE_HEADINGS / 2;
+        let mut order: Vec<usize> = (0..EXPOSURE_HEADINGS).collect();
+        order.sort_by_key(|&k| k.abs_diff(half));
+        order
+            .into_iter()
+            .map(|k| {
+                let u1 = -1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32;
+                to_command([1.0, u1], psi, self.params.max_speed).1
+            })
+            .find(|&h| {
+                let got = outcome(h);
+                got.0 == want.0 && (got.1 - want.1).abs() < 1e-6
+            })
+            .unwrap_or(heading)
+    }
+
     /// The exposure block of the agent at `me` whose reference heading is `psi`
     /// ([`LowerLayout::Exposure`]), `others` the allies where they stand.
     fn exposure(
@@ -836,6 +888,65 @@ mod tests {
         // Far from every enemy the block is zeros.
         let far = &out[LOWER_DIM_EXPOSURE + LOWER_EXPOSURE_OFFSET..2 * LOWER_DIM_EXPOSURE];
         assert!(far.iter().all(|&x| x == 0.0), "{far:?}");
+    }
+
+    #[test]
+    fn the_canonical_heading_keeps_the_teachers_outcome_nearest_the_waypoint() {
+        let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Exposure);
+        let (a, b) = (agent(0, 5.0, 5.0, 0.0), agent(1, 20.0, 15.0, 0.0));
+        let v = view(vec![a.clone(), b.clone()], vec![enemy(4, 5.8, 5.0, PI)]);
+        rt.observe(&v);
+        rt.assign(&a, 0);
+        rt.assign(&b, 0);
+        let mut out = Vec::new();
+        rt.lower_obs(&v, &mut out);
+        let params = Params::default();
+        let planner = Planner::new(&info().map, &params);
+        let models = enemy_models(
+            &rt.tracker,
+            v.step,
+            &[Vec2::new(5.0, 5.0), Vec2::new(20.0, 15.0)],
+            &planner,
+            &params,
+        );
+        let others = [Vec2::new(20.0, 15.0)];
+        let outcome = |h: f32| {
+            step_outcome(
+                &planner,
+                &params,
+                Vec2::new(5.0, 5.0),
+                2.0,
+                h,
+                &models,
+                &others,
+            )
+        };
+        let psi = rt.reference_heading(&a);
+        let u1_of = |h: f32| plugins_sdk::wrap_angle(h - psi) / PI;
+        for teacher in [0.3, -0.2, 2.0, PI - 0.1, -1.7] {
+            let h = rt.canonical_heading(&v, &a, 2.0, teacher);
+            let (got, want) = (outcome(h), outcome(teacher));
+            assert_eq!(got.0, want.0, "teacher {teacher}: the same hit");
+            assert!(
+                (got.1 - want.1).abs() < 1e-6,
+                "teacher {teacher}: the same hits taken"
+            );
+            // A slot heading, and no slot nearer the waypoint direction has that outcome.
+            let k = ((u1_of(h) + 1.0) * EXPOSURE_HEADINGS as f32 / 2.0).round();
+            assert!((u1_of(h) - (-1.0 + 2.0 * k / EXPOSURE_HEADINGS as f32)).abs() < 1e-4);
+            for j in 0..EXPOSURE_HEADINGS {
+                let u = -1.0 + 2.0 * j as f32 / EXPOSURE_HEADINGS as f32;
+                if u.abs() + 1e-4 < u1_of(h).abs() {
+                    let o = outcome(plugins_sdk::wrap_angle(psi + PI * u));
+                    assert!(
+                        o.0 != want.0 || (o.1 - want.1).abs() >= 1e-6,
+                        "slot {j} is nearer"
+                    );
+                }
+            }
+        }
+        // Far from every enemy the teacher's heading stands.
+        assert_eq!(rt.canonical_heading(&v, &b, 2.0, 0.7), 0.7);
     }
 
     #[test]

@@ -193,6 +193,9 @@ fn every_argument_reaches_the_run() {
     let e = drl_cli::train_config(&drl("--imitate expert --consistent-labels"))
         .expect_err("--consistent-labels is HRL's");
     assert!(e.to_string().contains("arena-train hrl only"), "{e}");
+    let e = drl_cli::train_config(&drl("--imitate expert --canonical-labels"))
+        .expect_err("--canonical-labels is HRL's");
+    assert!(e.to_string().contains("arena-train hrl only"), "{e}");
     assert!(
         Cli::try_parse_from(["arena-train", "drl", "--imitation-only"]).is_err(),
         "--imitation-only needs --imitate"
@@ -243,8 +246,14 @@ fn every_argument_reaches_the_run() {
         (cfg.lower_layout, cfg.subgoals),
         (LowerLayout::Team, HrlSubgoals::Focus)
     );
-    let cfg = hrl_cli::train_config(&hrl("--lower-obs exposure"));
+    let cfg = hrl_cli::train_config(&hrl(
+        "--lower-obs exposure --imitate heuristic --canonical-labels",
+    ));
     assert_eq!(cfg.lower_layout, LowerLayout::Exposure);
+    assert!(
+        cfg.imitation
+            .is_some_and(|im| im.canonical && !im.consistent)
+    );
     for bad in ["--subgoals staging", "--lower-obs all"] {
         let mut args = vec!["arena-train", "hrl"];
         args.extend(bad.split(' '));

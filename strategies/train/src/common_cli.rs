@@ -142,6 +142,10 @@ pub struct ImitationArgs {
     /// for chase and support, its subgoal) is the learner's own (needs --imitate).
     #[arg(long, requires = "imitate")]
     pub consistent_labels: bool,
+    /// HRL: in contact, label the heading nearest the waypoint direction among those the
+    /// one-step enemy model scores as the teacher's own (needs --imitate).
+    #[arg(long, requires = "imitate")]
+    pub canonical_labels: bool,
 }
 
 impl ImitationArgs {
@@ -168,6 +172,7 @@ impl ImitationArgs {
             im.lower_steps = self.imitation_steps;
             im.engaged_share = self.engaged_share;
             im.consistent = self.consistent_labels;
+            im.canonical = self.canonical_labels;
             im
         })
     }

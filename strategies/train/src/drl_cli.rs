@@ -94,6 +94,12 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
     }
     cfg.maddpg.hidden = a.hidden.clone();
     cfg.league = (a.league > 0).then_some(a.league);
+    if a.imitation.canonical_labels {
+        anyhow::bail!(
+            "--canonical-labels rewrites the HRL lower layer's labels in its waypoint frame; \
+             DRL has none: drop it (it applies to arena-train hrl only)"
+        );
+    }
     if a.imitation.consistent_labels {
         anyhow::bail!(
             "--consistent-labels filters the HRL lower layer's labels by its task and subgoal; \

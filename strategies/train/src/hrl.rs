@@ -271,6 +271,7 @@ fn play_greedy(
                     beta: 0.0,
                     dagger: false,
                     consistent: false,
+                    canonical: false,
                 });
                 let e = episode(&mut env, seed, &mut brain, None, teach)?;
                 Ok((e, *crate::hrl_episode::Brain::fit(&mut brain)))
@@ -687,6 +688,7 @@ pub fn train_with(
                     beta,
                     dagger,
                     consistent: im_cfg.as_ref().is_some_and(|c| c.consistent),
+                    canonical: im_cfg.as_ref().is_some_and(|c| c.canonical),
                 })
         };
         let t0 = Instant::now();
@@ -847,10 +849,11 @@ pub fn train_with(
                 im.dagger_episodes, im.weight, im.fade_episodes
             )
         };
-        let filter = if im.consistent {
-            ", consistent labels"
-        } else {
-            ""
+        let filter = match (im.consistent, im.canonical) {
+            (true, true) => ", consistent and canonical labels",
+            (true, false) => ", consistent labels",
+            (false, true) => ", canonical labels",
+            (false, false) => "",
         };
         opponent_label.push_str(&format!("; imitating {} ({schedule}{filter})", im.teacher));
     }

@@ -42,6 +42,9 @@ pub(crate) struct TeachSpec<'a> {
     /// Keep only labels consistent with the learner's own task and subgoal in contact
     /// ([`crate::imitation::ImitationConfig::consistent`]).
     pub consistent: bool,
+    /// Label the canonical form of the teacher's heading in contact
+    /// ([`crate::imitation::ImitationConfig::canonical`]).
+    pub canonical: bool,
 }
 
 /// What plays an episode and what becomes of what it learns.
@@ -263,6 +266,7 @@ pub(crate) fn episode<B: Brain>(
     };
     let beta = teach.map_or(0.0, |t| t.beta);
     let consistent = teach.is_some_and(|t| t.consistent);
+    let canonical = teach.is_some_and(|t| t.canonical);
     // While the actor is being cloned its exploration is the mixing with the teacher.
     let dagger = teach.is_some_and(|t| t.dagger);
     let explore = learn.is_some() && !dagger;
@@ -349,7 +353,13 @@ pub(crate) fn episode<B: Brain>(
                     continue;
                 };
                 let psi = rt.reference_heading(a);
-                let target = target_of(c, psi, vmax);
+                let target = if canonical {
+                    let mut c = c.clone();
+                    c.heading = rt.canonical_heading(&view, a, c.speed, c.heading);
+                    target_of(&c, psi, vmax)
+                } else {
+                    target_of(c, psi, vmax)
+                };
                 if !consistent || label_consistent(rt.assignment(a.me.id), c, !a.enemies.is_empty())
                 {
                     brain.lower_label(&lo[i * dim..(i + 1) * dim], target, !a.enemies.is_empty());

@@ -63,6 +63,10 @@ pub struct ImitationConfig {
     /// subgoal lies within [`CONSISTENT_GOAL`] of the learner's, so the actor is not regressed
     /// onto a command meant for another target than the one its observation holds.
     pub consistent: bool,
+    /// HRL only: in contact, the teacher's heading is replaced by its canonical form
+    /// ([`learning::hrl::HrlRuntime::canonical_heading`]): the heading nearest the waypoint
+    /// direction among those the one-step enemy model scores as the teacher's own.
+    pub canonical: bool,
 }
 
 /// How near the teacher's declared subgoal must lie to the learner's for a consistent label, m.
@@ -83,6 +87,7 @@ impl ImitationConfig {
             engaged_share: 0.0,
             only: false,
             consistent: false,
+            canonical: false,
         }
     }
 
