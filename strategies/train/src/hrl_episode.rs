@@ -354,7 +354,7 @@ pub(crate) fn episode<B: Brain>(
                 };
                 let psi = rt.reference_heading(a);
                 let target = if canonical {
-                    let mut c = c.clone();
+                    let mut c = *c;
                     c.heading = rt.canonical_heading(&view, a, c.speed, c.heading);
                     target_of(&c, psi, vmax)
                 } else {
