@@ -158,9 +158,28 @@ pub enum HrlSubgoals {
     /// staging point rather than the enemy's position), followed as that enemy moves; before
     /// that, the paper's.
     Focus,
+    /// Ours: the search subgoals of [`HrlSubgoals::Focus`], and the lower layer steers by the
+    /// team's focus whatever the task: its waypoint (the goal slot of its observation and the
+    /// direction its heading output is relative to) is the next point of the planned path to
+    /// the agent's ring slot round the focus (the focus itself within
+    /// [`crate::drl::TEAM_SLOT_NEAR`]), the DRL's goal; the task and its subgoal stay in their
+    /// slots of the observation. Before any enemy is known, the task's subgoal as under `focus`.
+    #[serde(rename = "focus-waypoint")]
+    FocusWaypoint,
 }
 
-named_choices!(HrlSubgoals, "subgoal rule", [Paper => "paper", Focus => "focus"]);
+named_choices!(
+    HrlSubgoals,
+    "subgoal rule",
+    [Paper => "paper", Focus => "focus", FocusWaypoint => "focus-waypoint"]
+);
+
+impl HrlSubgoals {
+    /// Whether search subgoals stage round the team's focus.
+    pub fn stages_search(self) -> bool {
+        self != HrlSubgoals::Paper
+    }
+}
 
 /// The output index of a task.
 pub fn task_index(t: Task) -> usize {
@@ -405,7 +424,7 @@ impl HrlRuntime {
     /// Under [`HrlSubgoals::Focus`], takes the team's focus from `view` (nothing to do under the
     /// paper's rule).
     fn refresh_focus(&mut self, view: &TeamView) {
-        if self.subgoals == HrlSubgoals::Focus {
+        if self.subgoals.stages_search() {
             self.focus = team_focus(view).1.map(to_glam);
         }
     }
@@ -415,14 +434,8 @@ impl HrlRuntime {
     /// ring slot round the team's focus.
     fn search_goal(&self, a: &AgentView) -> Vec2 {
         let me = to_glam(a.me.pos);
-        if let (HrlSubgoals::Focus, Some(t)) = (self.subgoals, self.focus) {
-            return self.planner.nearest_free(slot_or_centre(
-                me,
-                t,
-                a.me.id,
-                self.scale,
-                TEAM_SLOT_NEAR,
-            ));
+        if let Some(slot) = self.focus_slot(a).filter(|_| self.subgoals.stages_search()) {
+            return slot;
         }
         self.prediction.nearest_centre(me).unwrap_or_else(|| {
             let lane = (a.me.id as f32 + 0.5) / self.scale.max(1) as f32 * self.map.height;
@@ -557,7 +570,7 @@ impl HrlRuntime {
                         s.goal = to_glam(x.state.pos);
                     }
                 }
-                (Task::Search, _) if self.subgoals == HrlSubgoals::Focus => {
+                (Task::Search, _) if self.subgoals.stages_search() => {
                     s.goal = self.search_goal(a);
                 }
                 _ => {}
@@ -582,7 +595,7 @@ impl HrlRuntime {
             let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
             let s = self.assignment(a.me.id);
-            let wp = s.map(|s| self.planner.next_waypoint(me, s.goal));
+            let wp = s.map(|s| self.planner.next_waypoint(me, self.steer_goal(a, s.goal)));
             if let Some(slot) = self.waypoints.get_mut(a.me.id as usize) {
                 *slot = wp;
             }
@@ -667,6 +680,29 @@ impl HrlRuntime {
                 got.0 == want.0 && (got.1 - want.1).abs() < 1e-6
             })
             .unwrap_or(heading)
+    }
+
+    /// The point agent `a`'s lower layer steers by when its subgoal is `goal`: `goal`, or under
+    /// [`HrlSubgoals::FocusWaypoint`] with a focus, its ring slot round the focus.
+    fn steer_goal(&self, a: &AgentView, goal: Vec2) -> Vec2 {
+        match self.subgoals {
+            HrlSubgoals::FocusWaypoint => self.focus_slot(a).unwrap_or(goal),
+            _ => goal,
+        }
+    }
+
+    /// Agent `a`'s ring slot round the team's focus (the focus itself within
+    /// [`TEAM_SLOT_NEAR`]), moved to the nearest free point; `None` without a focus.
+    fn focus_slot(&self, a: &AgentView) -> Option<Vec2> {
+        self.focus.map(|t| {
+            self.planner.nearest_free(slot_or_centre(
+                to_glam(a.me.pos),
+                t,
+                a.me.id,
+                self.scale,
+                TEAM_SLOT_NEAR,
+            ))
+        })
     }
 
     /// The exposure block of the agent at `me` whose reference heading is `psi`
@@ -947,6 +983,56 @@ mod tests {
         }
         // Far from every enemy the teacher's heading stands.
         assert_eq!(rt.canonical_heading(&v, &b, 2.0, 0.7), 0.7);
+    }
+
+    #[test]
+    fn the_focus_waypoint_rule_steers_every_task_by_the_teams_focus() {
+        // Agent 0 sees enemy 4 ahead and chases it; the team's focus is enemy 5, the intel enemy
+        // nearest the centroid of agents 0 and 1.
+        let mut a = agent(0, 5.0, 5.0, 0.0);
+        a.enemies = vec![enemy(4, 6.5, 5.0, 0.0)].into_iter().collect();
+        let b = agent(1, 5.0, 15.0, 0.0);
+        let v = view(
+            vec![a.clone(), b.clone()],
+            vec![enemy(4, 6.5, 5.0, 0.0), enemy(5, 8.0, 10.0, 0.0)],
+        );
+        let mut focus = HrlRuntime::new(&info()).with_subgoals(HrlSubgoals::Focus);
+        let mut steer = HrlRuntime::new(&info()).with_subgoals(HrlSubgoals::FocusWaypoint);
+        let mut rows = [Vec::new(), Vec::new()];
+        for (rt, out) in [&mut focus, &mut steer].into_iter().zip(&mut rows) {
+            rt.observe(&v);
+            rt.assign(&a, task_index(Task::Chase));
+            rt.assign(&b, 0);
+            rt.lower_obs(&v, out);
+        }
+        let chased = steer.assignment(0).expect("assigned");
+        assert_eq!((chased.task, chased.target), (Task::Chase, Some(4)));
+        assert_eq!(
+            focus.assignment(0),
+            steer.assignment(0),
+            "the same task and subgoal"
+        );
+        let bearing = |p: Vec2| heading_of(p - Vec2::new(5.0, 5.0), 0.0);
+        let slot = slot_or_centre(
+            Vec2::new(5.0, 5.0),
+            Vec2::new(8.0, 10.0),
+            0,
+            3,
+            TEAM_SLOT_NEAR,
+        );
+        assert!((focus.reference_heading(&a) - bearing(Vec2::new(6.5, 5.0))).abs() < 1e-4);
+        assert!((steer.reference_heading(&a) - bearing(slot)).abs() < 1e-4);
+        // The subgoal slots still hold the chased enemy under both rules.
+        let sub = LOWER_SUBGOAL_OFFSET..LOWER_SUBGOAL_OFFSET + 3;
+        assert_eq!(rows[0][sub.clone()], rows[1][sub]);
+        assert_eq!(
+            "focus-waypoint".parse::<HrlSubgoals>(),
+            Ok(HrlSubgoals::FocusWaypoint)
+        );
+        assert_eq!(
+            serde_json::to_string(&HrlSubgoals::FocusWaypoint).expect("json"),
+            "\"focus-waypoint\""
+        );
     }
 
     #[test]

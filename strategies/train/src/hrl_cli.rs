@@ -92,13 +92,16 @@ pub struct HrlArgs {
     pub(crate) threads: usize,
     /// The lower layer's observation: `paper` (eq. 5 with the subgoal), `engage` (the same
     /// with an engagement block per enemy slot: bearing from the reference heading, distance,
-    /// both advantages, both sector flags) or `team` (the same with the DRL's team block:
-    /// intel enemies, centroid, ring slot round the team's focus; docs/hrl.md).
+    /// both advantages, both sector flags), `team` (the same with the DRL's team block:
+    /// intel enemies, centroid, ring slot round the team's focus) or `exposure` (the team
+    /// layout with a one-step exposure block: per heading, hit or not and hits taken;
+    /// docs/hrl.md).
     #[arg(long, value_enum, default_value_t = LowerObs::Paper)]
     pub(crate) lower_obs: LowerObs,
     /// Where the search task's subgoal lies: `paper` (eq. 11, the nearest predicted cluster
-    /// centre) or `focus` (the agent's ring slot round the intel enemy nearest the team's
-    /// centroid, once one is known; docs/hrl.md).
+    /// centre), `focus` (the agent's ring slot round the intel enemy nearest the team's
+    /// centroid, once one is known) or `focus-waypoint` (those search subgoals, and the lower
+    /// layer steers by that ring slot whatever the task; docs/hrl.md).
     #[arg(long, default_value = "paper", value_parser = choice_parser::<HrlSubgoals>(HrlSubgoals::ALL.map(HrlSubgoals::name)))]
     pub(crate) subgoals: HrlSubgoals,
     /// Team steps at the start in which only the lower layer's critic learns (for fine-tuning
