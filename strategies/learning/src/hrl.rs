@@ -21,8 +21,8 @@
 //!
 //! Additions, each off by default (docs/hrl.md): the lower layout [`LowerLayout::Team`]
 //! appends the DRL's team block, [`LowerLayout::Exposure`] also the one-step exposure block,
-//! and the subgoal rule [`HrlSubgoals::Focus`] makes the search subgoal a staging point round
-//! the team's focus enemy.
+//! the subgoal rule [`HrlSubgoals::Focus`] makes the search subgoal a staging point round the
+//! team's focus enemy, and [`HrlSubgoals::FocusWaypoint`] also steers every task by it.
 //!
 //! The declared task and subgoal of every agent are the chosen task and its subgoal q_i, so the
 //! arena's R_l (eq. 8) is computed from the same point the lower layer is steering to.
@@ -421,8 +421,8 @@ impl HrlRuntime {
         out[UPPER_MARGIN_OFFSET] = chase_target(a).map_or(0.0, |(_, _, m)| m * 0.5);
     }
 
-    /// Under [`HrlSubgoals::Focus`], takes the team's focus from `view` (nothing to do under the
-    /// paper's rule).
+    /// Under the focus rules ([`HrlSubgoals::stages_search`]), takes the team's focus from
+    /// `view` (nothing to do under the paper's rule).
     fn refresh_focus(&mut self, view: &TeamView) {
         if self.subgoals.stages_search() {
             self.focus = team_focus(view).1.map(to_glam);
@@ -430,7 +430,7 @@ impl HrlRuntime {
     }
 
     /// The search subgoal: the nearest predicted centre, or (no enemy ever located) a lane of the
-    /// enemy's spawn zone; under [`HrlSubgoals::Focus`] with an enemy in the intel, the agent's
+    /// enemy's spawn zone; under the focus rules with an enemy in the intel, the agent's
     /// ring slot round the team's focus.
     fn search_goal(&self, a: &AgentView) -> Vec2 {
         let me = to_glam(a.me.pos);
