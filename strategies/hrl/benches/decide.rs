@@ -5,8 +5,9 @@
 //! Instances: seed 1, SPEC parameters, the view of the first step (`first`) and of a mid-match
 //! step (`engaged`, after 60 steps of both teams played by the rush strategy, `strategy-rush`
 //! in-process: the teams have met and the first agents have fallen; the counts are printed
-//! once). The `/paper` cases play the paper recipe's networks (`scale = 7`: the v7 files) on the
-//! same views, without the team block and the focus subgoals of the V5/V9 clones.
+//! once). The `/paper` cases play the paper recipe's networks (`models/hrl/paper-recipe`, its
+//! 1.8 M-step V9 run) on the same views, without the team block and the focus subgoals of the
+//! shipped clones.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use plugins_sdk::{Command, MatchInfo, RVec, Side, Strategy, TeamView};
@@ -59,14 +60,18 @@ fn info(scale: u32, side: Side, map: &plugins_sdk::MapInfo) -> MatchInfo {
 
 fn decide(c: &mut Criterion) {
     let mut g = c.benchmark_group("hrl_decide");
-    // `paper`: the paper recipe's networks (shipped as v7) with their paper layout and
-    // subgoals, on the same view: the cost of the team block and focus subgoals by difference.
+    // `paper`: the paper recipe's networks with their paper layout and subgoals, on the same
+    // view: the cost of the team block and focus subgoals by difference.
+    let paper = format!(
+        "model = \"{}/../../models/hrl/paper-recipe\"",
+        env!("CARGO_MANIFEST_DIR")
+    );
     for (name, scale, steps, config) in [
         ("V5/first", 5, 0, ""),
         ("V9/first", 9, 0, ""),
-        ("V9/first/paper", 9, 0, "scale = 7"),
+        ("V9/first/paper", 9, 0, paper.as_str()),
         ("V9/engaged", 9, 60, ""),
-        ("V9/engaged/paper", 9, 60, "scale = 7"),
+        ("V9/engaged/paper", 9, 60, paper.as_str()),
         ("V20/first", 20, 0, ""),
     ] {
         let (mut mi, view) = view_after(scale, steps);

@@ -296,16 +296,31 @@ mod tests {
                     model: None,
                 };
                 let (u, l, rule) = load(&c, 3, &dev).expect("shipped model loads");
-                // V5 and V9 are the DAgger clones with the team block and focus subgoals, V7
-                // the paper recipe's networks (docs/hrl.md, "Shipped").
-                let want = if k == 7 {
-                    (LOWER_DIM, HrlSubgoals::Paper)
-                } else {
+                // V5 is the DAgger clone with the team block and focus subgoals, V7 and V9 the
+                // same steering by the team's focus (docs/hrl.md, "Shipped").
+                let want = if k == 5 {
                     (LowerLayout::Team.dim(), HrlSubgoals::Focus)
+                } else {
+                    (LowerLayout::Team.dim(), HrlSubgoals::FocusWaypoint)
                 };
                 assert_eq!(u.input_dim(), UPPER_DIM);
                 assert_eq!((l.input_dim(), rule), want, "{v} v{k}");
             }
+        }
+        // The paper recipe's networks, kept beside the shipped ones, load by path.
+        for v in ["hrl", "hrl-fb"] {
+            let c = Config {
+                model: Some(PathBuf::from(format!(
+                    "{}/../../models/{v}/paper-recipe",
+                    env!("CARGO_MANIFEST_DIR")
+                ))),
+                ..Config::default()
+            };
+            let (u, l, rule) = load(&c, 9, &dev).expect("paper recipe loads");
+            assert_eq!(
+                (u.input_dim(), l.input_dim(), rule),
+                (UPPER_DIM, LOWER_DIM, HrlSubgoals::Paper)
+            );
         }
         let bad = Config {
             variant: Some("hrl-xx".into()),
