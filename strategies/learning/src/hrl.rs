@@ -41,7 +41,7 @@ use crate::maddpg::ACTION_DIM;
 use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
 use crate::shield::{SHIELD_DISTANCE, enemy_models, step_outcome};
 use serde::{Deserialize, Serialize};
-use toolkit::team::slot_or_centre;
+use toolkit::team::{others_planned, slot_or_centre};
 use toolkit::threat::EnemyModel;
 
 /// Number of tasks (SPEC §5).
@@ -179,6 +179,13 @@ impl HrlSubgoals {
     pub fn stages_search(self) -> bool {
         self != HrlSubgoals::Paper
     }
+}
+
+/// The absolute heading of exposure heading `k` (u₁ = −1 + 2k/[`EXPOSURE_HEADINGS`]) for an
+/// agent whose reference heading is `psi` ([`LowerLayout::Exposure`], canonical labels).
+fn exposure_heading(k: usize, psi: f32) -> f32 {
+    let u1 = -1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32;
+    to_command([1.0, u1], psi, 1.0).1
 }
 
 /// The output index of a task.
@@ -619,12 +626,7 @@ impl HrlRuntime {
             }
             if let Some((team, models)) = &exposure {
                 let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
-                let others: Vec<Vec2> = team
-                    .iter()
-                    .enumerate()
-                    .filter(|&(j, _)| j != i)
-                    .map(|(_, p)| *p)
-                    .collect();
+                let others = others_planned(team, i);
                 self.exposure(me, psi, models, &others, &mut row[LOWER_EXPOSURE_OFFSET..]);
             }
         }
@@ -671,10 +673,7 @@ impl HrlRuntime {
         order.sort_by_key(|&k| k.abs_diff(half));
         order
             .into_iter()
-            .map(|k| {
-                let u1 = -1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32;
-                to_command([1.0, u1], psi, self.params.max_speed).1
-            })
+            .map(|k| exposure_heading(k, psi))
             .find(|&h| {
                 let got = outcome(h);
                 got.0 == want.0 && (got.1 - want.1).abs() < 1e-6
@@ -724,9 +723,9 @@ impl HrlRuntime {
             return;
         }
         out[0] = 1.0;
+        let speed = self.params.max_speed;
         for k in 0..EXPOSURE_HEADINGS {
-            let u1 = -1.0 + 2.0 * k as f32 / EXPOSURE_HEADINGS as f32;
-            let (speed, heading) = to_command([1.0, u1], psi, self.params.max_speed);
+            let heading = exposure_heading(k, psi);
             let (hit, taken) = step_outcome(
                 &self.planner,
                 &self.params,

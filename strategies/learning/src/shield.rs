@@ -19,6 +19,7 @@ use plugins_sdk::{Command, MatchInfo, Params, TeamView};
 use toolkit::geometry::{to_glam, unit};
 use toolkit::planner::Planner;
 use toolkit::predict::Tracker;
+use toolkit::team::others_planned;
 use toolkit::threat::EnemyModel;
 
 /// An agent farther than this from every known enemy is not checked, m.
@@ -120,12 +121,7 @@ impl Shield {
                 continue;
             }
             self.checked += 1;
-            let others: Vec<Vec2> = next
-                .iter()
-                .enumerate()
-                .filter(|&(j, _)| j != i)
-                .map(|(_, p)| *p)
-                .collect();
+            let others = others_planned(&next, i);
             let learned = self.score(me, c.speed, c.heading, &near, &others);
             let v = self.params.max_speed;
             let mut best: Option<(f32, f32, f32, f32)> = None;
