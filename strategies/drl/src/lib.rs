@@ -12,6 +12,10 @@
 //! learned commands go through [`learning::shield`], which replaces a step near an enemy that
 //! its one-step threat model scores clearly worse than an alternative.
 //!
+//! **Wall guard** (`guard = true`, off by default): the learned commands go through
+//! [`learning::guard`], which turns a step an obstacle would cut to the nearest heading it would
+//! not (before the shield, when both are on).
+//!
 //! **Goal slot.** The observation's goal slot holds what the model's manifest names in
 //! `drl_goal` (`enemy`, the paper's, when absent; `waypoint`: the planner's next waypoint
 //! toward the nearest known enemy; `focus`: the same toward the known enemy nearest the team's
@@ -26,6 +30,7 @@ use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
 use learning::drl::{DrlCodec, DrlInput};
+use learning::guard::WallGuard;
 use learning::maddpg::Actor;
 use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
@@ -72,6 +77,7 @@ pub struct Drl {
     codec: DrlCodec,
     actor: Actor,
     shield: Option<Shield>,
+    guard: Option<WallGuard>,
     obs: Vec<f32>,
     goals: Vec<Option<plugins_sdk::Vec2f>>,
     cmds: Vec<Command>,
@@ -135,23 +141,25 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> 
 impl Strategy for Drl {
     const NAME: &'static str = "drl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\", shield = true|false";
+    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\", shield = true|false, guard = true|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = plugins_sdk::PluginConfig::parse(
             Self::NAME,
             info.config.as_str(),
-            &["model", "shield"],
+            &["model", "shield", "guard"],
         )?;
         let config = Config {
             model: cfg.get_opt("model")?,
         };
         let (actor, input) = load_actor(&config, info.scale)?;
         let shield = cfg.get("shield", false)?.then(|| Shield::new(info));
+        let guard = cfg.get("guard", false)?.then(|| WallGuard::new(info));
         Ok(Drl {
             codec: DrlCodec::with_input(&info.map, &info.params, info.scale, input),
             actor,
             shield,
+            guard,
             obs: Vec::new(),
             goals: Vec::new(),
             cmds: Vec::new(),
@@ -164,6 +172,9 @@ impl Strategy for Drl {
         let actions = self.actor.act(&self.obs, view.agents.len());
         self.codec
             .commands_with(view, &self.goals, &actions, &mut self.cmds);
+        if let Some(guard) = self.guard.as_mut() {
+            guard.apply(view, &mut self.cmds);
+        }
         if let Some(shield) = self.shield.as_mut() {
             shield.apply(view, &mut self.cmds);
         }

@@ -16,7 +16,11 @@
 //!   them, as `arena-train hrl --out stem` writes them;
 //! - `shield = true` (default false): the learned commands go through [`learning::shield`], which
 //!   replaces a step near an enemy that its one-step threat model scores clearly worse than an
-//!   alternative — a variant of its own, reported apart, never Table I's HRL.
+//!   alternative — a variant of its own, reported apart, never Table I's HRL;
+//! - `guard = false` (default true, chosen on the validation seeds: docs/results.md, "The wall
+//!   guard"): without it the learned commands do not go through [`learning::guard`], which
+//!   turns a step an obstacle would cut to the nearest heading it would not (before the
+//!   shield, when both are on).
 //!
 //! The shipped models (`models/hrl/`, `models/hrl-fb/`, V5, V7, V9) are embedded at build time
 //! with `include_bytes!`, so the plugin needs no files at run time.
@@ -24,6 +28,7 @@
 use std::path::{Path, PathBuf};
 
 use learning::burn::tensor::Device;
+use learning::guard::WallGuard;
 use learning::hrl::{HrlRuntime, HrlSubgoals, LOWER_DIM, LowerLayout, TASK_COUNT, UPPER_DIM};
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
@@ -112,6 +117,7 @@ pub struct Hrl {
     upper: Mlp,
     lower: Actor,
     shield: Option<Shield>,
+    guard: Option<WallGuard>,
     device: Device,
     obs: Vec<f32>,
     cmds: Vec<Command>,
@@ -224,13 +230,13 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSu
 impl Strategy for Hrl {
     const NAME: &'static str = "hrl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\", shield = true|false";
+    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\", shield = true|false, guard = true (default)|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = plugins_sdk::PluginConfig::parse(
             Self::NAME,
             info.config.as_str(),
-            &["variant", "scale", "model", "shield"],
+            &["variant", "scale", "model", "shield", "guard"],
         )?;
         let config = Config {
             variant: cfg.get_opt("variant")?,
@@ -247,6 +253,7 @@ impl Strategy for Hrl {
             upper,
             lower: Actor::new(lower, device.clone()),
             shield: cfg.get("shield", false)?.then(|| Shield::new(info)),
+            guard: cfg.get("guard", true)?.then(|| WallGuard::new(info)),
             device,
             obs: Vec::new(),
             cmds: Vec::new(),
@@ -263,6 +270,9 @@ impl Strategy for Hrl {
         self.runtime.lower_obs(view, &mut self.obs);
         let actions = self.lower.act(&self.obs, view.agents.len());
         self.runtime.commands(view, &actions, &mut self.cmds);
+        if let Some(guard) = self.guard.as_mut() {
+            guard.apply(view, &mut self.cmds);
+        }
         if let Some(shield) = self.shield.as_mut() {
             shield.apply(view, &mut self.cmds);
         }

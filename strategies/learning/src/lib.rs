@@ -7,6 +7,7 @@
 //! - [`dqn`]: double DQN with a target network and action masking.
 //! - [`hrl`]: the two-layer HRL runtime (task masks, subgoals, both observations).
 //! - [`shield`]: an optional one-step safety shield over a learned team's commands.
+//! - [`guard`]: an optional wall guard that turns learned steps an obstacle would cut.
 //! - [`action`]: mapping the actor's tanh outputs to speed and heading.
 //! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
 //!
@@ -20,6 +21,7 @@ pub mod action;
 #[cfg(feature = "burn")]
 pub mod dqn;
 pub mod drl;
+pub mod guard;
 #[cfg(feature = "burn")]
 pub mod hrl;
 #[cfg(feature = "burn")]
