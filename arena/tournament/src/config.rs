@@ -716,6 +716,7 @@ plugin = "idle"
             ("paper-baselines-rules-spec-field", 3 * 3 * 4 * 100 * 2),
             ("paper-baselines-rules-authors-field", 3 * 3 * 4 * 100 * 2),
             ("learned", 6 * 6 * 3 * 50 * 2),
+            ("guard-validation", 6 * 4 * 3 * 40 * 2),
         ];
         for (name, matches) in expect {
             let t =

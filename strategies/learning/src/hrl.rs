@@ -39,7 +39,7 @@ use crate::action::to_command;
 use crate::drl::{DrlCodec, TEAM_DIM, TEAM_SLOT_NEAR, named_choices, team_focus};
 use crate::maddpg::ACTION_DIM;
 use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
-use crate::shield::{SHIELD_DISTANCE, enemy_models, step_outcome};
+use crate::shield::{enemy_models, near_models, step_outcome};
 use serde::{Deserialize, Serialize};
 use toolkit::team::{others_planned, slot_or_centre};
 use toolkit::threat::EnemyModel;
@@ -593,11 +593,7 @@ impl HrlRuntime {
         out.clear();
         out.resize(view.agents.len() * dim, 0.0);
         let team = self.lower_layout.has_team_block().then(|| team_focus(view));
-        let exposure = (self.lower_layout == LowerLayout::Exposure).then(|| {
-            let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
-            let models = enemy_models(&self.tracker, view.step, &team, &self.planner, &self.params);
-            (team, models)
-        });
+        let exposure = (self.lower_layout == LowerLayout::Exposure).then(|| self.team_models(view));
         for (i, a) in view.agents.iter().enumerate() {
             let row = &mut out[i * dim..(i + 1) * dim];
             let me = to_glam(a.me.pos);
@@ -624,9 +620,9 @@ impl HrlRuntime {
                 self.drl
                     .team_block(view, a, centroid, focus, &mut row[LOWER_TEAM_OFFSET..]);
             }
-            if let Some((team, models)) = &exposure {
+            if let Some((positions, models)) = &exposure {
                 let psi = wp.map_or(a.me.heading, |w| heading_of(w - me, a.me.heading));
-                let others = others_planned(team, i);
+                let others = others_planned(positions, i);
                 self.exposure(me, psi, models, &others, &mut row[LOWER_EXPOSURE_OFFSET..]);
             }
         }
@@ -647,22 +643,14 @@ impl HrlRuntime {
         speed: f32,
         heading: f32,
     ) -> f32 {
-        let team: Vec<Vec2> = view.agents.iter().map(|x| to_glam(x.me.pos)).collect();
+        let (positions, models) = self.team_models(view);
         let me = to_glam(a.me.pos);
-        let near: Vec<EnemyModel> =
-            enemy_models(&self.tracker, view.step, &team, &self.planner, &self.params)
-                .into_iter()
-                .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
-                .collect();
+        let near = near_models(&models, me);
         if near.is_empty() {
             return heading;
         }
-        let others: Vec<Vec2> = view
-            .agents
-            .iter()
-            .filter(|x| x.me.id != a.me.id)
-            .map(|x| to_glam(x.me.pos))
-            .collect();
+        let i = view.agents.iter().position(|x| x.me.id == a.me.id);
+        let others = others_planned(&positions, i.unwrap_or(usize::MAX));
         let outcome =
             |h: f32| step_outcome(&self.planner, &self.params, me, speed, h, &near, &others);
         let want = outcome(heading);
@@ -679,6 +667,20 @@ impl HrlRuntime {
                 got.0 == want.0 && (got.1 - want.1).abs() < 1e-6
             })
             .unwrap_or(heading)
+    }
+
+    /// Where the team's agents stand (in `view.agents` order) and the one-step models of the
+    /// enemies the tracks hold, against them (the exposure block's and the canonical labels').
+    fn team_models(&self, view: &TeamView) -> (Vec<Vec2>, Vec<EnemyModel>) {
+        let positions: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
+        let models = enemy_models(
+            &self.tracker,
+            view.step,
+            &positions,
+            &self.planner,
+            &self.params,
+        );
+        (positions, models)
     }
 
     /// The point agent `a`'s lower layer steers by when its subgoal is `goal`: `goal`, or under
@@ -714,11 +716,7 @@ impl HrlRuntime {
         others: &[Vec2],
         out: &mut [f32],
     ) {
-        let near: Vec<EnemyModel> = models
-            .iter()
-            .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
-            .copied()
-            .collect();
+        let near = near_models(models, me);
         if near.is_empty() {
             return;
         }

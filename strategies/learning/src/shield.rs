@@ -107,11 +107,7 @@ impl Shield {
             let Some(c) = cmds.iter_mut().find(|c| c.id == a.me.id) else {
                 continue;
             };
-            let near: Vec<EnemyModel> = models
-                .iter()
-                .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
-                .copied()
-                .collect();
+            let near = near_models(&models, me);
             let step = |speed: f32, heading: f32| {
                 self.planner
                     .cut_move(me, me + unit(heading) * speed * self.params.dt)
@@ -169,6 +165,16 @@ pub fn enemy_models(
         .iter()
         .filter(|t| step.saturating_sub(t.seen) <= STALE_STEPS)
         .map(|t| EnemyModel::from_track(t, team, planner, params))
+        .collect()
+}
+
+/// The models of `models` within [`SHIELD_DISTANCE`] of `me`: the enemies a step near `me` is
+/// checked against.
+pub fn near_models(models: &[EnemyModel], me: Vec2) -> Vec<EnemyModel> {
+    models
+        .iter()
+        .filter(|m| m.pos.distance(me) <= SHIELD_DISTANCE)
+        .copied()
         .collect()
 }
 

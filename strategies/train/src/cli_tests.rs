@@ -322,7 +322,7 @@ fn the_documented_commands_parse() {
         "hrl --scale 9 --vs idle,rush,expert-paper,heuristic-paper --imitate heuristic \
          --dagger-episodes 1000 --imitation-only --episodes 1600 --eval-every 200 \
          --eval-instances 8 --checkpoint-every 200 --plugin-dir target/release \
-         --lower-obs team --subgoals focus --out models/hrl/v9 --quiet",
+         --lower-obs team --subgoals focus-waypoint --out models/hrl/v9 --quiet",
         "eval-hrl --scale 9 --model models/hrl/v9 --plugin-dir target/release",
         "eval-hrl --seed0 1000000 --instances 100",
     ] {
