@@ -254,6 +254,18 @@ fn every_argument_reaches_the_run() {
         cfg.imitation
             .is_some_and(|im| im.canonical && !im.consistent)
     );
+    // A configured teacher: its TOML goes to the plugin and into the manifest's label.
+    let a = hrl("--imitate hrl --teacher-config shield=true --teacher-config model=\"m/v9\"");
+    assert_eq!(
+        a.imitation.teacher_config,
+        ["shield=true", "model=\"m/v9\""]
+    );
+    let im = hrl_cli::train_config(&a).imitation.expect("imitation");
+    assert_eq!(im.teacher, "hrl [shield=true; model=\"m/v9\"]");
+    assert!(
+        Cli::try_parse_from(["arena-train", "hrl", "--teacher-config", "shield=true"]).is_err(),
+        "--teacher-config needs --imitate"
+    );
     for bad in ["--subgoals staging", "--lower-obs all"] {
         let mut args = vec!["arena-train", "hrl"];
         args.extend(bad.split(' '));

@@ -115,6 +115,12 @@ pub struct ImitationArgs {
     /// (docs/hrl.md, docs/learning.md).
     #[arg(long, value_name = "TEACHER")]
     pub imitate: Option<String>,
+    /// One line of the teacher's configuration (TOML `key = value`, as `arena match
+    /// --blue-config` takes it), repeatable, e.g. `--imitate hrl --teacher-config shield=true
+    /// --teacher-config 'model="models/hrl/clone/v9"'`: that model with its safety shield
+    /// (needs --imitate).
+    #[arg(long, value_name = "KEY=VALUE", requires = "imitate")]
+    pub teacher_config: Vec<String>,
     /// DAgger episodes: β (the chance an agent executes the teacher's action) decays 1 → 0
     /// over them, and the actor learns only by imitation during them.
     #[arg(long, default_value_t = 300)]
@@ -155,7 +161,7 @@ impl ImitationArgs {
         self.imitate
             .as_ref()
             .map(|t| {
-                arena_train::drl::opponent(host, t, String::new())
+                arena_train::drl::opponent(host, t, self.teacher_config.join("\n"))
                     .with_context(|| format!("loading the teacher {t:?}"))
             })
             .transpose()
@@ -164,7 +170,13 @@ impl ImitationArgs {
     /// The imitation configuration these arguments ask for (`None` without `--imitate`).
     pub fn config(&self) -> Option<arena_train::imitation::ImitationConfig> {
         self.imitate.as_ref().map(|t| {
-            let mut im = arena_train::imitation::ImitationConfig::new(t);
+            // The label names the teacher's configuration too.
+            let teacher = if self.teacher_config.is_empty() {
+                t.clone()
+            } else {
+                format!("{t} [{}]", self.teacher_config.join("; "))
+            };
+            let mut im = arena_train::imitation::ImitationConfig::new(&teacher);
             im.dagger_episodes = self.dagger_episodes;
             im.weight = self.imitation_weight;
             im.fade_episodes = self.imitation_fade_episodes;

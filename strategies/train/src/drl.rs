@@ -23,7 +23,11 @@
 //! charging its own loss, w_k = [`TrainConfig::kill_weight`] (default [`KILL_WEIGHT`]; 0 gives
 //! the first shipped set's reward).
 
-use std::{path::PathBuf, sync::Arc, time::Instant};
+use std::{
+    path::{Path, PathBuf},
+    sync::Arc,
+    time::Instant,
+};
 
 use anyhow::{Context, Result, bail};
 use arena_host::env::TrainEnv;
@@ -77,6 +81,10 @@ pub struct TrainConfig {
     /// A league of this many snapshots of the learner beside the fixed opponents
     /// ([`crate::league`]); `None`: the fixed schedule over the fixed opponents.
     pub league: Option<usize>,
+    /// Start the actor from these trained weights (manifest beside them; its goal slot,
+    /// features, heading reference and widths must be the run's); the critic starts untrained.
+    /// `None`: a seeded initialisation.
+    pub init: Option<PathBuf>,
 }
 
 impl TrainConfig {
@@ -94,6 +102,7 @@ impl TrainConfig {
             features: DrlFeatures::Base,
             action: DrlAction::Own,
             league: None,
+            init: None,
         }
     }
 
@@ -600,6 +609,9 @@ pub fn train_mix_with(
     // The buffer counts team steps: hold 1e5 agent transitions (SPEC §8).
     mcfg.buffer = mcfg.buffer.div_ceil(run.scale as usize);
     let mut m = Maddpg::new(mcfg, run.seed);
+    if let (Some(p), false) = (&cfg.init, run.resume) {
+        m.set_actor(load_init(cfg, p).with_context(|| format!("starting from {}", p.display()))?);
+    }
     let mut state = RunState {
         episode: 0,
         env_steps: 0,
@@ -893,6 +905,44 @@ pub fn opponents(
             })
         })
         .collect()
+}
+
+/// The actor of a trained model for `--init`, refused when its manifest's input, heading
+/// reference or widths are not the run's (the flags that would match are named).
+fn load_init(cfg: &TrainConfig, path: &Path) -> Result<learning::mlp::Mlp> {
+    let mpath = manifest_path(path);
+    let m = Manifest::read(&mpath).with_context(|| format!("reading {}", mpath.display()))?;
+    let input = m.drl_input();
+    let widths = |h: &[usize]| {
+        h.iter()
+            .map(|w| w.to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    if m.algorithm != "maddpg"
+        || input.goal != cfg.goal
+        || input.features != cfg.features
+        || input.action != cfg.action
+        || m.hidden != cfg.maddpg.hidden
+    {
+        bail!(
+            "{} is a {} actor trained with --goal {} --features {} --action {} --hidden {}; \
+             train from it with the same flags",
+            path.display(),
+            m.algorithm,
+            input.goal.name(),
+            input.features.name(),
+            input.action.name(),
+            widths(&m.hidden)
+        );
+    }
+    Ok(learning::store::load_weights(
+        path,
+        cfg.maddpg.obs_dim,
+        &cfg.maddpg.hidden,
+        ACTION_DIM,
+        &learning::burn::tensor::Device::flex(),
+    )?)
 }
 
 /// An opponent from a name: `idle` and `rush` in-process, anything else a plugin from `host`.

@@ -30,6 +30,11 @@ pub struct DrlArgs {
     /// checkpoint in .checkpoint/). Default: models/drl/v<scale>.safetensors.
     #[arg(long)]
     pub(crate) out: Option<PathBuf>,
+    /// Start the actor from these trained weights (e.g. models/drl/v9.safetensors; the run's
+    /// --goal, --features, --action and --hidden must be the model's); the critic starts
+    /// untrained.
+    #[arg(long, value_name = "WEIGHTS")]
+    pub(crate) init: Option<PathBuf>,
     /// Scenario parameter overrides (TOML, any subset of SPEC's).
     #[arg(long, value_name = "FILE")]
     pub(crate) params: Option<PathBuf>,
@@ -107,6 +112,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
         );
     }
     cfg.imitation = a.imitation.config();
+    cfg.init = a.init.clone();
     let config = match &a.vs_config {
         Some(p) => std::fs::read_to_string(p)
             .with_context(|| format!("reading the opponent configuration {}", p.display()))?,

@@ -48,7 +48,7 @@ use crate::curriculum::Curriculum;
 use crate::drl::CurvePoint;
 use crate::hrl_episode::{EpisodeStats, Learn, Live, TeachSpec, episode};
 use crate::imitation::{FitStats, Imitation, ImitationConfig};
-use crate::rollout::{Frozen, apply, episode_seed};
+use crate::rollout::{Frozen, Slot, apply, episode_seed};
 use rayon::prelude::*;
 
 /// What to train.
@@ -446,6 +446,16 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     Ok(l)
 }
 
+/// The subgoal rule the model at `stem` plays with: its lower manifest's (the paper's when the
+/// manifest names none); `None` without a readable manifest (then [`load_learners`] plays it
+/// with the run's own).
+fn model_subgoals_of(stem: &Path) -> Option<HrlSubgoals> {
+    let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
+    Manifest::read(&manifest_path(&lo))
+        .ok()
+        .map(|m| m.hrl_subgoals.unwrap_or_default())
+}
+
 /// Replaces both layers' networks with the weights in `up` (upper Q-network) and `lo` (lower
 /// actor), shaped as `cfg` says.
 fn set_networks(l: &mut Learners, cfg: &HrlTrainConfig, up: &Path, lo: &Path) -> Result<()> {
@@ -544,6 +554,26 @@ pub fn train_with(
     opponents: &[Entrant],
     teacher: Option<Entrant>,
 ) -> Result<HrlReport> {
+    // A run from a model trains with the model's own subgoal rule (the one it plays with), and
+    // records that one.
+    let adopted;
+    let cfg = match cfg.init.as_deref().and_then(model_subgoals_of) {
+        Some(rule) if rule != cfg.subgoals => {
+            eprintln!(
+                "note: {} plays --subgoals {}; the run trains with it, not with --subgoals {}",
+                cfg.init
+                    .as_deref()
+                    .map_or_else(String::new, |p| p.display().to_string()),
+                rule.name(),
+                cfg.subgoals.name()
+            );
+            let mut c = cfg.clone();
+            c.subgoals = rule;
+            adopted = c;
+            &adopted
+        }
+        _ => cfg,
+    };
     let run = &cfg.run;
     if cfg.max_env_steps == Some(0) {
         bail!("--max-env-steps must be at least 1 (leave it out for no step budget)");
@@ -691,59 +721,15 @@ pub fn train_with(
                     canonical: im_cfg.as_ref().is_some_and(|c| c.canonical),
                 })
         };
-        let t0 = Instant::now();
-        let recorded: Vec<Option<Frozen>> = if cfg.envs == 0 {
-            let (ep, side, opp, seed) = jobs[0].clone();
-            let mut env = TrainEnv::new(run.scale, run.params, side, opp);
-            let mut live = live_learners(
-                cfg,
-                &mut l,
-                &mut imitation,
-                &mut state.env_steps,
-                ep,
-                schedule_of(ep),
-            );
-            episode(&mut env, seed, &mut live, Some(learn), spec(ep))
-                .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
-            vec![None]
-        } else {
-            let brains: Vec<Frozen> = jobs
-                .iter()
-                .map(|j| Frozen::new(&l, episode_seed(run.seed, j.0)))
-                .collect();
-            let played: Vec<Result<Frozen>> = pool.install(|| {
-                jobs.par_iter()
-                    .zip(brains)
-                    .map(|((ep, side, opp, seed), mut brain)| {
-                        let mut env = TrainEnv::new(run.scale, run.params, *side, opp.clone());
-                        episode(&mut env, *seed, &mut brain, Some(learn), spec(*ep)).with_context(
-                            || format!("training episode {ep} (seed {seed}, {side:?})"),
-                        )?;
-                        Ok(brain)
-                    })
-                    .collect()
-            });
-            played
-                .into_iter()
-                .map(|r| r.map(Some))
-                .collect::<Result<_>>()?
-        };
-        state.train_wall_s += t0.elapsed().as_secs_f64();
-        for (job, rec) in jobs.iter().zip(recorded) {
-            let ep = job.0;
-            if let Some(f) = rec {
-                let t1 = Instant::now();
-                let mut live = live_learners(
-                    cfg,
-                    &mut l,
-                    &mut imitation,
-                    &mut state.env_steps,
-                    ep,
-                    schedule_of(ep),
-                );
-                apply(f, &mut live);
-                state.train_wall_s += t1.elapsed().as_secs_f64();
-            }
+        // What follows an episode once the learners hold its updates: the count, validation,
+        // the log, the best networks, promotion and checkpoints. Returns its wall time (not
+        // training time).
+        let after_episode = |l: &mut Learners,
+                             imitation: &mut Option<Imitation>,
+                             state: &mut RunState,
+                             ep: u64|
+         -> Result<f64> {
+            let t_after = Instant::now();
             state.episode += 1;
             bar.inc(1);
             let last = state.episode == run.episodes || !budget_left(state.env_steps);
@@ -752,7 +738,7 @@ pub fn train_with(
                     stage_opps.iter().map(|&i| opponents[i].clone()).collect();
                 let (wr, mean, sd) = evaluate_in(
                     Some(&pool),
-                    &l,
+                    l,
                     run.scale,
                     run.params,
                     &eval_opps,
@@ -810,8 +796,71 @@ pub fn train_with(
                 }
             }
             if run.checkpoints_after(state.episode, last) {
-                save_checkpoint(&l, &state)?;
+                save_checkpoint(l, state)?;
             }
+            Ok(t_after.elapsed().as_secs_f64())
+        };
+        let t0 = Instant::now();
+        if cfg.envs == 0 {
+            let (ep, side, opp, seed) = jobs[0].clone();
+            let mut env = TrainEnv::new(run.scale, run.params, side, opp);
+            let mut live = live_learners(
+                cfg,
+                &mut l,
+                &mut imitation,
+                &mut state.env_steps,
+                ep,
+                schedule_of(ep),
+            );
+            episode(&mut env, seed, &mut live, Some(learn), spec(ep))
+                .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
+            state.train_wall_s += t0.elapsed().as_secs_f64();
+            after_episode(&mut l, &mut imitation, &mut state, ep)?;
+        } else {
+            // The K episodes are played on the pool while their records are applied in episode
+            // order as soon as each is in (the applier works on the pool too, so rollouts still
+            // running overlap the updates of those done): the same learners as applying all K
+            // after all K, whatever the pool's size.
+            let brains: Vec<Frozen> = jobs
+                .iter()
+                .map(|j| Frozen::new(&l, episode_seed(run.seed, j.0)))
+                .collect();
+            let slots: Vec<Slot<Frozen>> = jobs.iter().map(|_| Slot::default()).collect();
+            let (base, mut outside_training) = (state.train_wall_s, 0.0);
+            let applied: Result<()> = pool.scope_fifo(|s| {
+                for (((ep, side, opp, seed), mut brain), slot) in
+                    jobs.iter().zip(brains).zip(&slots)
+                {
+                    let teach = spec(*ep);
+                    s.spawn_fifo(move |_| {
+                        slot.fill(crate::rollout::guarded(|| {
+                            let mut env = TrainEnv::new(run.scale, run.params, *side, opp.clone());
+                            episode(&mut env, *seed, &mut brain, Some(learn), teach).with_context(
+                                || format!("training episode {ep} (seed {seed}, {side:?})"),
+                            )?;
+                            Ok(brain)
+                        }));
+                    });
+                }
+                for (job, slot) in jobs.iter().zip(&slots) {
+                    let f = slot.wait()?;
+                    let ep = job.0;
+                    let mut live = live_learners(
+                        cfg,
+                        &mut l,
+                        &mut imitation,
+                        &mut state.env_steps,
+                        ep,
+                        schedule_of(ep),
+                    );
+                    apply(f, &mut live, &pool);
+                    state.train_wall_s = base + t0.elapsed().as_secs_f64() - outside_training;
+                    outside_training += after_episode(&mut l, &mut imitation, &mut state, ep)?;
+                }
+                Ok(())
+            });
+            state.train_wall_s = base + t0.elapsed().as_secs_f64() - outside_training;
+            applied?;
         }
     }
     bar.finish();

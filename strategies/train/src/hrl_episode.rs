@@ -11,7 +11,7 @@ use learning::{
     dqn::DqnTransition,
     drl::EXTRA_DIM,
     hrl::{HrlRuntime, HrlSubgoals, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
-    maddpg::{ACTION_DIM, TeamTransition},
+    maddpg::{ACTION_DIM, Maddpg, TeamTransition},
     obs::K_ALLIES,
 };
 use plugins_sdk::{Command, RVec, TeamView};
@@ -93,6 +93,51 @@ pub(crate) struct Live<'a> {
     pub scratch: FitStats,
 }
 
+impl Live<'_> {
+    /// Counts one team step; true at the lower layer's update points (every `update_every`).
+    pub(crate) fn count_step(&mut self) -> bool {
+        *self.steps += 1;
+        (*self.steps).is_multiple_of(self.update_every.max(1))
+    }
+}
+
+/// What an update point does to the lower layer's networks, besides the imitation steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum LowerUpdate {
+    /// Nothing (a pure-DAgger episode: the actor learns only by imitation, and no RL phase
+    /// follows for which the critic would learn).
+    Nothing,
+    /// The critic alone (a DAgger episode, or the critic warm-up of a fine-tune).
+    Critic,
+    /// The critic and the actor (eq. 23–25).
+    Full,
+}
+
+impl LowerUpdate {
+    /// The update of an episode that is a DAgger one (`dagger`) or not, with the imitation
+    /// data set `im` when a teacher is active.
+    pub(crate) fn of(dagger: bool, im: Option<&Imitation>) -> Self {
+        match (dagger, im) {
+            (true, Some(im)) if !im.trains_critic() => Self::Nothing,
+            (true, _) => Self::Critic,
+            (false, _) => Self::Full,
+        }
+    }
+
+    /// Applies it to `lower`.
+    pub(crate) fn run(self, lower: &mut Maddpg) {
+        match self {
+            Self::Nothing => {}
+            Self::Critic => {
+                lower.update_critic();
+            }
+            Self::Full => {
+                lower.update();
+            }
+        }
+    }
+}
+
 impl Brain for Live<'_> {
     fn lower_layout(&self) -> LowerLayout {
         LowerLayout::from_dim(self.l.lower.cfg.obs_dim).unwrap_or_default()
@@ -132,17 +177,8 @@ impl Brain for Live<'_> {
     }
     fn lower_transition(&mut self, t: TeamTransition) {
         self.l.lower.remember(t);
-        *self.steps += 1;
-        if (*self.steps).is_multiple_of(self.update_every.max(1)) {
-            match (self.dagger, self.im.as_ref()) {
-                (true, Some(im)) => im.dagger_critic_step(&mut self.l.lower),
-                (true, None) => {
-                    self.l.lower.update_critic();
-                }
-                (false, _) => {
-                    self.l.lower.update();
-                }
-            }
+        if self.count_step() {
+            LowerUpdate::of(self.dagger, self.im.as_deref()).run(&mut self.l.lower);
             if let Some(im) = self.im.as_mut() {
                 im.step_lower(&mut self.l.lower, self.weight);
             }

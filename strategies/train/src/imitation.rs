@@ -233,9 +233,51 @@ impl FitStats {
         self.upper_updates += o.upper_updates;
     }
 
+    /// Adds one lower imitation step's loss.
+    pub fn add_lower_loss(&mut self, loss: f32) {
+        self.lower_loss += f64::from(loss);
+        self.updates += 1;
+    }
+    /// Adds one upper imitation step's loss.
+    pub fn add_upper_loss(&mut self, loss: f32) {
+        self.upper_loss += f64::from(loss);
+        self.upper_updates += 1;
+    }
+
     /// Returns the sums and starts again from zero.
     pub fn take(&mut self) -> FitStats {
         std::mem::take(self)
+    }
+}
+
+/// One drawn imitation mini-batch of the lower actor ([`Imitation::lower_batches`]).
+#[derive(Clone, Debug)]
+pub struct LowerBatch {
+    obs: Vec<f32>,
+    targets: Vec<f32>,
+    rows: usize,
+}
+
+impl LowerBatch {
+    /// The imitation step on `lower` with weight `weight`; returns the unweighted loss.
+    pub fn apply(&self, lower: &mut learning::maddpg::Maddpg, weight: f32) -> f32 {
+        lower.imitate(&self.obs, &self.targets, self.rows, weight)
+    }
+}
+
+/// One drawn imitation mini-batch of the upper Q-network ([`Imitation::upper_batch`]).
+#[derive(Clone, Debug)]
+pub struct UpperBatch {
+    obs: Vec<f32>,
+    masks: Vec<bool>,
+    labels: Vec<usize>,
+    margin: f32,
+}
+
+impl UpperBatch {
+    /// The imitation step on `upper` with weight `weight`; returns the unweighted loss.
+    pub fn apply(&self, upper: &mut learning::dqn::Dqn, weight: f32) -> f32 {
+        upper.imitate(&self.obs, &self.masks, &self.labels, weight, self.margin)
     }
 }
 
@@ -311,66 +353,92 @@ impl Imitation {
     /// [`ImitationConfig::lower_steps`] imitation steps of the lower actor with weight `weight`,
     /// one mini-batch each (nothing before a batch is held).
     pub fn step_lower(&mut self, lower: &mut learning::maddpg::Maddpg, weight: f32) {
+        for batch in self.lower_batches() {
+            let loss = batch.apply(lower, weight);
+            self.stats.add_lower_loss(loss);
+        }
+    }
+
+    /// The mini-batches of the next [`Imitation::step_lower`], drawn now (none before a batch
+    /// is held): what the step would sample, so that the step itself can run elsewhere.
+    pub fn lower_batches(&mut self) -> Vec<LowerBatch> {
         let b = self.cfg.batch.max(1);
         if self.lower.len() < b {
-            return;
+            return Vec::new();
         }
-        let mut obs = Vec::with_capacity(b * lower.cfg.obs_dim);
-        let mut tgt = Vec::with_capacity(b * 2);
         // Samples from the contact ring: none until it holds any.
         let from_engaged = if self.engaged.is_empty() {
             0
         } else {
             ((self.cfg.engaged_share.clamp(0.0, 1.0) * b as f32).round() as usize).min(b)
         };
-        for _ in 0..self.cfg.lower_steps.max(1) {
-            let idx = self.lower.sample_indices(&mut self.rng, b - from_engaged);
-            obs.clear();
-            tgt.clear();
-            for i in idx {
+        let steps = self.cfg.lower_steps.max(1) as usize;
+        let mut batches = Vec::with_capacity(steps);
+        for _ in 0..steps {
+            let mut batch = LowerBatch {
+                obs: Vec::new(),
+                targets: Vec::with_capacity(b * 2),
+                rows: b,
+            };
+            for i in self.lower.sample_indices(&mut self.rng, b - from_engaged) {
                 let s = self.lower.get(i);
-                obs.extend_from_slice(&s.obs);
-                tgt.extend_from_slice(&s.target);
+                batch.obs.extend_from_slice(&s.obs);
+                batch.targets.extend_from_slice(&s.target);
             }
             if from_engaged > 0 {
                 for i in self.engaged.sample_indices(&mut self.rng, from_engaged) {
                     let s = self.engaged.get(i);
-                    obs.extend_from_slice(&s.obs);
-                    tgt.extend_from_slice(&s.target);
+                    batch.obs.extend_from_slice(&s.obs);
+                    batch.targets.extend_from_slice(&s.target);
                 }
             }
-            self.stats.lower_loss += f64::from(lower.imitate(&obs, &tgt, b, weight));
-            self.stats.updates += 1;
+            batches.push(batch);
         }
+        batches
     }
 
     /// One imitation step of the upper Q-network with weight `weight`, on half a batch (there
     /// are h times fewer decisions than steps).
     pub fn step_upper(&mut self, upper: &mut learning::dqn::Dqn, weight: f32) {
+        if let Some(batch) = self.upper_batch() {
+            let loss = batch.apply(upper, weight);
+            self.stats.add_upper_loss(loss);
+        }
+    }
+
+    /// The mini-batch of the next [`Imitation::step_upper`], drawn now (`None` before half a
+    /// batch is held).
+    pub fn upper_batch(&mut self) -> Option<UpperBatch> {
         let b = (self.cfg.batch / 2).max(1);
         if self.upper.len() < b {
-            return;
+            return None;
         }
-        let idx = self.upper.sample_indices(&mut self.rng, b);
-        let mut obs = Vec::new();
-        let mut masks = Vec::new();
-        let mut labels = Vec::with_capacity(b);
-        for i in idx {
+        let mut batch = UpperBatch {
+            obs: Vec::new(),
+            masks: Vec::new(),
+            labels: Vec::with_capacity(b),
+            margin: self.cfg.margin,
+        };
+        for i in self.upper.sample_indices(&mut self.rng, b) {
             let s = self.upper.get(i);
-            obs.extend_from_slice(&s.obs);
-            masks.extend_from_slice(&s.mask);
-            labels.push(s.label);
+            batch.obs.extend_from_slice(&s.obs);
+            batch.masks.extend_from_slice(&s.mask);
+            batch.labels.push(s.label);
         }
-        self.stats.upper_loss +=
-            f64::from(upper.imitate(&obs, &masks, &labels, weight, self.cfg.margin));
-        self.stats.upper_updates += 1;
+        Some(batch)
+    }
+
+    /// Whether a DAgger episode's update points update the lower critic (there is an RL phase
+    /// to come: not [`ImitationConfig::only`]).
+    pub fn trains_critic(&self) -> bool {
+        !self.cfg.only
     }
 
     /// The lower critic's update at an update point of a DAgger episode: it learns the cloned
     /// policy's values for the RL phase that follows; with [`ImitationConfig::only`] there is no
     /// such phase, and the actor's imitation steps never read the critic, so it is left alone.
     pub fn dagger_critic_step(&self, lower: &mut learning::maddpg::Maddpg) {
-        if !self.cfg.only {
+        if self.trains_critic() {
             lower.update_critic();
         }
     }

@@ -5,6 +5,11 @@ use std::{path::PathBuf, process::ExitCode};
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
+/// mimalloc's per-thread heaps: the layers' updates and the rollouts allocate on several
+/// threads at once (docs/performance.md).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 #[cfg(test)]
 mod cli_tests;
 mod common_cli;

@@ -1,11 +1,16 @@
 //! Parallel rollouts: K episodes played at once on a rayon pool, each by a [`Frozen`] copy of
 //! the networks taken when the K start (with its own random stream, seeded by the run's seed and
 //! the episode's index), which records what the episode would have handed the learners. The
-//! records are then applied to the learners on the calling thread in episode order
-//! ([`apply`]), with the same updates per team step as the live loop. A run is therefore
+//! records are then applied to the learners in episode order ([`apply`]), with the same updates
+//! per team step as the live loop, the two layers' networks learning side by side on the pool. A run is therefore
 //! determined by its seed and K, whatever the number of threads; it differs from the live loop
 //! (K = 0) in that the networks an episode plays with lag the updates by up to K episodes.
 
+use std::panic::AssertUnwindSafe;
+use std::sync::{Mutex, PoisonError};
+use std::time::Duration;
+
+use anyhow::{Result, anyhow};
 use learning::dqn::{DqnTransition, masked_argmax};
 use learning::hrl::{HrlSubgoals, LowerLayout};
 use learning::maddpg::{Actor, TeamTransition};
@@ -15,8 +20,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::hrl::Learners;
-use crate::hrl_episode::{Brain, Live};
-use crate::imitation::FitStats;
+use crate::hrl_episode::{Brain, Live, LowerUpdate};
+use crate::imitation::{FitStats, LowerBatch, UpperBatch};
 
 /// What an episode handed its brain, in order.
 enum Event {
@@ -132,20 +137,138 @@ impl Brain for Frozen {
     }
 }
 
-/// Hands what `f` recorded to `live` in order (stores, updates and imitation steps as the live
-/// loop would have made them), advances the learners' exploration schedules by the draws the
-/// episode made and adds its fit to the teacher.
-pub(crate) fn apply(f: Frozen, live: &mut Live<'_>) {
+/// What the lower layer's networks do with a record, in order.
+enum LowerJob {
+    Remember(TeamTransition),
+    Update(LowerUpdate),
+    Imitate(LowerBatch, f32),
+}
+
+/// What the upper layer's network does with a record, in order.
+enum UpperJob {
+    Remember(DqnTransition),
+    Update,
+    Imitate(UpperBatch, f32),
+}
+
+/// Hands what `f` recorded to `live` (stores, updates and imitation steps as the live loop
+/// would have made them), advances the learners' exploration schedules by the draws the episode
+/// made and adds its fit to the teacher.
+///
+/// The two layers learn on `pool` side by side. The record is first split into one job list
+/// per layer on this thread, in event order, with the imitation mini-batches drawn there (the
+/// one sampling stream of the data set is drawn in the live loop's order and the data set
+/// changes only here); each layer's networks then take their own list in order. Nothing one
+/// layer's jobs touch is touched by the other's, so the networks, and the loss sums added in
+/// each list's order, are those of the sequential replay, whatever the pool's size.
+pub(crate) fn apply(f: Frozen, live: &mut Live<'_>, pool: &rayon::ThreadPool) {
     live.l.upper.explore_steps += f.explores;
     live.l.lower.explore_steps += f.perturbs;
     live.fit().add(&f.fit);
+    let mut lower_jobs = Vec::new();
+    let mut upper_jobs = Vec::new();
     for e in f.events {
         match e {
-            Event::Upper(t) => live.upper_transition(t),
-            Event::Decided => live.decided(),
-            Event::Lower(t) => live.lower_transition(t),
+            Event::Upper(t) => upper_jobs.push(UpperJob::Remember(t)),
+            Event::Decided => {
+                upper_jobs.push(UpperJob::Update);
+                if let Some(batch) = live.im.as_mut().and_then(|im| im.upper_batch()) {
+                    upper_jobs.push(UpperJob::Imitate(batch, live.weight));
+                }
+            }
+            Event::Lower(t) => {
+                lower_jobs.push(LowerJob::Remember(t));
+                if live.count_step() {
+                    let update = LowerUpdate::of(live.dagger, live.im.as_deref());
+                    lower_jobs.push(LowerJob::Update(update));
+                    if let Some(im) = live.im.as_mut() {
+                        for batch in im.lower_batches() {
+                            lower_jobs.push(LowerJob::Imitate(batch, live.weight));
+                        }
+                    }
+                }
+            }
             Event::LowerLabel(o, t, e) => live.lower_label(&o, t, e),
             Event::UpperLabel(o, m, l) => live.upper_label(&o, &m, l),
         }
     }
+    let (lower, upper) = (&mut live.l.lower, &mut live.l.upper);
+    let (lower_losses, upper_losses) = pool.install(|| {
+        rayon::join(
+            || {
+                let mut losses = Vec::new();
+                for job in lower_jobs {
+                    match job {
+                        LowerJob::Remember(t) => lower.remember(t),
+                        LowerJob::Update(u) => u.run(lower),
+                        LowerJob::Imitate(b, w) => losses.push(b.apply(lower, w)),
+                    }
+                }
+                losses
+            },
+            || {
+                let mut losses = Vec::new();
+                for job in upper_jobs {
+                    match job {
+                        UpperJob::Remember(t) => upper.remember(t),
+                        UpperJob::Update => {
+                            upper.update();
+                        }
+                        UpperJob::Imitate(b, w) => losses.push(b.apply(upper, w)),
+                    }
+                }
+                losses
+            },
+        )
+    });
+    let fit = live.fit();
+    for loss in lower_losses {
+        fit.add_lower_loss(loss);
+    }
+    for loss in upper_losses {
+        fit.add_upper_loss(loss);
+    }
+}
+
+/// A result one pool task hands another: filled once by the task that plays an episode, taken
+/// by the one that applies it.
+pub(crate) struct Slot<T>(Mutex<Option<Result<T>>>);
+
+impl<T> Default for Slot<T> {
+    fn default() -> Self {
+        Self(Mutex::new(None))
+    }
+}
+
+impl<T> Slot<T> {
+    /// Hands over `value`.
+    pub(crate) fn fill(&self, value: Result<T>) {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(value);
+    }
+
+    /// Waits for the value, running other pool tasks (the rollouts still to play) meanwhile;
+    /// to be called on a thread of the pool the filling task was spawned on.
+    pub(crate) fn wait(&self) -> Result<T> {
+        loop {
+            if let Some(v) = self.0.lock().unwrap_or_else(PoisonError::into_inner).take() {
+                return v;
+            }
+            if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                // Nothing left to run here: the episode is being played on another thread.
+                std::thread::sleep(Duration::from_micros(100));
+            }
+        }
+    }
+}
+
+/// `f()`, with a panic turned into an error (so that a [`Slot`] is always filled).
+pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|p| {
+        let what = p
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".to_string());
+        Err(anyhow!("a rollout panicked: {what}"))
+    })
 }

@@ -340,3 +340,36 @@ fn a_league_adds_the_learners_snapshots_as_opponents_and_is_seeded() {
     m.check_layout().expect("layout");
     load_weights(&snap, m.input_dim, &m.hidden, m.output_dim, &burn_device()).expect("weights");
 }
+
+/// `--init` starts the actor from a trained model: with no update made (imitation only, no
+/// data set yet: one episode shorter than a batch) the weights written are the model's own;
+/// a model of another input is refused with the flags that would match.
+#[test]
+fn a_run_from_a_model_starts_from_its_actor_and_refuses_another_input() {
+    let (a, b, c) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let first = short(a.path(), 5);
+    train(&first, rush()).expect("train");
+    let mut next = short(b.path(), 6);
+    next.run.episodes = 1;
+    next.run.eval_every = 0;
+    next.run.keep_best = false;
+    next.run.params.max_steps = 5;
+    next.init = Some(first.run.out.clone());
+    let r = train(&next, rush()).expect("from the model");
+    assert_eq!(r.updates, 0);
+    assert_eq!(
+        r.actor_params,
+        shipped_actor(&first.run.out).flat_params(),
+        "the model's actor, untouched"
+    );
+    let mut other = short(c.path(), 6);
+    other.set_features(learning::drl::DrlFeatures::Team);
+    other.init = Some(first.run.out.clone());
+    let e = train(&other, rush()).expect_err("another input");
+    let msg = format!("{e:#}");
+    assert!(msg.contains("--features base"), "{msg}");
+}

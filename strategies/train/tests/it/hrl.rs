@@ -303,6 +303,73 @@ fn parallel_rollouts_do_not_depend_on_the_thread_count() {
     assert_eq!(r1.episodes, 4);
 }
 
+/// Parallel rollouts with a teacher: the two layers learn side by side (their records split
+/// into one job list each, the imitation mini-batches drawn in the live order), and the run is
+/// the same on one thread and on two, the imitation losses in its log included; the DAgger
+/// episodes hand the RL fine-tune over within the run, so both schedules and the contact ring
+/// are covered.
+#[test]
+fn parallel_rollouts_with_a_teacher_do_not_depend_on_the_thread_count() {
+    use arena_train::hrl::train_with;
+    let (a, b) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let run = |dir: &std::path::Path, threads| {
+        let mut cfg = HrlTrainConfig::new(3, dir.join("v3"));
+        crate::common::short_dagger(&mut cfg.run);
+        cfg.maddpg.warmup = 20;
+        cfg.dqn.warmup = 10;
+        let mut im = crate::common::rush_teacher();
+        im.dagger_episodes = 4;
+        im.fade_episodes = 4;
+        im.weight = 0.5;
+        im.lower_steps = 2;
+        im.engaged_share = 0.25;
+        cfg.imitation = Some(im);
+        cfg.opponent_names = vec!["rush".into()];
+        cfg.envs = 3;
+        cfg.threads = threads;
+        let r = train_with(&cfg, &[named("rush")], Some(named("rush"))).expect("train");
+        let log = std::fs::read_to_string(cfg.log_path()).expect("training log");
+        // The wall-time column aside.
+        let rows: Vec<String> = log
+            .lines()
+            .map(|l| {
+                let mut f: Vec<&str> = l.split(',').collect();
+                f.remove(2);
+                f.join(",")
+            })
+            .collect();
+        (r, rows)
+    };
+    let ((r1, log1), (r2, log2)) = (run(a.path(), 1), run(b.path(), 2));
+    assert!(r1.lower_updates > 0 && r1.upper_updates > 0);
+    assert_eq!(r1.params, r2.params, "same seed and K, same weights");
+    assert_eq!(log1, log2);
+    assert_eq!(log1.len(), 1 + 2, "{log1:?}");
+}
+
+/// A run from a model (`--init`) trains with the model's own subgoal rule, whatever
+/// `--subgoals` says, and its manifest names the rule it trained with.
+#[test]
+fn a_run_from_a_model_keeps_the_models_subgoal_rule() {
+    use learning::hrl::HrlSubgoals;
+    let (a, b) = (
+        tempfile::tempdir().expect("dir"),
+        tempfile::tempdir().expect("dir"),
+    );
+    let mut first = short(a.path(), 7);
+    first.subgoals = HrlSubgoals::FocusWaypoint;
+    train(&first, &[named("rush")]).expect("train");
+    let mut next = short(b.path(), 7);
+    next.init = Some(first.run.out.clone());
+    assert_eq!(next.subgoals, HrlSubgoals::Paper);
+    train(&next, &[named("rush")]).expect("fine-tune");
+    let m = Manifest::read(&manifest_path(&next.lower_path())).expect("manifest");
+    assert_eq!(m.hrl_subgoals, Some(HrlSubgoals::FocusWaypoint));
+}
+
 /// A run with the team layout and the focus rule writes both into its lower manifest (width and
 /// `hrl_subgoals`), loads back with them, and refuses to resume under the paper's rule.
 #[test]
