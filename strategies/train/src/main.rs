@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 /// mimalloc's per-thread heaps: the layers' updates and the rollouts allocate on several
-/// threads at once (docs/performance.md).
+/// threads at once (docs/results.md, "Training throughput").
 #[global_allocator]
 static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
