@@ -717,6 +717,9 @@ plugin = "idle"
             ("paper-baselines-rules-authors-field", 3 * 3 * 4 * 100 * 2),
             ("learned", 6 * 6 * 3 * 50 * 2),
             ("guard-validation", 6 * 4 * 3 * 40 * 2),
+            ("distill-validation-v5", 9 * 6 * 40 * 2),
+            ("distill-validation-v7", 8 * 6 * 40 * 2),
+            ("distill-validation-v9", 9 * 6 * 40 * 2),
         ];
         for (name, matches) in expect {
             let t =
