@@ -1,10 +1,11 @@
 //! Parallel rollouts: K episodes played at once on a rayon pool, each by a [`Frozen`] copy of
 //! the networks taken when the K start (with its own random stream, seeded by the run's seed and
 //! the episode's index), which records what the episode would have handed the learners. The
-//! records are then applied to the learners in episode order ([`apply`]), with the same updates
-//! per team step as the live loop, the two layers' networks learning side by side on the pool. A run is therefore
-//! determined by its seed and K, whatever the number of threads; it differs from the live loop
-//! (K = 0) in that the networks an episode plays with lag the updates by up to K episodes.
+//! records are applied to the learners in episode order ([`apply`]), each as soon as it is in
+//! ([`Slot`]), with the same updates per team step as the live loop, the two layers' networks
+//! learning side by side on the pool. A run is therefore determined by its seed and K, whatever
+//! the number of threads; it differs from the live loop (K = 0) in that the networks an episode
+//! plays with lag the updates by up to K episodes.
 
 use std::panic::AssertUnwindSafe;
 use std::sync::{Mutex, PoisonError};
