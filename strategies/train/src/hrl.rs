@@ -86,9 +86,9 @@ pub struct HrlTrainConfig {
     /// A curriculum of opponents over the run's opponent list ([`crate::curriculum`]); `None`:
     /// every episode against the whole list (the paper's cross-training).
     pub curriculum: Option<Curriculum>,
-    /// Parallel rollouts ([`crate::rollout`]): episodes played K at a time with frozen networks,
-    /// their updates applied afterwards in episode order; 0: one episode at a time with live
-    /// updates (the paper's loop).
+    /// Parallel rollouts (`strategies/train/src/rollout.rs`): episodes played K at a time with
+    /// frozen networks, their updates applied in episode order as each comes in; 0: one episode
+    /// at a time with live updates (the paper's loop).
     pub envs: usize,
     /// Threads of the rollout and validation pool (0: one per core). Results do not depend on it.
     pub threads: usize,
