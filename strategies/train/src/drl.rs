@@ -642,12 +642,6 @@ pub fn train_mix_with(
                 p.display()
             )
         };
-        let widths = |h: &[usize]| {
-            h.iter()
-                .map(|w| w.to_string())
-                .collect::<Vec<_>>()
-                .join(",")
-        };
         if let Some(h) = &state.hidden {
             refuse("hidden", &widths(h), &widths(&cfg.maddpg.hidden))?;
         }
@@ -907,18 +901,20 @@ pub fn opponents(
         .collect()
 }
 
+/// Hidden widths as `--hidden` takes them (`128,64,32`).
+fn widths(h: &[usize]) -> String {
+    h.iter()
+        .map(|w| w.to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 /// The actor of a trained model for `--init`, refused when its manifest's input, heading
 /// reference or widths are not the run's (the flags that would match are named).
 fn load_init(cfg: &TrainConfig, path: &Path) -> Result<learning::mlp::Mlp> {
     let mpath = manifest_path(path);
     let m = Manifest::read(&mpath).with_context(|| format!("reading {}", mpath.display()))?;
     let input = m.drl_input();
-    let widths = |h: &[usize]| {
-        h.iter()
-            .map(|w| w.to_string())
-            .collect::<Vec<_>>()
-            .join(",")
-    };
     if m.algorithm != "maddpg"
         || input.goal != cfg.goal
         || input.features != cfg.features
