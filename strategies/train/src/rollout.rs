@@ -273,3 +273,117 @@ pub(crate) fn guarded<T>(f: impl FnOnce() -> Result<T>) -> Result<T> {
         Err(anyhow!("a rollout panicked: {what}"))
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use arena_host::env::TrainEnv;
+    use arena_host::game::Entrant;
+    use arena_host::plugin::InProcess;
+    use plugins_sdk::Side;
+
+    use super::*;
+    use crate::hrl::{HrlTrainConfig, learners};
+    use crate::hrl_episode::{Learn, TeachSpec, episode};
+    use crate::imitation::{Imitation, ImitationConfig};
+
+    fn rush() -> Entrant {
+        Entrant {
+            source: Arc::new(InProcess::new::<strategy_rush::Rush>()),
+            config: String::new(),
+        }
+    }
+
+    /// The live loop's definition of applying a record: each event through the [`Brain`]
+    /// methods of [`Live`], one after the other (what [`apply`] replaced).
+    fn replay(f: Frozen, live: &mut Live<'_>) {
+        live.l.upper.explore_steps += f.explores;
+        live.l.lower.explore_steps += f.perturbs;
+        live.fit().add(&f.fit);
+        for e in f.events {
+            match e {
+                Event::Upper(t) => live.upper_transition(t),
+                Event::Decided => live.decided(),
+                Event::Lower(t) => live.lower_transition(t),
+                Event::LowerLabel(o, t, e) => live.lower_label(&o, t, e),
+                Event::UpperLabel(o, m, l) => live.upper_label(&o, &m, l),
+            }
+        }
+    }
+
+    /// [`apply`], with the layers side by side on two threads, leaves both layers' networks,
+    /// the step count and the fit sums exactly as the event-by-event replay does, with RL
+    /// updates and imitation steps (two a point, a contact share) in the same records.
+    #[test]
+    fn apply_is_the_event_by_event_replay() {
+        let mut cfg = HrlTrainConfig::new(3, "unused".into());
+        cfg.run.params.max_steps = 60;
+        cfg.run.params.obstacles_min = 0;
+        cfg.run.params.obstacles_max = 0;
+        cfg.maddpg.warmup = 20;
+        cfg.dqn.warmup = 10;
+        let mut im_cfg = ImitationConfig::new("rush");
+        im_cfg.batch = 4;
+        im_cfg.lower_steps = 2;
+        im_cfg.engaged_share = 0.25;
+        let teacher = rush();
+        let learn = Learn {
+            feedback: cfg.feedback,
+            shaping: cfg.shaping,
+            combat: cfg.combat,
+            sector: cfg.sector,
+        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("pool");
+        let run = |parallel: bool| {
+            let mut l = learners(&cfg);
+            let mut im = Imitation::new(im_cfg.clone(), rush(), 7);
+            let mut steps = 0;
+            for ep in 0..3u64 {
+                let mut brain = Frozen::new(&l, episode_seed(7, ep));
+                let mut env = TrainEnv::new(3, cfg.run.params, Side::Blue, rush());
+                let teach = TeachSpec {
+                    teacher: &teacher,
+                    beta: 0.5,
+                    dagger: false,
+                    consistent: false,
+                    canonical: false,
+                };
+                episode(&mut env, ep, &mut brain, Some(learn), Some(teach)).expect("episode");
+                let mut live = Live {
+                    l: &mut l,
+                    im: Some(&mut im),
+                    weight: 0.5,
+                    dagger: false,
+                    update_every: 1,
+                    steps: &mut steps,
+                    scratch: FitStats::default(),
+                };
+                if parallel {
+                    apply(brain, &mut live, &pool);
+                } else {
+                    replay(brain, &mut live);
+                }
+            }
+            (
+                l.lower.actor().net.flat_params(),
+                l.lower.critic().flat_params(),
+                l.upper.network().flat_params(),
+                l.lower.updates,
+                l.upper.updates,
+                steps,
+                im.stats,
+            )
+        };
+        let (a, b) = (run(true), run(false));
+        assert!(
+            a.3 > 0 && a.4 > 0 && a.6.updates > 0 && a.6.upper_updates > 0,
+            "{:?}",
+            (a.3, a.4, a.5, a.6)
+        );
+        assert_eq!(a, b);
+    }
+}
