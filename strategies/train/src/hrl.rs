@@ -99,6 +99,10 @@ pub struct HrlTrainConfig {
     /// Team steps at the start of a run (fine-tuning from `init`) in which only the lower
     /// layer's critic learns, so the actor is not pulled by an untrained critic (0: none).
     pub critic_warmup_steps: u64,
+    /// Validation plays the learner's commands through the `hrl` plugin's wall guard (on in the
+    /// plugin by default), so that the best point is chosen as the model will be deployed;
+    /// false: the networks alone.
+    pub eval_guard: bool,
 }
 
 impl HrlTrainConfig {
@@ -130,6 +134,7 @@ impl HrlTrainConfig {
             lower_layout: LowerLayout::Paper,
             subgoals: HrlSubgoals::Paper,
             critic_warmup_steps: 0,
+            eval_guard: false,
         }
     }
 
@@ -242,9 +247,11 @@ pub fn sector_reward(a: &AgentView, params: &Params) -> f32 {
 }
 
 /// Plays the deterministic learner on the instances of `seeds` against every
-/// opponent, both colours (with `teacher`, which only watches, its fit to the learner's states),
+/// opponent, both colours (with `teacher`, which only watches, its fit to the learner's states;
+/// with `guard`, its commands through the `hrl` plugin's wall guard, as deployed),
 /// the matches in parallel on the current rayon pool, each with frozen copies of the networks;
 /// the episodes' stats in a fixed order (opponent, instance, colour), whatever the thread count.
+#[allow(clippy::too_many_arguments)]
 fn play_greedy(
     l: &Learners,
     scale: u32,
@@ -252,13 +259,15 @@ fn play_greedy(
     opponents: &[&Entrant],
     seeds: std::ops::Range<u64>,
     teacher: Option<&Entrant>,
+    guard: bool,
     pool: Option<&rayon::ThreadPool>,
 ) -> Result<Vec<(EpisodeStats, FitStats)>> {
     let mut jobs = Vec::new();
     for opp in opponents {
         for seed in seeds.clone() {
             for side in [Side::Blue, Side::Red] {
-                jobs.push(((*opp).clone(), seed, side, Frozen::new(l, 0)));
+                let brain = Frozen::new(l, 0).with_guard(guard);
+                jobs.push(((*opp).clone(), seed, side, brain));
             }
         }
     }
@@ -294,10 +303,11 @@ pub fn evaluate(
     opponents: &[Entrant],
     instances: u64,
 ) -> Result<(f64, f64, f64)> {
-    evaluate_in(None, l, scale, params, opponents, instances)
+    evaluate_in(None, l, scale, params, opponents, instances, false)
 }
 
-/// [`evaluate`] on `pool` (`None`: the current rayon pool).
+/// [`evaluate`] on `pool` (`None`: the current rayon pool), with `guard`: through the wall
+/// guard.
 fn evaluate_in(
     pool: Option<&rayon::ThreadPool>,
     l: &Learners,
@@ -305,6 +315,7 @@ fn evaluate_in(
     params: Params,
     opponents: &[Entrant],
     instances: u64,
+    guard: bool,
 ) -> Result<(f64, f64, f64)> {
     let (mut score, mut returns) = (0.0, Vec::new());
     let opps: Vec<&Entrant> = opponents.iter().collect();
@@ -315,6 +326,7 @@ fn evaluate_in(
         &opps,
         EVAL_SEED0..EVAL_SEED0 + instances,
         None,
+        guard,
         pool,
     )? {
         score += 0.5 * (e.result + 1.0);
@@ -346,6 +358,7 @@ pub fn evaluate_approach(
         &opps,
         EVAL_SEED0..EVAL_SEED0 + instances,
         None,
+        false,
         None,
     )? {
         sum += e.approach;
@@ -377,6 +390,7 @@ pub fn evaluate_fit(
         &opps,
         seed0..seed0 + instances,
         Some(teacher),
+        false,
         None,
     )? {
         fit.add(&f);
@@ -384,7 +398,8 @@ pub fn evaluate_fit(
     Ok(fit)
 }
 
-/// Win / draw / loss counts of the deterministic learner on instances `seed0 ..`, both colours.
+/// Win / draw / loss counts of the deterministic learner on instances `seed0 ..`, both colours
+/// (with `guard`, its commands through the `hrl` plugin's wall guard, as deployed).
 pub fn evaluate_detailed(
     l: &mut Learners,
     scale: u32,
@@ -392,6 +407,7 @@ pub fn evaluate_detailed(
     opponent: &Entrant,
     seed0: u64,
     instances: u64,
+    guard: bool,
 ) -> Result<EvalCounts> {
     let mut c = EvalCounts::default();
     for (e, _) in play_greedy(
@@ -401,6 +417,7 @@ pub fn evaluate_detailed(
         &[opponent],
         seed0..seed0 + instances,
         None,
+        guard,
         None,
     )? {
         c.add(e.result);
@@ -743,6 +760,7 @@ pub fn train_with(
                     run.params,
                     &eval_opps,
                     run.eval_instances,
+                    cfg.eval_guard,
                 )?;
                 let point = CurvePoint {
                     episode: state.episode,

@@ -108,6 +108,10 @@ pub struct HrlArgs {
     /// with --init: the loaded actor is not pulled by a fresh critic).
     #[arg(long, default_value_t = 0, value_name = "STEPS")]
     pub(crate) critic_warmup_steps: u64,
+    /// Validation plays through the `hrl` plugin's wall guard (the plugin's default), so that
+    /// the exported best point is the best as deployed, not the best of the networks alone.
+    #[arg(long)]
+    pub(crate) eval_guard: bool,
 }
 
 /// `--lower-obs`.
@@ -145,6 +149,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
     cfg.maddpg.noise_start = a.noise_start;
     cfg.envs = a.envs;
     cfg.critic_warmup_steps = a.critic_warmup_steps;
+    cfg.eval_guard = a.eval_guard;
     cfg.threads = a.threads;
     cfg.lower_layout = match a.lower_obs {
         LowerObs::Paper => LowerLayout::Paper,
@@ -208,6 +213,10 @@ pub struct EvalHrlArgs {
     /// teacher's on the states it visits (heading and speed error, task agreement).
     #[arg(long, value_name = "TEACHER")]
     pub(crate) fit_to: Option<String>,
+    /// Play the model's commands through the `hrl` plugin's wall guard, as the plugin deploys
+    /// it by default (without: the networks alone).
+    #[arg(long)]
+    pub(crate) guard: bool,
 }
 
 /// Runs `arena-train eval-hrl`.
@@ -226,7 +235,15 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
     let (names, opps) = opponents(&c.host(), &a.vs)?;
     for (name, opp) in names.iter().zip(&opps) {
         let t0 = std::time::Instant::now();
-        let r = evaluate_detailed(&mut l, c.scale, cfg.run.params, opp, c.seed0, c.instances)?;
+        let r = evaluate_detailed(
+            &mut l,
+            c.scale,
+            cfg.run.params,
+            opp,
+            c.seed0,
+            c.instances,
+            a.guard,
+        )?;
         println!(
             "{} ({} trained V{} vs {}) at V{} vs {}: {r}, {:.1} s",
             stem.display(),

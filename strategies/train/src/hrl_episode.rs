@@ -10,6 +10,7 @@ use arena_host::game::Entrant;
 use learning::{
     dqn::DqnTransition,
     drl::EXTRA_DIM,
+    guard::WallGuard,
     hrl::{HrlRuntime, HrlSubgoals, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
     maddpg::{ACTION_DIM, Maddpg, TeamTransition},
     obs::K_ALLIES,
@@ -57,6 +58,11 @@ pub(crate) trait Brain {
     fn lower_layout(&self) -> LowerLayout;
     /// Where search subgoals lie.
     fn subgoals(&self) -> HrlSubgoals;
+    /// Whether its commands go through the `hrl` plugin's wall guard ([`WallGuard`]) before
+    /// they are played, as the plugin deploys the model (greedy evaluation only).
+    fn guard(&self) -> bool {
+        false
+    }
     /// Greedy actor outputs of `n` rows.
     fn lower_greedy(&mut self, obs: &[f32], n: usize) -> Vec<f32>;
     /// Exploration noise on actor outputs (advances σ's schedule).
@@ -309,6 +315,7 @@ pub(crate) fn episode<B: Brain>(
     let mut tcmds: RVec<Command> = RVec::new();
     let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
     let mut cmds: Vec<Command> = Vec::new();
+    let mut guard = brain.guard().then(|| WallGuard::new(&env.match_info()));
     let mut stats = EpisodeStats::default();
     loop {
         rt.observe(&view);
@@ -408,6 +415,9 @@ pub(crate) fn episode<B: Brain>(
             }
         }
         rt.commands(&view, &acts, &mut cmds);
+        if let Some(g) = guard.as_mut() {
+            g.apply(&view, &mut cmds);
+        }
         let out = env.step(&cmds).context("step")?;
         stats.steps += 1;
         let next_view = (!out.done).then(|| env.view().clone());

@@ -46,6 +46,7 @@ pub(crate) struct Frozen {
     fit: FitStats,
     explores: u64,
     perturbs: u64,
+    guard: bool,
 }
 
 impl Frozen {
@@ -64,7 +65,15 @@ impl Frozen {
             fit: FitStats::default(),
             explores: 0,
             perturbs: 0,
+            guard: false,
         }
+    }
+
+    /// The same brain, its commands turned by the `hrl` plugin's wall guard when `guard` (a
+    /// greedy evaluation as the plugin deploys the model).
+    pub(crate) fn with_guard(mut self, guard: bool) -> Self {
+        self.guard = guard;
+        self
     }
 }
 
@@ -79,6 +88,9 @@ impl Brain for Frozen {
     }
     fn subgoals(&self) -> HrlSubgoals {
         self.subgoals
+    }
+    fn guard(&self) -> bool {
+        self.guard
     }
     fn upper_greedy(&mut self, obs: &[f32], mask: &[bool]) -> Option<usize> {
         let q = to_vec(self.upper.forward(

@@ -409,3 +409,45 @@ fn the_team_layout_and_focus_rule_are_recorded_and_kept_on_resume() {
     );
     assert!(e.contains("--subgoals focus"), "{e}");
 }
+
+/// The trainer's greedy evaluation is the `hrl` plugin's play: on the same instances, both
+/// colours, the shipped V5 model wins, draws and loses the same matches as the plugin does
+/// through the arena, with the wall guard (the plugin's default; the trainer's
+/// `--eval-guard`) and without it.
+#[test]
+fn greedy_evaluation_with_and_without_the_guard_is_the_plugins_play() {
+    use arena_host::game::{Entrant, MatchSpec, play};
+    use arena_train::common::EvalCounts;
+    use arena_train::hrl::{evaluate_detailed, load_learners};
+    use plugins_sdk::{Side, Winner};
+    use std::sync::Arc;
+
+    let stem = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hrl/v5");
+    let cfg = HrlTrainConfig::new(5, stem.clone());
+    let mut l = load_learners(&cfg, &stem).expect("the shipped V5 model loads");
+    let opp = named("rush");
+    for guard in [false, true] {
+        let plugin = Entrant {
+            source: Arc::new(arena_host::plugin::InProcess::new::<strategy_hrl::Hrl>()),
+            config: format!("model = {:?}\nguard = {guard}", stem.display().to_string()),
+        };
+        for seed in 1_000_010..1_000_013 {
+            let ours = evaluate_detailed(&mut l, 5, cfg.run.params, &opp, seed, 1, guard)
+                .expect("evaluation");
+            let mut theirs = EvalCounts::default();
+            for side in [Side::Blue, Side::Red] {
+                let (blue, red) = match side {
+                    Side::Blue => (&plugin, &opp),
+                    Side::Red => (&opp, &plugin),
+                };
+                let r = play(&MatchSpec::new(seed, 5), blue, red).expect("match");
+                theirs.add(match (r.winner, side) {
+                    (Winner::Draw, _) => 0.0,
+                    (Winner::Blue, Side::Blue) | (Winner::Red, Side::Red) => 1.0,
+                    _ => -1.0,
+                });
+            }
+            assert_eq!(ours, theirs, "seed {seed}, guard {guard}");
+        }
+    }
+}
