@@ -720,6 +720,7 @@ plugin = "idle"
             ("distill-validation-v5", 9 * 6 * 40 * 2),
             ("distill-validation-v7", 8 * 6 * 40 * 2),
             ("distill-validation-v9", 9 * 6 * 40 * 2),
+            ("authors-validation", 4 * 4 * 3 * 40 * 2),
         ];
         for (name, matches) in expect {
             let t =
@@ -742,6 +743,8 @@ plugin = "idle"
         .expect("authors.toml parses");
         let t = load(&dir.join("table1-paper-authors.toml")).expect("preset loads");
         assert_eq!(t.config.params, authors);
+        let v = load(&dir.join("authors-validation.toml")).expect("preset loads");
+        assert_eq!(v.config.params, authors);
         assert_eq!(
             t.sweep[0].params,
             apply(&Params::default(), &authors).expect("authors' rules are valid")

@@ -11,6 +11,9 @@
 //! - `variant = "hrl"` (default) or `"hrl-fb"`: which shipped model family;
 //! - `scale = 9`: the shipped scale to use (default: the nearest to the match's N; the
 //!   generalisation preset pins 9);
+//! - `rules = "spec"` (default) or `"authors"`: the shipped models trained under SPEC's rules,
+//!   or those fine-tuned under the authors' rules (`configs/params/authors.toml`,
+//!   `models/hrl*/authors/`) for the tournaments played under them;
 //! - `model = "path/stem"`: own weights instead, `stem.upper.safetensors` and
 //!   `stem.lower.safetensors` with their manifests (`stem.upper.json`, `stem.lower.json`) beside
 //!   them, as `arena-train hrl --out stem` writes them;
@@ -22,7 +25,8 @@
 //!   turns a step an obstacle would cut to the nearest heading it would not (before the
 //!   shield, when both are on).
 //!
-//! The shipped models (`models/hrl/`, `models/hrl-fb/`, V5, V7, V9) are embedded at build time
+//! The shipped models (`models/hrl/`, `models/hrl-fb/`, V5, V7, V9, and their `authors/`
+//! counterparts) are embedded at build time
 //! with `include_bytes!`, so the plugin needs no files at run time.
 
 use std::path::{Path, PathBuf};
@@ -43,71 +47,97 @@ struct Net {
     name: &'static str,
 }
 
-/// A shipped model: variant, scale, upper and lower networks.
+/// A shipped model: variant, scale, the rules it was trained under, upper and lower networks.
 struct Shipped {
     variant: &'static str,
     scale: u32,
+    rules: &'static str,
     upper: Net,
     lower: Net,
 }
 
 macro_rules! shipped {
     ($variant:literal, $scale:literal) => {
+        shipped!($variant, $scale, "spec", "")
+    };
+    ($variant:literal, $scale:literal, "authors") => {
+        shipped!($variant, $scale, "authors", "authors/")
+    };
+    ($variant:literal, $scale:literal, $rules:literal, $dir:literal) => {
         Shipped {
             variant: $variant,
             scale: $scale,
+            rules: $rules,
             upper: Net {
                 manifest: include_str!(concat!(
                     "../../../models/",
                     $variant,
-                    "/v",
+                    "/",
+                    $dir,
+                    "v",
                     $scale,
                     ".upper.json"
                 )),
                 weights: include_bytes!(concat!(
                     "../../../models/",
                     $variant,
-                    "/v",
+                    "/",
+                    $dir,
+                    "v",
                     $scale,
                     ".upper.safetensors"
                 )),
-                name: concat!("models/", $variant, "/v", $scale, ".upper"),
+                name: concat!("models/", $variant, "/", $dir, "v", $scale, ".upper"),
             },
             lower: Net {
                 manifest: include_str!(concat!(
                     "../../../models/",
                     $variant,
-                    "/v",
+                    "/",
+                    $dir,
+                    "v",
                     $scale,
                     ".lower.json"
                 )),
                 weights: include_bytes!(concat!(
                     "../../../models/",
                     $variant,
-                    "/v",
+                    "/",
+                    $dir,
+                    "v",
                     $scale,
                     ".lower.safetensors"
                 )),
-                name: concat!("models/", $variant, "/v", $scale, ".lower"),
+                name: concat!("models/", $variant, "/", $dir, "v", $scale, ".lower"),
             },
         }
     };
 }
 
-const SHIPPED: [Shipped; 6] = [
+const SHIPPED: [Shipped; 12] = [
     shipped!("hrl", 5),
     shipped!("hrl", 7),
     shipped!("hrl", 9),
     shipped!("hrl-fb", 5),
     shipped!("hrl-fb", 7),
     shipped!("hrl-fb", 9),
+    shipped!("hrl", 5, "authors"),
+    shipped!("hrl", 7, "authors"),
+    shipped!("hrl", 9, "authors"),
+    shipped!("hrl-fb", 5, "authors"),
+    shipped!("hrl-fb", 7, "authors"),
+    shipped!("hrl-fb", 9, "authors"),
 ];
+
+/// The rule sets a shipped model can be trained for (`rules = ...`).
+const RULES: [&str; 2] = ["spec", "authors"];
 
 /// The plugin's configuration (TOML).
 #[derive(Debug, Default)]
 struct Config {
     variant: Option<String>,
     scale: Option<u32>,
+    rules: Option<String>,
     model: Option<PathBuf>,
 }
 
@@ -123,11 +153,11 @@ pub struct Hrl {
     cmds: Vec<Command>,
 }
 
-/// The shipped model of `variant` nearest to `scale` (ties to the larger).
-fn shipped_for(variant: &str, scale: u32) -> Option<&'static Shipped> {
+/// The shipped model of `variant` for `rules` nearest to `scale` (ties to the larger).
+fn shipped_for(variant: &str, rules: &str, scale: u32) -> Option<&'static Shipped> {
     SHIPPED
         .iter()
-        .filter(|s| s.variant == variant)
+        .filter(|s| s.variant == variant && s.rules == rules)
         .min_by_key(|s| (s.scale.abs_diff(scale), u32::MAX - s.scale))
 }
 
@@ -198,9 +228,10 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSu
         (upper, lower, m.hrl_subgoals.unwrap_or_default())
     };
     if let Some(stem) = &config.model {
-        if config.variant.is_some() || config.scale.is_some() {
+        if config.variant.is_some() || config.scale.is_some() || config.rules.is_some() {
             return Err(
-                "hrl: `model` replaces the shipped models; drop `variant` and `scale`".into(),
+                "hrl: `model` replaces the shipped models; drop `variant`, `scale` and `rules`"
+                    .into(),
             );
         }
         return Ok(both(
@@ -214,8 +245,15 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSu
             "hrl: unknown variant {variant:?}; use variant = \"hrl\" or \"hrl-fb\""
         ));
     }
+    let rules = config.rules.as_deref().unwrap_or("spec");
+    if !RULES.contains(&rules) {
+        return Err(format!(
+            "hrl: unknown rules {rules:?}; use rules = \"spec\" (SPEC's, the default) or \"authors\" (models trained under configs/params/authors.toml)"
+        ));
+    }
     let want = config.scale.unwrap_or(scale);
-    let s = shipped_for(variant, want).ok_or_else(|| format!("hrl: no shipped {variant} model"))?;
+    let s = shipped_for(variant, rules, want)
+        .ok_or_else(|| format!("hrl: no shipped {variant} model"))?;
     if config.scale.is_some_and(|k| k != s.scale) {
         return Err(format!(
             "hrl: no shipped {variant} model for scale {want}; shipped scales are 5, 7 and 9"
@@ -230,17 +268,18 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSu
 impl Strategy for Hrl {
     const NAME: &'static str = "hrl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, model = \"stem\", shield = true|false, guard = true (default)|false";
+    const DESCRIPTION: &'static str = "the paper's bidirectional HRL: double-DQN task allocation over MADDPG path planning; config: variant = \"hrl\"|\"hrl-fb\", scale = N, rules = \"spec\"|\"authors\", model = \"stem\", shield = true|false, guard = true (default)|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = plugins_sdk::PluginConfig::parse(
             Self::NAME,
             info.config.as_str(),
-            &["variant", "scale", "model", "shield", "guard"],
+            &["variant", "scale", "rules", "model", "shield", "guard"],
         )?;
         let config = Config {
             variant: cfg.get_opt("variant")?,
             scale: cfg.get_opt("scale")?,
+            rules: cfg.get_opt("rules")?,
             model: cfg.get_opt("model")?,
         };
         let device = Device::flex();
@@ -288,21 +327,32 @@ mod tests {
     use super::*;
 
     #[test]
-    fn nearest_shipped_scale_per_variant() {
-        assert_eq!(shipped_for("hrl", 3).map(|s| s.scale), Some(5));
-        assert_eq!(shipped_for("hrl", 8).map(|s| s.scale), Some(9));
-        assert_eq!(shipped_for("hrl-fb", 20).map(|s| s.scale), Some(9));
-        assert!(shipped_for("drl", 9).is_none());
+    fn nearest_shipped_scale_per_variant_and_rules() {
+        for rules in RULES {
+            assert_eq!(shipped_for("hrl", rules, 3).map(|s| s.scale), Some(5));
+            assert_eq!(shipped_for("hrl", rules, 8).map(|s| s.scale), Some(9));
+            assert_eq!(shipped_for("hrl-fb", rules, 20).map(|s| s.scale), Some(9));
+            assert!(shipped_for("drl", rules, 9).is_none());
+        }
+        let authors = shipped_for("hrl", "authors", 5).expect("authors' V5");
+        assert_eq!(authors.upper.name, "models/hrl/authors/v5.upper");
+        assert!(shipped_for("hrl", "paper", 5).is_none());
     }
 
     #[test]
     fn every_shipped_model_loads_and_bad_configurations_are_refused() {
         let dev = Device::flex();
-        for v in ["hrl", "hrl-fb"] {
+        for (v, rules) in [
+            ("hrl", None),
+            ("hrl-fb", None),
+            ("hrl", Some("authors")),
+            ("hrl-fb", Some("authors")),
+        ] {
             for k in [5, 7, 9] {
                 let c = Config {
                     variant: Some(v.into()),
                     scale: Some(k),
+                    rules: rules.map(str::to_string),
                     model: None,
                 };
                 let (u, l, rule) = load(&c, 3, &dev).expect("shipped model loads");
@@ -342,6 +392,25 @@ mod tests {
             ..Config::default()
         };
         assert!(load(&bad, 9, &dev).unwrap_err().contains("shipped scales"));
+        let bad = Config {
+            rules: Some("spek".into()),
+            ..Config::default()
+        };
+        assert!(
+            load(&bad, 9, &dev)
+                .unwrap_err()
+                .contains("unknown rules \"spek\"")
+        );
+        let bad = Config {
+            rules: Some("authors".into()),
+            model: Some("/some/stem".into()),
+            ..Config::default()
+        };
+        assert!(
+            load(&bad, 9, &dev)
+                .unwrap_err()
+                .contains("drop `variant`, `scale` and `rules`")
+        );
         let missing = Config {
             model: Some("/nonexistent/stem".into()),
             ..Config::default()

@@ -355,10 +355,11 @@ fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
-/// The manifests of the shipped models, with their paths.
+/// The manifests of the shipped models (those the plugins embed: SPEC's rules and the authors'),
+/// with their paths.
 fn shipped_manifests() -> Vec<(PathBuf, learning::store::Manifest)> {
     let mut out = Vec::new();
-    for dir in ["drl", "hrl", "hrl-fb"] {
+    for dir in ["drl", "hrl", "hrl-fb", "hrl/authors", "hrl-fb/authors"] {
         let dir = repo().join("models").join(dir);
         let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         for e in entries {
@@ -379,7 +380,7 @@ fn shipped_manifests() -> Vec<(PathBuf, learning::store::Manifest)> {
 #[test]
 fn the_shipped_models_commands_describe_their_runs() {
     let manifests = shipped_manifests();
-    assert!(manifests.len() >= 9, "{} manifests", manifests.len());
+    assert!(manifests.len() >= 31, "{} manifests", manifests.len());
     for (path, m) in manifests {
         let args: Vec<&str> = m.command.split_whitespace().skip(1).collect();
         let what = path.display();
@@ -406,6 +407,13 @@ fn the_shipped_models_commands_describe_their_runs() {
                 };
                 assert!(m.opponent.starts_with(&label), "{what}: {}", m.opponent);
                 assert_eq!(m.hrl_subgoals.unwrap_or_default(), cfg.subgoals, "{what}");
+                // The models the plugin ships for the authors' rules were trained under them.
+                let authors = path.parent().is_some_and(|d| d.ends_with("authors"));
+                assert_eq!(
+                    a.common.params.as_deref(),
+                    authors.then_some(Path::new("configs/params/authors.toml")),
+                    "{what}"
+                );
                 cfg.run
             }
             other => panic!("{what}: {other:?}"),

@@ -1,7 +1,10 @@
 //! The arguments both trainers (`drl`, `hrl`) and both evaluations (`eval-drl`, `eval-hrl`)
 //! share, each defined once and flattened into the subcommands.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result};
+use plugins_sdk::Params;
 
 use arena_host::plugin::PluginHost;
 use arena_train::common::RunConfig;
@@ -45,6 +48,11 @@ pub struct CommonTrainArgs {
     /// Ship the last networks instead of those of the best validation point.
     #[arg(long)]
     pub keep_last: bool,
+    /// Scenario parameter overrides (TOML, any subset of SPEC's, as `arena match --config`
+    /// takes them), for training and validation, e.g. `configs/params/authors.toml` (the
+    /// authors' rules).
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
 }
 
 impl CommonTrainArgs {
@@ -66,6 +74,11 @@ impl CommonTrainArgs {
             keep_best: !self.keep_last,
             ..RunConfig::new(self.scale, out)
         }
+    }
+
+    /// The parameters in force: SPEC's, or `--params` over them.
+    pub fn params(&self) -> Result<Params> {
+        params_from(self.params.as_deref())
     }
 
     /// The plugin host, `--plugin-dir` searched first.
@@ -90,12 +103,30 @@ pub struct CommonEvalArgs {
     /// Extra plugin directory (searched first).
     #[arg(long, value_name = "DIR")]
     pub plugin_dir: Option<PathBuf>,
+    /// Scenario parameter overrides (TOML, any subset of SPEC's), e.g.
+    /// `configs/params/authors.toml`.
+    #[arg(long, value_name = "FILE")]
+    pub params: Option<PathBuf>,
 }
 
 impl CommonEvalArgs {
+    /// The parameters in force: SPEC's, or `--params` over them.
+    pub fn params(&self) -> Result<Params> {
+        params_from(self.params.as_deref())
+    }
+
     /// The plugin host, `--plugin-dir` searched first.
     pub fn host(&self) -> PluginHost {
         host(self.plugin_dir.clone())
+    }
+}
+
+/// SPEC's parameters, or those of the TOML file at `path` over them.
+fn params_from(path: Option<&Path>) -> Result<Params> {
+    match path {
+        None => Ok(Params::default()),
+        Some(p) => arena_world::load_params(p)
+            .with_context(|| format!("loading parameters from {}", p.display())),
     }
 }
 
@@ -157,7 +188,6 @@ pub struct ImitationArgs {
 impl ImitationArgs {
     /// The teacher `--imitate` names, loaded from `host` (`None` without `--imitate`).
     pub fn teacher(&self, host: &PluginHost) -> anyhow::Result<Option<arena_host::game::Entrant>> {
-        use anyhow::Context;
         self.imitate
             .as_ref()
             .map(|t| {

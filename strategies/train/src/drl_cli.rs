@@ -35,9 +35,6 @@ pub struct DrlArgs {
     /// untrained.
     #[arg(long, value_name = "WEIGHTS")]
     pub(crate) init: Option<PathBuf>,
-    /// Scenario parameter overrides (TOML, any subset of SPEC's).
-    #[arg(long, value_name = "FILE")]
-    pub(crate) params: Option<PathBuf>,
     /// Weight of the per-agent kill/death reward term (0: the team-shared r_env only).
     #[arg(long, default_value_t = arena_train::drl::KILL_WEIGHT)]
     pub(crate) kill_weight: f32,
@@ -82,10 +79,7 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
         .unwrap_or_else(|| PathBuf::from(format!("models/drl/v{}.safetensors", c.scale)));
     let mut cfg = TrainConfig::new(c.scale, out.clone());
     cfg.run = c.run_config(out, a.eval_instances);
-    if let Some(p) = &a.params {
-        cfg.run.params = arena_world::load_params(p)
-            .with_context(|| format!("loading parameters from {}", p.display()))?;
-    }
+    cfg.run.params = c.params()?;
     cfg.maddpg.noise_decay_steps = a.noise_decay_steps;
     cfg.kill_weight = a.kill_weight;
     cfg.goal = a.goal;
@@ -188,6 +182,7 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         &learning::burn::tensor::Device::flex(),
     )?;
     let mut cfg = TrainConfig::new(c.scale, model.clone());
+    cfg.run.params = c.params()?;
     cfg.set_features(input.features);
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);

@@ -165,6 +165,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
 /// Runs `arena-train hrl`.
 pub fn run_train(a: HrlArgs) -> Result<()> {
     let mut cfg = train_config(&a);
+    cfg.run.params = a.common.params()?;
     let host = a.common.host();
     let (names, opps) = match &a.curriculum {
         Some(spec) => {
@@ -226,7 +227,8 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
         .model
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("models/hrl/v{}", c.scale)));
-    let cfg = HrlTrainConfig::new(c.scale, stem.clone());
+    let mut cfg = HrlTrainConfig::new(c.scale, stem.clone());
+    cfg.run.params = c.params()?;
     let man_path = learning::store::manifest_path(&cfg.upper_path());
     let man = learning::store::Manifest::read(&man_path)
         .with_context(|| format!("reading {}", man_path.display()))?;
