@@ -46,9 +46,10 @@ use toolkit::geometry::{in_sector, to_glam};
 use crate::common::{EVAL_SEED0, EvalCounts, RunConfig, schedule, write_curve};
 use crate::curriculum::Curriculum;
 use crate::drl::CurvePoint;
-use crate::hrl_episode::{EpisodeStats, Learn, Live, TeachSpec, episode};
+use crate::hrl_episode::{EpisodeStats, Feed, Learn, Live, TeachSpec, episode};
 use crate::imitation::{FitStats, Imitation, ImitationConfig};
-use crate::rollout::{Frozen, Slot, apply, episode_seed};
+use crate::pipeline::Chain;
+use crate::rollout::{Frozen, Slot, add_losses, episode_seed, prepare, run_lower, run_upper};
 use rayon::prelude::*;
 
 /// What to train.
@@ -503,9 +504,23 @@ fn live_learners<'a>(
     ep: u64,
     schedule: Option<(f32, f32, bool)>,
 ) -> Live<'a> {
-    let (_, weight, dagger) = schedule.unwrap_or((0.0, 0.0, false));
     Live {
         l,
+        feed: feed(cfg, imitation, steps, ep, schedule),
+    }
+}
+
+/// What episode `ep`'s updates use besides the networks (`schedule`: its β, λ and DAgger flag
+/// while the teacher is active).
+fn feed<'a>(
+    cfg: &HrlTrainConfig,
+    imitation: &'a mut Option<Imitation>,
+    steps: &'a mut u64,
+    ep: u64,
+    schedule: Option<(f32, f32, bool)>,
+) -> Feed<'a> {
+    let (_, weight, dagger) = schedule.unwrap_or((0.0, 0.0, false));
+    Feed {
         im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
         weight,
         dagger: dagger || *steps < cfg.critic_warmup_steps,
@@ -738,18 +753,27 @@ pub fn train_with(
                     canonical: im_cfg.as_ref().is_some_and(|c| c.canonical),
                 })
         };
-        // What follows an episode once the learners hold its updates: the count, validation,
+        // Counts an episode whose updates are made or queued; true when it is the run's last.
+        let count_episode = |state: &mut RunState| -> bool {
+            state.episode += 1;
+            bar.inc(1);
+            state.episode == run.episodes || !budget_left(state.env_steps)
+        };
+        // Whether the episode just counted is followed by a validation or a checkpoint (which
+        // need the learners to hold every update so far).
+        let due = |state: &RunState, last: bool| {
+            run.evaluates_after(state.episode, last) || run.checkpoints_after(state.episode, last)
+        };
+        // What follows the episode just counted once the learners hold its updates: validation,
         // the log, the best networks, promotion and checkpoints. Returns its wall time (not
         // training time).
         let after_episode = |l: &mut Learners,
                              imitation: &mut Option<Imitation>,
                              state: &mut RunState,
-                             ep: u64|
+                             ep: u64,
+                             last: bool|
          -> Result<f64> {
             let t_after = Instant::now();
-            state.episode += 1;
-            bar.inc(1);
-            let last = state.episode == run.episodes || !budget_left(state.env_steps);
             if run.evaluates_after(state.episode, last) {
                 let eval_opps: Vec<Entrant> =
                     stage_opps.iter().map(|&i| opponents[i].clone()).collect();
@@ -833,12 +857,16 @@ pub fn train_with(
             episode(&mut env, seed, &mut live, Some(learn), spec(ep))
                 .with_context(|| format!("training episode {ep} (seed {seed}, {side:?})"))?;
             state.train_wall_s += t0.elapsed().as_secs_f64();
-            after_episode(&mut l, &mut imitation, &mut state, ep)?;
+            let last = count_episode(&mut state);
+            after_episode(&mut l, &mut imitation, &mut state, ep, last)?;
         } else {
             // The K episodes are played on the pool while their records are applied in episode
-            // order as soon as each is in (the applier works on the pool too, so rollouts still
-            // running overlap the updates of those done): the same learners as applying all K
-            // after all K, whatever the pool's size.
+            // order as soon as each is in: the lower layer's jobs on this thread, the upper
+            // layer's on a chain of pool tasks, so that each layer runs ahead of the other and
+            // the rollouts still to play fill the gaps (a thread waiting for a record or a job
+            // runs them). Before a validation or a checkpoint, and at the round's end, both
+            // layers finish their jobs (the inner scope's end). The same learners as applying
+            // all K after all K, one event at a time, whatever the pool's size.
             let brains: Vec<Frozen> = jobs
                 .iter()
                 .map(|j| Frozen::new(&l, episode_seed(run.seed, j.0)))
@@ -860,20 +888,44 @@ pub fn train_with(
                         }));
                     });
                 }
-                for (job, slot) in jobs.iter().zip(&slots) {
-                    let f = slot.wait()?;
-                    let ep = job.0;
-                    let mut live = live_learners(
-                        cfg,
-                        &mut l,
-                        &mut imitation,
-                        &mut state.env_steps,
-                        ep,
-                        schedule_of(ep),
-                    );
-                    apply(f, &mut live, &pool);
+                let mut records = jobs.iter().zip(&slots).peekable();
+                while records.peek().is_some() {
+                    // One stretch of episodes, up to one followed by a validation or a
+                    // checkpoint, or the round's last.
+                    let (mut ep, mut last, mut lower_losses) = (0, false, Vec::new());
+                    let (stretch, upper_losses) = {
+                        let Learners { lower, upper, .. } = &mut l;
+                        let upper_chain = Chain::new(upper, run_upper);
+                        let stretch: Result<()> = rayon::scope_fifo(|c| {
+                            for (job, slot) in records.by_ref() {
+                                let f = slot.wait()?;
+                                ep = job.0;
+                                let mut feed = feed(
+                                    cfg,
+                                    &mut imitation,
+                                    &mut state.env_steps,
+                                    ep,
+                                    schedule_of(ep),
+                                );
+                                let p = prepare(f, &mut feed);
+                                upper_chain.push(c, p.upper);
+                                lower_losses.extend(
+                                    p.lower.into_iter().filter_map(|j| run_lower(lower, j)),
+                                );
+                                last = count_episode(&mut state);
+                                if due(&state, last) {
+                                    break;
+                                }
+                            }
+                            Ok(())
+                        });
+                        (stretch, upper_chain.take_losses())
+                    };
+                    add_losses(imitation.as_mut(), lower_losses, upper_losses);
+                    stretch?;
                     state.train_wall_s = base + t0.elapsed().as_secs_f64() - outside_training;
-                    outside_training += after_episode(&mut l, &mut imitation, &mut state, ep)?;
+                    outside_training +=
+                        after_episode(&mut l, &mut imitation, &mut state, ep, last)?;
                 }
                 Ok(())
             });

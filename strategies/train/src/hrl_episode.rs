@@ -87,6 +87,12 @@ pub(crate) trait Brain {
 /// imitation data set and its steps when a teacher is consulted.
 pub(crate) struct Live<'a> {
     pub l: &'a mut Learners,
+    pub feed: Feed<'a>,
+}
+
+/// Everything an episode's updates use besides the networks: the imitation data set (when a
+/// teacher is active), the episode's schedule and the run's step count.
+pub(crate) struct Feed<'a> {
     pub im: Option<&'a mut Imitation>,
     /// Imitation weight λ of this episode.
     pub weight: f32,
@@ -99,11 +105,33 @@ pub(crate) struct Live<'a> {
     pub scratch: FitStats,
 }
 
-impl Live<'_> {
+impl Feed<'_> {
     /// Counts one team step; true at the lower layer's update points (every `update_every`).
     pub(crate) fn count_step(&mut self) -> bool {
         *self.steps += 1;
         (*self.steps).is_multiple_of(self.update_every.max(1))
+    }
+
+    /// The fit to the teacher: the data set's when there is one.
+    pub(crate) fn fit(&mut self) -> &mut FitStats {
+        match self.im.as_mut() {
+            Some(im) => &mut im.stats,
+            None => &mut self.scratch,
+        }
+    }
+
+    /// A lower state labelled by the teacher, into the data set.
+    pub(crate) fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
+        if let Some(im) = self.im.as_mut() {
+            im.push_lower(obs, target, engaged);
+        }
+    }
+
+    /// An upper decision labelled by the teacher, into the data set.
+    pub(crate) fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
+        if let Some(im) = self.im.as_mut() {
+            im.push_upper(obs, mask, label);
+        }
     }
 }
 
@@ -164,41 +192,34 @@ impl Brain for Live<'_> {
         self.l.lower.perturb(a)
     }
     fn coin(&mut self, beta: f32) -> bool {
-        self.im.as_mut().is_some_and(|im| im.coin(beta))
+        self.feed.im.as_mut().is_some_and(|im| im.coin(beta))
     }
     fn fit(&mut self) -> &mut FitStats {
-        match self.im.as_mut() {
-            Some(im) => &mut im.stats,
-            None => &mut self.scratch,
-        }
+        self.feed.fit()
     }
     fn upper_transition(&mut self, t: DqnTransition) {
         self.l.upper.remember(t);
     }
     fn decided(&mut self) {
         self.l.upper.update();
-        if let Some(im) = self.im.as_mut() {
-            im.step_upper(&mut self.l.upper, self.weight);
+        if let Some(im) = self.feed.im.as_mut() {
+            im.step_upper(&mut self.l.upper, self.feed.weight);
         }
     }
     fn lower_transition(&mut self, t: TeamTransition) {
         self.l.lower.remember(t);
-        if self.count_step() {
-            LowerUpdate::of(self.dagger, self.im.as_deref()).run(&mut self.l.lower);
-            if let Some(im) = self.im.as_mut() {
-                im.step_lower(&mut self.l.lower, self.weight);
+        if self.feed.count_step() {
+            LowerUpdate::of(self.feed.dagger, self.feed.im.as_deref()).run(&mut self.l.lower);
+            if let Some(im) = self.feed.im.as_mut() {
+                im.step_lower(&mut self.l.lower, self.feed.weight);
             }
         }
     }
     fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
-        if let Some(im) = self.im.as_mut() {
-            im.push_lower(obs, target, engaged);
-        }
+        self.feed.lower_label(obs, target, engaged);
     }
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
-        if let Some(im) = self.im.as_mut() {
-            im.push_upper(obs, mask, label);
-        }
+        self.feed.upper_label(obs, mask, label);
     }
 }
 

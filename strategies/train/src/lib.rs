@@ -15,4 +15,5 @@ pub mod hrl;
 mod hrl_episode;
 pub mod imitation;
 pub mod league;
+mod pipeline;
 mod rollout;

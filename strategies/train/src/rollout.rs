@@ -1,7 +1,7 @@
 //! Parallel rollouts: K episodes played at once on a rayon pool, each by a [`Frozen`] copy of
 //! the networks taken when the K start (with its own random stream, seeded by the run's seed and
 //! the episode's index), which records what the episode would have handed the learners. The
-//! records are applied to the learners in episode order ([`apply`]), each as soon as it is in
+//! records are applied to the learners in episode order ([`prepare`]), each as soon as it is in
 //! ([`Slot`]), with the same updates per team step as the live loop, the two layers' networks
 //! learning side by side on the pool. A run is therefore determined by its seed and K, whatever
 //! the number of threads; it differs from the live loop (K = 0) in that the networks an episode
@@ -12,17 +12,17 @@ use std::sync::{Mutex, PoisonError};
 use std::time::Duration;
 
 use anyhow::{Result, anyhow};
-use learning::dqn::{DqnTransition, masked_argmax};
+use learning::dqn::{Dqn, DqnTransition, masked_argmax};
 use learning::hrl::{HrlSubgoals, LowerLayout};
-use learning::maddpg::{Actor, TeamTransition};
+use learning::maddpg::{Actor, Maddpg, TeamTransition};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::hrl::Learners;
-use crate::hrl_episode::{Brain, Live, LowerUpdate};
-use crate::imitation::{FitStats, LowerBatch, UpperBatch};
+use crate::hrl_episode::{Brain, Feed, LowerUpdate};
+use crate::imitation::{FitStats, Imitation, LowerBatch, UpperBatch};
 
 /// What an episode handed its brain, in order.
 enum Event {
@@ -151,95 +151,107 @@ impl Brain for Frozen {
 }
 
 /// What the lower layer's networks do with a record, in order.
-enum LowerJob {
+pub(crate) enum LowerJob {
+    /// The exploration draws the episode made (σ's schedule).
+    Explored(u64),
     Remember(TeamTransition),
     Update(LowerUpdate),
     Imitate(LowerBatch, f32),
 }
 
 /// What the upper layer's network does with a record, in order.
-enum UpperJob {
+pub(crate) enum UpperJob {
+    /// The exploration draws the episode made (ε's schedule).
+    Explored(u64),
     Remember(DqnTransition),
     Update,
     Imitate(UpperBatch, f32),
 }
 
-/// Hands what `f` recorded to `live` (stores, updates and imitation steps as the live loop
-/// would have made them), advances the learners' exploration schedules by the draws the episode
-/// made and adds its fit to the teacher.
+/// One episode's record as one job list per layer.
+pub(crate) struct Prepared {
+    pub(crate) lower: Vec<LowerJob>,
+    pub(crate) upper: Vec<UpperJob>,
+}
+
+/// Splits what `f` recorded into the jobs the live loop would have made of it (stores, updates
+/// and imitation steps, and the advance of the exploration schedules by the draws the episode
+/// made), one list per layer, and adds its fit to the teacher and its labels to `feed`.
 ///
-/// The two layers learn on `pool` side by side. The record is first split into one job list
-/// per layer on this thread, in event order, with the imitation mini-batches drawn there (the
-/// one sampling stream of the data set is drawn in the live loop's order and the data set
-/// changes only here); each layer's networks then take their own list in order. Nothing one
-/// layer's jobs touch is touched by the other's, so the networks, and the loss sums added in
-/// each list's order, are those of the sequential replay, whatever the pool's size.
-pub(crate) fn apply(f: Frozen, live: &mut Live<'_>, pool: &rayon::ThreadPool) {
-    live.l.upper.explore_steps += f.explores;
-    live.l.lower.explore_steps += f.perturbs;
-    live.fit().add(&f.fit);
-    let mut lower_jobs = Vec::new();
-    let mut upper_jobs = Vec::new();
+/// This runs on the applying thread in episode order: the imitation mini-batches are drawn here
+/// (the one sampling stream of the data set is drawn in the live loop's order and the data set
+/// changes only here). Each layer's networks then take their own lists in order
+/// ([`run_lower`], [`run_upper`], on a [`crate::pipeline::Chain`] each); nothing one layer's jobs
+/// touch is touched by the other's, so the networks, and the loss sums added in each layer's
+/// order ([`add_losses`]), are those of the sequential replay, whatever the pool's size.
+pub(crate) fn prepare(f: Frozen, feed: &mut Feed<'_>) -> Prepared {
+    let mut lower = vec![LowerJob::Explored(f.perturbs)];
+    let mut upper = vec![UpperJob::Explored(f.explores)];
+    feed.fit().add(&f.fit);
     for e in f.events {
         match e {
-            Event::Upper(t) => upper_jobs.push(UpperJob::Remember(t)),
+            Event::Upper(t) => upper.push(UpperJob::Remember(t)),
             Event::Decided => {
-                upper_jobs.push(UpperJob::Update);
-                if let Some(batch) = live.im.as_mut().and_then(|im| im.upper_batch()) {
-                    upper_jobs.push(UpperJob::Imitate(batch, live.weight));
+                upper.push(UpperJob::Update);
+                if let Some(batch) = feed.im.as_mut().and_then(|im| im.upper_batch()) {
+                    upper.push(UpperJob::Imitate(batch, feed.weight));
                 }
             }
             Event::Lower(t) => {
-                lower_jobs.push(LowerJob::Remember(t));
-                if live.count_step() {
-                    let update = LowerUpdate::of(live.dagger, live.im.as_deref());
-                    lower_jobs.push(LowerJob::Update(update));
-                    if let Some(im) = live.im.as_mut() {
+                lower.push(LowerJob::Remember(t));
+                if feed.count_step() {
+                    lower.push(LowerJob::Update(LowerUpdate::of(
+                        feed.dagger,
+                        feed.im.as_deref(),
+                    )));
+                    if let Some(im) = feed.im.as_mut() {
                         for batch in im.lower_batches() {
-                            lower_jobs.push(LowerJob::Imitate(batch, live.weight));
+                            lower.push(LowerJob::Imitate(batch, feed.weight));
                         }
                     }
                 }
             }
-            Event::LowerLabel(o, t, e) => live.lower_label(&o, t, e),
-            Event::UpperLabel(o, m, l) => live.upper_label(&o, &m, l),
+            Event::LowerLabel(o, t, e) => feed.lower_label(&o, t, e),
+            Event::UpperLabel(o, m, l) => feed.upper_label(&o, &m, l),
         }
     }
-    let (lower, upper) = (&mut live.l.lower, &mut live.l.upper);
-    let (lower_losses, upper_losses) = pool.install(|| {
-        rayon::join(
-            || {
-                let mut losses = Vec::new();
-                for job in lower_jobs {
-                    match job {
-                        LowerJob::Remember(t) => lower.remember(t),
-                        LowerJob::Update(u) => u.run(lower),
-                        LowerJob::Imitate(b, w) => losses.push(b.apply(lower, w)),
-                    }
-                }
-                losses
-            },
-            || {
-                let mut losses = Vec::new();
-                for job in upper_jobs {
-                    match job {
-                        UpperJob::Remember(t) => upper.remember(t),
-                        UpperJob::Update => {
-                            upper.update();
-                        }
-                        UpperJob::Imitate(b, w) => losses.push(b.apply(upper, w)),
-                    }
-                }
-                losses
-            },
-        )
-    });
-    let fit = live.fit();
-    for loss in lower_losses {
-        fit.add_lower_loss(loss);
+    Prepared { lower, upper }
+}
+
+/// Runs one of the lower layer's jobs; the loss of an imitation step.
+pub(crate) fn run_lower(lower: &mut Maddpg, job: LowerJob) -> Option<f32> {
+    match job {
+        LowerJob::Explored(n) => lower.explore_steps += n,
+        LowerJob::Remember(t) => lower.remember(t),
+        LowerJob::Update(u) => u.run(lower),
+        LowerJob::Imitate(b, w) => return Some(b.apply(lower, w)),
     }
-    for loss in upper_losses {
-        fit.add_upper_loss(loss);
+    None
+}
+
+/// Runs one of the upper layer's jobs; the loss of an imitation step.
+pub(crate) fn run_upper(upper: &mut Dqn, job: UpperJob) -> Option<f32> {
+    match job {
+        UpperJob::Explored(n) => upper.explore_steps += n,
+        UpperJob::Remember(t) => upper.remember(t),
+        UpperJob::Update => {
+            upper.update();
+        }
+        UpperJob::Imitate(b, w) => return Some(b.apply(upper, w)),
+    }
+    None
+}
+
+/// Adds the imitation steps' losses of both layers, each in its order, to the data set's fit
+/// (an imitation step exists only while the teacher is active, so there is a data set).
+pub(crate) fn add_losses(imitation: Option<&mut Imitation>, lower: Vec<f32>, upper: Vec<f32>) {
+    if let Some(im) = imitation {
+        for loss in lower {
+            im.stats.add_lower_loss(loss);
+        }
+        for loss in upper {
+            im.stats.add_upper_loss(loss);
+        }
     }
 }
 
@@ -297,8 +309,9 @@ mod tests {
 
     use super::*;
     use crate::hrl::{HrlTrainConfig, learners};
-    use crate::hrl_episode::{Learn, TeachSpec, episode};
+    use crate::hrl_episode::{Learn, Live, TeachSpec, episode};
     use crate::imitation::{Imitation, ImitationConfig};
+    use crate::pipeline::Chain;
 
     fn rush() -> Entrant {
         Entrant {
@@ -308,7 +321,7 @@ mod tests {
     }
 
     /// The live loop's definition of applying a record: each event through the [`Brain`]
-    /// methods of [`Live`], one after the other (what [`apply`] replaced).
+    /// methods of [`Live`], one after the other (what [`prepare`] and the chains replaced).
     fn replay(f: Frozen, live: &mut Live<'_>) {
         live.l.upper.explore_steps += f.explores;
         live.l.lower.explore_steps += f.perturbs;
@@ -324,11 +337,12 @@ mod tests {
         }
     }
 
-    /// [`apply`], with the layers side by side on two threads, leaves both layers' networks,
+    /// [`prepare`] with the lower layer's jobs run on the applying thread and the upper layer's
+    /// on a [`Chain`] of pool tasks, as the trainer does, on two threads, leaves both layers' networks,
     /// the step count and the fit sums exactly as the event-by-event replay does, with RL
     /// updates and imitation steps (two a point, a contact share) in the same records.
     #[test]
-    fn apply_is_the_event_by_event_replay() {
+    fn prepared_jobs_on_a_chain_are_the_event_by_event_replay() {
         let mut cfg = HrlTrainConfig::new(3, "unused".into());
         cfg.run.params.max_steps = 60;
         cfg.run.params.obstacles_min = 0;
@@ -365,8 +379,7 @@ mod tests {
                     canonical: false,
                 };
                 episode(&mut env, ep, &mut brain, Some(learn), Some(teach)).expect("episode");
-                let mut live = Live {
-                    l: &mut l,
+                let mut feed = Feed {
                     im: Some(&mut im),
                     weight: 0.5,
                     dagger: false,
@@ -375,9 +388,19 @@ mod tests {
                     scratch: FitStats::default(),
                 };
                 if parallel {
-                    apply(brain, &mut live, &pool);
+                    let p = prepare(brain, &mut feed);
+                    let Learners { lower, upper, .. } = &mut l;
+                    let chain = Chain::new(upper, run_upper);
+                    let mut lower_losses = Vec::new();
+                    pool.scope_fifo(|c| {
+                        chain.push(c, p.upper);
+                        for job in p.lower {
+                            lower_losses.extend(run_lower(lower, job));
+                        }
+                    });
+                    add_losses(Some(&mut im), lower_losses, chain.take_losses());
                 } else {
-                    replay(brain, &mut live);
+                    replay(brain, &mut Live { l: &mut l, feed });
                 }
             }
             (
