@@ -720,7 +720,7 @@ plugin = "idle"
             ("distill-validation-v5", 9 * 6 * 40 * 2),
             ("distill-validation-v7", 8 * 6 * 40 * 2),
             ("distill-validation-v9", 9 * 6 * 40 * 2),
-            ("authors-validation", 4 * 4 * 3 * 40 * 2),
+            ("authors-validation", 6 * 4 * 3 * 40 * 2),
         ];
         for (name, matches) in expect {
             let t =

@@ -5,8 +5,10 @@
 //! **Weights.** The models shipped in `models/drl/` (V5, V7, V9) are embedded in the plugin at
 //! build time with `include_bytes!`, so the plugin needs no files at run time and cannot pick up a
 //! stale copy. A match at scale N uses the model trained at the nearest shipped scale (V9 for
-//! N ≥ 8). The configuration overrides it: `model = "path/to/actor.safetensors"` (its manifest
-//! `path/to/actor.json` must sit beside it; the observation layout is checked).
+//! N ≥ 8). `rules = "authors"` picks the models fine-tuned under the authors' rules instead
+//! (`models/drl/authors/`, `configs/params/authors.toml`; `"spec"`, the default, those trained
+//! under SPEC's). The configuration overrides both: `model = "path/to/actor.safetensors"` (its
+//! manifest `path/to/actor.json` must sit beside it; the observation layout is checked).
 //!
 //! **Shield** (`shield = true`, off by default; a variant of its own, never Table I's DRL): the
 //! learned commands go through [`learning::shield`], which replaces a step near an enemy that
@@ -36,40 +38,58 @@ use learning::shield::Shield;
 use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
 
-/// A shipped model: the scale it was trained at, its manifest and weights.
+/// A shipped model: the rules it was trained under, the scale, its manifest and weights.
 struct Shipped {
+    rules: &'static str,
     scale: u32,
     manifest: &'static str,
     weights: &'static [u8],
     name: &'static str,
 }
 
-const SHIPPED: [Shipped; 3] = [
-    Shipped {
-        scale: 5,
-        manifest: include_str!("../../../models/drl/v5.json"),
-        weights: include_bytes!("../../../models/drl/v5.safetensors"),
-        name: "models/drl/v5",
-    },
-    Shipped {
-        scale: 7,
-        manifest: include_str!("../../../models/drl/v7.json"),
-        weights: include_bytes!("../../../models/drl/v7.safetensors"),
-        name: "models/drl/v7",
-    },
-    Shipped {
-        scale: 9,
-        manifest: include_str!("../../../models/drl/v9.json"),
-        weights: include_bytes!("../../../models/drl/v9.safetensors"),
-        name: "models/drl/v9",
-    },
+macro_rules! shipped {
+    ($scale:literal) => {
+        shipped!("spec", "", $scale)
+    };
+    ($scale:literal, "authors") => {
+        shipped!("authors", "authors/", $scale)
+    };
+    ($rules:literal, $dir:literal, $scale:literal) => {
+        Shipped {
+            rules: $rules,
+            scale: $scale,
+            manifest: include_str!(concat!("../../../models/drl/", $dir, "v", $scale, ".json")),
+            weights: include_bytes!(concat!(
+                "../../../models/drl/",
+                $dir,
+                "v",
+                $scale,
+                ".safetensors"
+            )),
+            name: concat!("models/drl/", $dir, "v", $scale),
+        }
+    };
+}
+
+const SHIPPED: [Shipped; 6] = [
+    shipped!(5),
+    shipped!(7),
+    shipped!(9),
+    shipped!(5, "authors"),
+    shipped!(7, "authors"),
+    shipped!(9, "authors"),
 ];
+
+/// The rule sets a shipped model can be trained for (`rules = ...`).
+const RULES: [&str; 2] = ["spec", "authors"];
 
 /// The plugin's configuration (TOML).
 #[derive(Debug, Default)]
 struct Config {
     /// Weights file overriding the shipped model.
     model: Option<PathBuf>,
+    /// Which rules the shipped model was trained under (`spec` when absent).
+    rules: Option<String>,
 }
 
 /// The DRL strategy of one side of one match.
@@ -83,18 +103,22 @@ pub struct Drl {
     cmds: Vec<Command>,
 }
 
-/// The shipped model for scale N: the nearest trained scale (ties to the larger).
-fn shipped_for(scale: u32) -> &'static Shipped {
+/// The shipped model for `rules` (one of [`RULES`]) and scale N: the nearest trained scale
+/// (ties to the larger).
+fn shipped_for(rules: &str, scale: u32) -> Option<&'static Shipped> {
     SHIPPED
         .iter()
+        .filter(|s| s.rules == rules)
         .min_by_key(|s| (s.scale.abs_diff(scale), u32::MAX - s.scale))
-        .unwrap_or(&SHIPPED[SHIPPED.len() - 1])
 }
 
 /// The actor and the input (goal slot, feature set) its manifest says it was trained with.
 fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> {
     let device = Device::flex();
     let (manifest, net) = match &config.model {
+        Some(_) if config.rules.is_some() => {
+            return Err("drl: `model` replaces the shipped models; drop `rules`".into());
+        }
         Some(path) => {
             let mpath = manifest_path(path);
             let manifest = Manifest::read(&mpath).map_err(|e| {
@@ -117,7 +141,14 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> 
             (manifest, net)
         }
         None => {
-            let s = shipped_for(scale);
+            let rules = config.rules.as_deref().unwrap_or("spec");
+            let s = shipped_for(rules, scale)
+                .filter(|_| RULES.contains(&rules))
+                .ok_or_else(|| {
+                    format!(
+                        "drl: unknown rules {rules:?}; use rules = \"spec\" (SPEC's, the default) or \"authors\" (models trained under configs/params/authors.toml)"
+                    )
+                })?;
             let manifest =
                 Manifest::parse(s.manifest, Path::new(s.name)).map_err(|e| e.to_string())?;
             manifest
@@ -141,16 +172,17 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> 
 impl Strategy for Drl {
     const NAME: &'static str = "drl";
     const VERSION: &'static str = env!("CARGO_PKG_VERSION");
-    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\", shield = true|false, guard = true|false";
+    const DESCRIPTION: &'static str = "single-layer MADDPG actor shared by the team (paper's DRL baseline); config: model = \"path\", rules = \"spec\"|\"authors\", shield = true|false, guard = true|false";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
         let cfg = plugins_sdk::PluginConfig::parse(
             Self::NAME,
             info.config.as_str(),
-            &["model", "shield", "guard"],
+            &["model", "rules", "shield", "guard"],
         )?;
         let config = Config {
             model: cfg.get_opt("model")?,
+            rules: cfg.get_opt("rules")?,
         };
         let (actor, input) = load_actor(&config, info.scale)?;
         let shield = cfg.get("shield", false)?.then(|| Shield::new(info));
@@ -190,18 +222,46 @@ mod tests {
     use super::*;
 
     #[test]
-    fn nearest_shipped_scale() {
-        assert_eq!(shipped_for(3).scale, 5);
-        assert_eq!(shipped_for(6).scale, 7);
-        assert_eq!(shipped_for(8).scale, 9);
-        assert_eq!(shipped_for(20).scale, 9);
+    fn nearest_shipped_scale_per_rules() {
+        for rules in RULES {
+            let scale = |n| shipped_for(rules, n).map(|s| s.scale);
+            assert_eq!(scale(3), Some(5));
+            assert_eq!(scale(6), Some(7));
+            assert_eq!(scale(8), Some(9));
+            assert_eq!(scale(20), Some(9));
+        }
+        assert_eq!(
+            shipped_for("authors", 9).map(|s| s.name),
+            Some("models/drl/authors/v9")
+        );
+        assert!(shipped_for("paper", 9).is_none());
     }
 
     #[test]
-    fn shipped_models_load() {
+    fn shipped_models_load_and_bad_rules_are_refused() {
         for s in &SHIPPED {
-            let (a, input) = load_actor(&Config::default(), s.scale).expect("shipped model loads");
-            assert_eq!(a.net.input_dim(), input.obs_dim());
+            let c = Config {
+                rules: Some(s.rules.into()),
+                ..Config::default()
+            };
+            let (a, input) = load_actor(&c, s.scale).expect("shipped model loads");
+            assert_eq!(a.net.input_dim(), input.obs_dim(), "{}", s.name);
         }
+        let bad = Config {
+            rules: Some("spek".into()),
+            ..Config::default()
+        };
+        let Err(e) = load_actor(&bad, 9) else {
+            panic!("unknown rules accepted")
+        };
+        assert!(e.contains("unknown rules \"spek\""), "{e}");
+        let both = Config {
+            rules: Some("authors".into()),
+            model: Some("m.safetensors".into()),
+        };
+        let Err(e) = load_actor(&both, 9) else {
+            panic!("model and rules both accepted")
+        };
+        assert!(e.contains("drop `rules`"), "{e}");
     }
 }

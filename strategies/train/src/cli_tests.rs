@@ -359,7 +359,14 @@ fn repo() -> PathBuf {
 /// with their paths.
 fn shipped_manifests() -> Vec<(PathBuf, learning::store::Manifest)> {
     let mut out = Vec::new();
-    for dir in ["drl", "hrl", "hrl-fb", "hrl/authors", "hrl-fb/authors"] {
+    for dir in [
+        "drl",
+        "hrl",
+        "hrl-fb",
+        "drl/authors",
+        "hrl/authors",
+        "hrl-fb/authors",
+    ] {
         let dir = repo().join("models").join(dir);
         let entries = std::fs::read_dir(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
         for e in entries {
@@ -380,12 +387,27 @@ fn shipped_manifests() -> Vec<(PathBuf, learning::store::Manifest)> {
 #[test]
 fn the_shipped_models_commands_describe_their_runs() {
     let manifests = shipped_manifests();
-    assert!(manifests.len() >= 31, "{} manifests", manifests.len());
+    assert!(manifests.len() >= 34, "{} manifests", manifests.len());
     for (path, m) in manifests {
-        let args: Vec<&str> = m.command.split_whitespace().skip(1).collect();
         let what = path.display();
+        // The models the plugins ship for the authors' rules were trained under them (the
+        // parameter file is read from the repository, the tests' directory being the crate's).
+        let authors = path.parent().is_some_and(|d| d.ends_with("authors"));
+        let params = repo().join("configs/params/authors.toml");
+        let rules = authors.then_some(params.as_path());
+        let params = params.display().to_string();
+        let args: Vec<&str> = m
+            .command
+            .split_whitespace()
+            .skip(1)
+            .map(|a| match a {
+                "configs/params/authors.toml" => params.as_str(),
+                a => a,
+            })
+            .collect();
         let run = match parse(&args) {
             Cmd::Drl(a) => {
+                assert_eq!(a.common.params.as_deref(), rules, "{what}");
                 let (cfg, _) = drl_cli::train_config(&a).expect("config");
                 assert_eq!(m.algorithm, "maddpg", "{what}");
                 assert_eq!(cfg.opponent_name, m.opponent, "{what}");
@@ -407,13 +429,7 @@ fn the_shipped_models_commands_describe_their_runs() {
                 };
                 assert!(m.opponent.starts_with(&label), "{what}: {}", m.opponent);
                 assert_eq!(m.hrl_subgoals.unwrap_or_default(), cfg.subgoals, "{what}");
-                // The models the plugin ships for the authors' rules were trained under them.
-                let authors = path.parent().is_some_and(|d| d.ends_with("authors"));
-                assert_eq!(
-                    a.common.params.as_deref(),
-                    authors.then_some(Path::new("configs/params/authors.toml")),
-                    "{what}"
-                );
+                assert_eq!(a.common.params.as_deref(), rules, "{what}");
                 cfg.run
             }
             other => panic!("{what}: {other:?}"),
