@@ -382,39 +382,47 @@ mod tests {
                 (UPPER_DIM, LOWER_DIM, HrlSubgoals::Paper)
             );
         }
-        let bad = Config {
-            variant: Some("hrl-xx".into()),
-            ..Config::default()
-        };
-        assert!(load(&bad, 9, &dev).unwrap_err().contains("unknown variant"));
-        let bad = Config {
-            scale: Some(6),
-            ..Config::default()
-        };
-        assert!(load(&bad, 9, &dev).unwrap_err().contains("shipped scales"));
-        let bad = Config {
-            rules: Some("spek".into()),
-            ..Config::default()
-        };
-        assert!(
-            load(&bad, 9, &dev)
-                .unwrap_err()
-                .contains("unknown rules \"spek\"")
-        );
-        let bad = Config {
-            rules: Some("authors".into()),
-            model: Some("/some/stem".into()),
-            ..Config::default()
-        };
-        assert!(
-            load(&bad, 9, &dev)
-                .unwrap_err()
-                .contains("drop `variant`, `scale` and `rules`")
-        );
-        let missing = Config {
-            model: Some("/nonexistent/stem".into()),
-            ..Config::default()
-        };
-        assert!(load(&missing, 9, &dev).unwrap_err().contains("manifest"));
+        let refused = [
+            (
+                Config {
+                    variant: Some("hrl-xx".into()),
+                    ..Config::default()
+                },
+                "unknown variant",
+            ),
+            (
+                Config {
+                    scale: Some(6),
+                    ..Config::default()
+                },
+                "shipped scales",
+            ),
+            (
+                Config {
+                    rules: Some("spek".into()),
+                    ..Config::default()
+                },
+                "unknown rules \"spek\"",
+            ),
+            (
+                Config {
+                    rules: Some("authors".into()),
+                    model: Some("/some/stem".into()),
+                    ..Config::default()
+                },
+                "drop `variant`, `scale` and `rules`",
+            ),
+            (
+                Config {
+                    model: Some("/nonexistent/stem".into()),
+                    ..Config::default()
+                },
+                "manifest",
+            ),
+        ];
+        for (bad, why) in refused {
+            let e = load(&bad, 9, &dev).map(|_| ()).unwrap_err();
+            assert!(e.contains(why), "{bad:?}: {e}");
+        }
     }
 }
