@@ -44,8 +44,8 @@ use serde::{Deserialize, Serialize};
 pub use crate::common::{EVAL_SEED0, EvalCounts, schedule};
 use crate::common::{RunConfig, write_curve};
 use crate::imitation::{
-    FitStats, Imitation, ImitationConfig, command_for, compare, create_teacher, target_of,
-    teach as teach_commands,
+    FitStats, Imitation, ImitationConfig, LowerUpdate, command_for, compare, create_teacher,
+    target_of, teach as teach_commands,
 };
 use crate::league::{LeagueState, Member};
 /// One row of the learning curve (the curve file's format, [`arena_results::curve`]).
@@ -386,18 +386,11 @@ fn episode(
                 next_allies,
             });
             if (*steps_so_far).is_multiple_of(update_every.max(1)) {
-                match teach.as_deref_mut() {
-                    Some(t) => {
-                        if t.dagger {
-                            t.im.dagger_critic_step(m);
-                        } else {
-                            m.update();
-                        }
-                        t.im.step_lower(m, t.weight);
-                    }
-                    None => {
-                        m.update();
-                    }
+                let t = teach.as_deref_mut();
+                let dagger = t.as_ref().is_some_and(|t| t.dagger);
+                LowerUpdate::of(dagger, t.as_ref().map(|t| &*t.im)).run(m);
+                if let Some(t) = t {
+                    t.im.step_lower(m, t.weight);
                 }
             }
         }

@@ -141,9 +141,7 @@ impl HrlTrainConfig {
 
     /// `out` with `suffix` appended to the file name (`models/hrl/v9` + `.upper.safetensors`).
     pub fn path(&self, suffix: &str) -> PathBuf {
-        let mut s = self.run.out.clone().into_os_string();
-        s.push(suffix);
-        PathBuf::from(s)
+        stem_file(&self.run.out, suffix)
     }
 
     /// The upper layer's weights.
@@ -438,13 +436,20 @@ pub fn learners(cfg: &HrlTrainConfig) -> Learners {
     }
 }
 
+/// `stem` with `suffix` appended to its file name (`models/hrl/v9` + `.lower.safetensors`).
+fn stem_file(stem: &Path, suffix: &str) -> PathBuf {
+    let mut s = stem.as_os_str().to_owned();
+    s.push(suffix);
+    PathBuf::from(s)
+}
+
 /// Loads shipped or saved weights (`stem.upper.safetensors`, `stem.lower.safetensors`) into
 /// learners for evaluation.
 /// The lower layer's layout is the one its manifest's input width says and the subgoal rule
 /// the one it names, when it has one (else `cfg`'s).
 pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
-    let up = PathBuf::from(format!("{}.upper.safetensors", stem.display()));
-    let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
+    let up = stem_file(stem, ".upper.safetensors");
+    let lo = stem_file(stem, ".lower.safetensors");
     let mut cfg = cfg.clone();
     if let Ok(m) = Manifest::read(&manifest_path(&lo)) {
         cfg.lower_layout = LowerLayout::from_dim(m.input_dim).with_context(|| {
@@ -468,8 +473,7 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
 /// manifest names none); `None` without a readable manifest (then [`load_learners`] plays it
 /// with the run's own).
 fn model_subgoals_of(stem: &Path) -> Option<HrlSubgoals> {
-    let lo = PathBuf::from(format!("{}.lower.safetensors", stem.display()));
-    Manifest::read(&manifest_path(&lo))
+    Manifest::read(&manifest_path(&stem_file(stem, ".lower.safetensors")))
         .ok()
         .map(|m| m.hrl_subgoals.unwrap_or_default())
 }

@@ -12,14 +12,15 @@ use learning::{
     drl::EXTRA_DIM,
     guard::WallGuard,
     hrl::{HrlRuntime, HrlSubgoals, LowerLayout, TASK_COUNT, UPPER_DIM, task_index},
-    maddpg::{ACTION_DIM, Maddpg, TeamTransition},
+    maddpg::{ACTION_DIM, TeamTransition},
     obs::K_ALLIES,
 };
 use plugins_sdk::{Command, RVec, TeamView};
 
 use crate::hrl::{Learners, sector_reward, upper_reward};
 use crate::imitation::{
-    FitStats, Imitation, command_for, compare, create_teacher, target_of, teach as teach_commands,
+    FitStats, Imitation, LowerUpdate, command_for, compare, create_teacher, target_of,
+    teach as teach_commands,
 };
 
 /// How an episode learns.
@@ -131,43 +132,6 @@ impl Feed<'_> {
     pub(crate) fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
         if let Some(im) = self.im.as_mut() {
             im.push_upper(obs, mask, label);
-        }
-    }
-}
-
-/// What an update point does to the lower layer's networks, besides the imitation steps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum LowerUpdate {
-    /// Nothing (a pure-DAgger episode: the actor learns only by imitation, and no RL phase
-    /// follows for which the critic would learn).
-    Nothing,
-    /// The critic alone (a DAgger episode, or the critic warm-up of a fine-tune).
-    Critic,
-    /// The critic and the actor (eq. 23–25).
-    Full,
-}
-
-impl LowerUpdate {
-    /// The update of an episode that is a DAgger one (`dagger`) or not, with the imitation
-    /// data set `im` when a teacher is active.
-    pub(crate) fn of(dagger: bool, im: Option<&Imitation>) -> Self {
-        match (dagger, im) {
-            (true, Some(im)) if !im.trains_critic() => Self::Nothing,
-            (true, _) => Self::Critic,
-            (false, _) => Self::Full,
-        }
-    }
-
-    /// Applies it to `lower`.
-    pub(crate) fn run(self, lower: &mut Maddpg) {
-        match self {
-            Self::Nothing => {}
-            Self::Critic => {
-                lower.update_critic();
-            }
-            Self::Full => {
-                lower.update();
-            }
         }
     }
 }

@@ -281,6 +281,45 @@ impl UpperBatch {
     }
 }
 
+/// What an update point does to the lower layer's networks, besides the imitation steps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum LowerUpdate {
+    /// Nothing (a pure-DAgger episode: the actor learns only by imitation, and no RL phase
+    /// follows for which the critic would learn).
+    Nothing,
+    /// The critic alone (a DAgger episode, or the critic warm-up of a fine-tune).
+    Critic,
+    /// The critic and the actor (eq. 23–25).
+    Full,
+}
+
+impl LowerUpdate {
+    /// The update of an episode that is a DAgger one (`dagger`) or not, with the imitation
+    /// data set `im` when a teacher is active: in a DAgger episode the critic learns the cloned
+    /// policy's values for the RL phase that follows; with [`ImitationConfig::only`] there is no
+    /// such phase, and the actor's imitation steps never read the critic, so it is left alone.
+    pub(crate) fn of(dagger: bool, im: Option<&Imitation>) -> Self {
+        match (dagger, im) {
+            (true, Some(im)) if !im.trains_critic() => Self::Nothing,
+            (true, _) => Self::Critic,
+            (false, _) => Self::Full,
+        }
+    }
+
+    /// Applies it to `lower`.
+    pub(crate) fn run(self, lower: &mut learning::maddpg::Maddpg) {
+        match self {
+            Self::Nothing => {}
+            Self::Critic => {
+                lower.update_critic();
+            }
+            Self::Full => {
+                lower.update();
+            }
+        }
+    }
+}
+
 /// The teacher and the aggregated data set of a run.
 pub struct Imitation {
     /// Configuration.
@@ -430,17 +469,8 @@ impl Imitation {
 
     /// Whether a DAgger episode's update points update the lower critic (there is an RL phase
     /// to come: not [`ImitationConfig::only`]).
-    pub fn trains_critic(&self) -> bool {
+    fn trains_critic(&self) -> bool {
         !self.cfg.only
-    }
-
-    /// The lower critic's update at an update point of a DAgger episode: it learns the cloned
-    /// policy's values for the RL phase that follows; with [`ImitationConfig::only`] there is no
-    /// such phase, and the actor's imitation steps never read the critic, so it is left alone.
-    pub fn dagger_critic_step(&self, lower: &mut learning::maddpg::Maddpg) {
-        if self.trains_critic() {
-            lower.update_critic();
-        }
     }
 
     /// Whether an agent executes the teacher's action, with probability `beta`.

@@ -11,8 +11,9 @@
 use std::collections::VecDeque;
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
-/// Locks `m`, a poisoned lock included (a panicking job ends the run through the scope anyway).
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+/// Locks `m`, a poisoned lock included (a panicking task ends the run through its scope anyway,
+/// or, for a rollout, as the error its slot holds).
+pub(crate) fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
 

@@ -8,7 +8,7 @@
 //! plays with lag the updates by up to K episodes.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::{Mutex, PoisonError};
+use std::sync::Mutex;
 use std::time::Duration;
 
 use anyhow::{Result, anyhow};
@@ -21,8 +21,9 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::hrl::Learners;
-use crate::hrl_episode::{Brain, Feed, LowerUpdate};
-use crate::imitation::{FitStats, Imitation, LowerBatch, UpperBatch};
+use crate::hrl_episode::{Brain, Feed};
+use crate::imitation::{FitStats, Imitation, LowerBatch, LowerUpdate, UpperBatch};
+use crate::pipeline::lock;
 
 /// What an episode handed its brain, in order.
 enum Event {
@@ -268,14 +269,14 @@ impl<T> Default for Slot<T> {
 impl<T> Slot<T> {
     /// Hands over `value`.
     pub(crate) fn fill(&self, value: Result<T>) {
-        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = Some(value);
+        *lock(&self.0) = Some(value);
     }
 
     /// Waits for the value, running other pool tasks (the rollouts still to play) meanwhile;
     /// to be called on a thread of the pool the filling task was spawned on.
     pub(crate) fn wait(&self) -> Result<T> {
         loop {
-            if let Some(v) = self.0.lock().unwrap_or_else(PoisonError::into_inner).take() {
+            if let Some(v) = lock(&self.0).take() {
                 return v;
             }
             if rayon::yield_now() != Some(rayon::Yield::Executed) {

@@ -4,6 +4,11 @@ use arena_host::game::Entrant;
 use arena_train::common::RunConfig;
 use arena_train::imitation::{FitStats, ImitationConfig};
 
+/// `N` fresh temporary directories (removed when dropped).
+pub fn tempdirs<const N: usize>() -> [tempfile::TempDir; N] {
+    std::array::from_fn(|_| tempfile::tempdir().expect("dir"))
+}
+
 /// The opponent the trainers would play for `name` (`idle` and `rush` in-process).
 pub fn named(name: &str) -> Entrant {
     arena_train::drl::opponent(

@@ -3,7 +3,7 @@
 use arena_train::drl::{TrainConfig, train};
 use learning::store::{Manifest, load_weights, manifest_path};
 
-use crate::common::named;
+use crate::common::{named, tempdirs};
 
 fn short(dir: &std::path::Path, seed: u64) -> TrainConfig {
     let mut cfg = TrainConfig::new(3, dir.join("v3.safetensors"));
@@ -26,11 +26,7 @@ fn rush() -> arena_host::game::Entrant {
 
 #[test]
 fn seeded_training_is_deterministic_and_writes_its_outputs() {
-    let (a, b, c) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b, c] = tempdirs();
     let ra = train(&short(a.path(), 5), rush()).expect("train a");
     let rb = train(&short(b.path(), 5), rush()).expect("train b");
     assert!(ra.updates > 0, "the run must have updated the networks");
@@ -308,10 +304,7 @@ fn a_league_adds_the_learners_snapshots_as_opponents_and_is_seeded() {
         let r = arena_train::drl::train_mix(&cfg, &opps).expect("league run");
         (cfg, r)
     };
-    let (a, b) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b] = tempdirs();
     let (cfg, ra) = run(a.path());
     let (_, rb) = run(b.path());
     assert_eq!(
@@ -346,11 +339,7 @@ fn a_league_adds_the_learners_snapshots_as_opponents_and_is_seeded() {
 /// a model of another input is refused with the flags that would match.
 #[test]
 fn a_run_from_a_model_starts_from_its_actor_and_refuses_another_input() {
-    let (a, b, c) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b, c] = tempdirs();
     let first = short(a.path(), 5);
     train(&first, rush()).expect("train");
     let mut next = short(b.path(), 6);

@@ -5,7 +5,7 @@ use arena_train::hrl::{HrlTrainConfig, SECTOR_EXPOSURE, sector_reward, train, up
 use learning::hrl::{LOWER_DIM, UPPER_DIM};
 use learning::store::{Manifest, manifest_path};
 
-use crate::common::named;
+use crate::common::{named, tempdirs};
 
 fn short(dir: &std::path::Path, seed: u64) -> HrlTrainConfig {
     let mut cfg = HrlTrainConfig::new(3, dir.join("v3"));
@@ -101,10 +101,7 @@ fn the_sector_term_rewards_a_shot_and_punishes_exposure_more() {
 
 #[test]
 fn seeded_cross_training_is_deterministic_writes_its_outputs_and_resumes() {
-    let (a, b) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b] = tempdirs();
     let ra = train(&short(a.path(), 5), &[named("rush")]).expect("train a");
     let rb = train(&short(b.path(), 5), &[named("rush")]).expect("train b");
     assert!(
@@ -278,10 +275,7 @@ fn a_curriculum_promotes_at_its_threshold() {
 /// learns (both layers update, as many team steps as the episodes played).
 #[test]
 fn parallel_rollouts_do_not_depend_on_the_thread_count() {
-    let (a, b) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b] = tempdirs();
     let run = |dir: &std::path::Path, threads| {
         let mut cfg = short(dir, 5);
         cfg.run.episodes = 4;
@@ -311,10 +305,7 @@ fn parallel_rollouts_do_not_depend_on_the_thread_count() {
 #[test]
 fn parallel_rollouts_with_a_teacher_do_not_depend_on_the_thread_count() {
     use arena_train::hrl::train_with;
-    let (a, b) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b] = tempdirs();
     let run = |dir: &std::path::Path, threads| {
         let mut cfg = HrlTrainConfig::new(3, dir.join("v3"));
         crate::common::short_dagger(&mut cfg.run);
@@ -355,10 +346,7 @@ fn parallel_rollouts_with_a_teacher_do_not_depend_on_the_thread_count() {
 #[test]
 fn a_run_from_a_model_keeps_the_models_subgoal_rule() {
     use learning::hrl::HrlSubgoals;
-    let (a, b) = (
-        tempfile::tempdir().expect("dir"),
-        tempfile::tempdir().expect("dir"),
-    );
+    let [a, b] = tempdirs();
     let mut first = short(a.path(), 7);
     first.subgoals = HrlSubgoals::FocusWaypoint;
     train(&first, &[named("rush")]).expect("train");
