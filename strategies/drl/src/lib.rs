@@ -35,7 +35,7 @@ use learning::drl::{DrlCodec, DrlInput};
 use learning::guard::WallGuard;
 use learning::maddpg::Actor;
 use learning::shield::Shield;
-use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
+use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path, model_rules};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
 
 /// A shipped model: the rules it was trained under, the scale, its manifest and weights.
@@ -80,9 +80,6 @@ const SHIPPED: [Shipped; 6] = [
     shipped!(9, "authors"),
 ];
 
-/// The rule sets a shipped model can be trained for (`rules = ...`).
-const RULES: [&str; 2] = ["spec", "authors"];
-
 /// The plugin's configuration (TOML).
 #[derive(Debug, Default)]
 struct Config {
@@ -103,7 +100,7 @@ pub struct Drl {
     cmds: Vec<Command>,
 }
 
-/// The shipped model for `rules` (one of [`RULES`]) and scale N: the nearest trained scale
+/// The shipped model for `rules` (one of [`learning::store::MODEL_RULES`]) and scale N: the nearest trained scale
 /// (ties to the larger).
 fn shipped_for(rules: &str, scale: u32) -> Option<&'static Shipped> {
     SHIPPED
@@ -141,14 +138,8 @@ fn load_actor(config: &Config, scale: u32) -> Result<(Actor, DrlInput), String> 
             (manifest, net)
         }
         None => {
-            let rules = config.rules.as_deref().unwrap_or("spec");
-            let s = shipped_for(rules, scale)
-                .filter(|_| RULES.contains(&rules))
-                .ok_or_else(|| {
-                    format!(
-                        "drl: unknown rules {rules:?}; use rules = \"spec\" (SPEC's, the default) or \"authors\" (models trained under configs/params/authors.toml)"
-                    )
-                })?;
+            let rules = model_rules("drl", config.rules.as_deref())?;
+            let s = shipped_for(rules, scale).ok_or("drl: no shipped model")?;
             let manifest =
                 Manifest::parse(s.manifest, Path::new(s.name)).map_err(|e| e.to_string())?;
             manifest
@@ -220,10 +211,11 @@ plugins_sdk::export_strategy!(Drl);
 #[cfg(test)]
 mod tests {
     use super::*;
+    use learning::store::MODEL_RULES;
 
     #[test]
     fn nearest_shipped_scale_per_rules() {
-        for rules in RULES {
+        for rules in MODEL_RULES {
             let scale = |n| shipped_for(rules, n).map(|s| s.scale);
             assert_eq!(scale(3), Some(5));
             assert_eq!(scale(6), Some(7));

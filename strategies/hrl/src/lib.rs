@@ -37,7 +37,7 @@ use learning::hrl::{HrlRuntime, HrlSubgoals, LOWER_DIM, LowerLayout, TASK_COUNT,
 use learning::maddpg::{ACTION_DIM, Actor};
 use learning::mlp::{Head, Mlp, rows, to_vec};
 use learning::shield::Shield;
-use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path};
+use learning::store::{Manifest, load_weights, load_weights_bytes, manifest_path, model_rules};
 use plugins_sdk::{Command, MatchInfo, RVec, Strategy, TeamView};
 
 /// One shipped network: its manifest and weights.
@@ -128,9 +128,6 @@ const SHIPPED: [Shipped; 12] = [
     shipped!("hrl-fb", 7, "authors"),
     shipped!("hrl-fb", 9, "authors"),
 ];
-
-/// The rule sets a shipped model can be trained for (`rules = ...`).
-const RULES: [&str; 2] = ["spec", "authors"];
 
 /// The plugin's configuration (TOML).
 #[derive(Debug, Default)]
@@ -245,12 +242,7 @@ fn load(config: &Config, scale: u32, device: &Device) -> Result<(Mlp, Mlp, HrlSu
             "hrl: unknown variant {variant:?}; use variant = \"hrl\" or \"hrl-fb\""
         ));
     }
-    let rules = config.rules.as_deref().unwrap_or("spec");
-    if !RULES.contains(&rules) {
-        return Err(format!(
-            "hrl: unknown rules {rules:?}; use rules = \"spec\" (SPEC's, the default) or \"authors\" (models trained under configs/params/authors.toml)"
-        ));
-    }
+    let rules = model_rules("hrl", config.rules.as_deref())?;
     let want = config.scale.unwrap_or(scale);
     let s = shipped_for(variant, rules, want)
         .ok_or_else(|| format!("hrl: no shipped {variant} model"))?;
@@ -325,10 +317,11 @@ plugins_sdk::export_strategy!(Hrl);
 #[cfg(test)]
 mod tests {
     use super::*;
+    use learning::store::MODEL_RULES;
 
     #[test]
     fn nearest_shipped_scale_per_variant_and_rules() {
-        for rules in RULES {
+        for rules in MODEL_RULES {
             assert_eq!(shipped_for("hrl", rules, 3).map(|s| s.scale), Some(5));
             assert_eq!(shipped_for("hrl", rules, 8).map(|s| s.scale), Some(9));
             assert_eq!(shipped_for("hrl-fb", rules, 20).map(|s| s.scale), Some(9));

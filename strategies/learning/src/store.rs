@@ -174,6 +174,23 @@ impl Manifest {
     }
 }
 
+/// The rule sets the `hrl` and `drl` plugins ship models for (their `rules` key): SPEC's (the
+/// default) and the authors' (`configs/params/authors.toml`, models under `models/*/authors/`).
+pub const MODEL_RULES: [&str; 2] = ["spec", "authors"];
+
+/// The rule set a `plugin`'s `rules` key names (SPEC's when absent); any other value is refused
+/// with the two it may take.
+pub fn model_rules<'a>(plugin: &str, rules: Option<&'a str>) -> Result<&'a str, String> {
+    let rules = rules.unwrap_or(MODEL_RULES[0]);
+    if MODEL_RULES.contains(&rules) {
+        Ok(rules)
+    } else {
+        Err(format!(
+            "{plugin}: unknown rules {rules:?}; use rules = \"spec\" (SPEC's, the default) or \"authors\" (models trained under configs/params/authors.toml)"
+        ))
+    }
+}
+
 /// The manifest path that goes with a weights path: `x.safetensors` → `x.json`.
 pub fn manifest_path(weights: &Path) -> PathBuf {
     weights.with_extension("json")
