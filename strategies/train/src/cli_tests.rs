@@ -266,6 +266,14 @@ fn every_argument_reaches_the_run() {
         Cli::try_parse_from(["arena-train", "hrl", "--teacher-config", "shield=true"]).is_err(),
         "--teacher-config needs --imitate"
     );
+    // Validation as deployed, and the rules the run trains under.
+    assert!(!hrl_cli::train_config(&hrl("")).eval_guard);
+    let a = hrl("--eval-guard --params configs/params/authors.toml");
+    assert!(hrl_cli::train_config(&a).eval_guard);
+    assert_eq!(
+        a.common.params.as_deref(),
+        Some(Path::new("configs/params/authors.toml"))
+    );
     for bad in ["--subgoals staging", "--lower-obs all"] {
         let mut args = vec!["arena-train", "hrl"];
         args.extend(bad.split(' '));
@@ -301,9 +309,19 @@ fn eval_defaults() {
     }
     assert_eq!((d.vs.as_str(), d.model.as_ref()), ("rush", None));
     assert_eq!(
-        (h.vs.as_str(), h.model.as_ref()),
-        ("expert,heuristic", None)
+        (
+            h.vs.as_str(),
+            h.model.as_ref(),
+            h.guard,
+            h.common.params.as_ref()
+        ),
+        ("expert,heuristic", None, false, None)
     );
+    let Cmd::EvalHrl(h) = parse(&["eval-hrl", "--guard", "--params", "p.toml"]) else {
+        panic!("eval-hrl")
+    };
+    assert!(h.guard);
+    assert_eq!(h.common.params.as_deref(), Some(Path::new("p.toml")));
 }
 
 /// The `arena-train` commands of README.md, docs/learning.md, docs/hrl.md and docs/results.md
@@ -323,6 +341,12 @@ fn the_documented_commands_parse() {
         "eval-drl --model old/v9.safetensors --vs expert,heuristic,rush",
         "eval-drl --scale 5 --model runs/wp/v5.safetensors --vs rush --fit-to heuristic --seed0 1000010 --instances 10",
         "hrl --scale 9 --vs expert,heuristic --no-feedback",
+        "hrl --scale 9 --vs idle,rush,expert-paper,heuristic-paper \
+         --params configs/params/authors.toml --imitate heuristic --init models/hrl/v9 \
+         --imitation-only --dagger-episodes 1200 --episodes 1600 --eval-every 200 \
+         --eval-instances 8 --eval-guard --checkpoint-every 200 --envs 8 --threads 2 \
+         --plugin-dir target/release --lower-obs team --subgoals focus-waypoint \
+         --out models/hrl/authors/v9 --quiet",
         "hrl --scale 9 --vs expert,heuristic --plugin-dir target/release --episodes 100000 \
          --max-env-steps 1800000 --eval-every 200 --noise-decay-steps 600000 \
          --epsilon-decay-steps 1000000 --out models/hrl/v9",
