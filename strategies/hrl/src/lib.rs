@@ -167,7 +167,9 @@ fn check(m: &Manifest, dim: usize, outputs: usize, what: &str) -> Result<(), Str
     };
     m.check_layout_dim(dim)
         .map_err(|e| format!("{what}: {e}"))?;
-    if m.output_dim != outputs {
+    // A lower actor says its head by its output width: the continuous one's, or a binned one's.
+    let binned = outputs == ACTION_DIM && learning::heading_bins::bins_of(m.output_dim).is_some();
+    if m.output_dim != outputs && !binned {
         return Err(format!(
             "{what}: {} outputs, this build needs {outputs}; retrain it (README, \"Retraining\")",
             m.output_dim
@@ -299,7 +301,16 @@ impl Strategy for Hrl {
         });
         self.runtime.follow_targets(view);
         self.runtime.lower_obs(view, &mut self.obs);
-        let actions = self.lower.act(&self.obs, view.agents.len());
+        let actions = if self.runtime.lower_layout().sequential() {
+            let lower = &self.lower;
+            self.runtime
+                .act_in_order(view, &mut self.obs, &mut |_, row| {
+                    let u = lower.act(row, 1);
+                    [u[0], u[1]]
+                })
+        } else {
+            self.lower.act(&self.obs, view.agents.len())
+        };
         self.runtime.commands(view, &actions, &mut self.cmds);
         if let Some(guard) = self.guard.as_mut() {
             guard.apply(view, &mut self.cmds);

@@ -87,6 +87,16 @@ pub const LOWER_DIM_EXPOSURE: usize = LOWER_EXPOSURE_OFFSET + 1 + 2 * EXPOSURE_H
 /// Weighted hits taken above this are written as this in the exposure block.
 pub const EXPOSURE_TAKEN_CAP: f32 = 3.0;
 
+/// Decided allies whose intents the intent block holds ([`LowerLayout::Intent`]).
+pub const K_INTENTS: usize = 4;
+/// Floats per decided ally in the intent block.
+pub const INTENT_FEATURES: usize = 6;
+/// Offset of the intent block in the lower observation of [`LowerLayout::Intent`] (after the
+/// team block).
+pub const LOWER_INTENT_OFFSET: usize = LOWER_DIM_TEAM;
+/// Width of the lower observation of [`LowerLayout::Intent`].
+pub const LOWER_DIM_INTENT: usize = LOWER_INTENT_OFFSET + 1 + K_INTENTS * INTENT_FEATURES;
+
 /// Which lower observation the actor takes; a model's lower manifest says which by its input
 /// width ([`LowerLayout::from_dim`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -114,6 +124,15 @@ pub enum LowerLayout {
     /// one-step enemy model, with the allies where they stand ([`crate::shield::step_outcome`]:
     /// the predicates the Heuristic's fitness scores its moves with).
     Exposure,
+    /// The team layout, then an intent block (ours, [`LOWER_DIM_INTENT`] floats): the agents
+    /// decide one after the other, nearest to an enemy first ([`HrlRuntime::decision_order`],
+    /// the Heuristic's order), and each sees the moves of the allies decided before it this
+    /// step — the share of the team decided so far, then for the [`K_INTENTS`] of them nearest
+    /// it a mask, where each will stand after its step and the step itself (own frame, / half
+    /// the observation window and / one full-speed step), and whether it can hit an enemy from
+    /// there (1/0, on the toolkit's one-step enemy model). What the teacher's team coordination
+    /// rests on, which a per-agent actor otherwise cannot see ([`HrlRuntime::intent_block`]).
+    Intent,
 }
 
 impl LowerLayout {
@@ -124,12 +143,22 @@ impl LowerLayout {
             LowerLayout::Engage => LOWER_DIM_ENGAGE,
             LowerLayout::Team => LOWER_DIM_TEAM,
             LowerLayout::Exposure => LOWER_DIM_EXPOSURE,
+            LowerLayout::Intent => LOWER_DIM_INTENT,
         }
     }
 
     /// Whether the layout carries the DRL's team block.
     pub fn has_team_block(self) -> bool {
-        matches!(self, LowerLayout::Team | LowerLayout::Exposure)
+        matches!(
+            self,
+            LowerLayout::Team | LowerLayout::Exposure | LowerLayout::Intent
+        )
+    }
+
+    /// Whether the agents decide one after the other, each seeing the decided allies' moves
+    /// ([`LowerLayout::Intent`]).
+    pub fn sequential(self) -> bool {
+        self == LowerLayout::Intent
     }
 
     /// The layout of a lower network with `dim` inputs.
@@ -139,6 +168,7 @@ impl LowerLayout {
             LowerLayout::Engage,
             LowerLayout::Team,
             LowerLayout::Exposure,
+            LowerLayout::Intent,
         ]
         .into_iter()
         .find(|l| l.dim() == dim)
@@ -777,6 +807,109 @@ impl HrlRuntime {
         }
     }
 
+    /// The order in which the agents of `view` decide under [`LowerLayout::Intent`]: view
+    /// indices, nearest to a known enemy first (ties and agents with no enemy known by index),
+    /// as the Heuristic decides its agents.
+    pub fn decision_order(&self, view: &TeamView) -> Vec<usize> {
+        let tracks = self.tracker.tracks();
+        let mut order: Vec<(f32, usize)> = view
+            .agents
+            .iter()
+            .enumerate()
+            .map(|(i, a)| {
+                let p = to_glam(a.me.pos);
+                let d = tracks
+                    .iter()
+                    .map(|t| t.pos.distance_squared(p))
+                    .fold(f32::INFINITY, f32::min);
+                (d, i)
+            })
+            .collect();
+        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        order.into_iter().map(|(_, i)| i).collect()
+    }
+
+    /// Writes the intent block of agent `i` of `view` into its lower-observation `row`
+    /// ([`LowerLayout::Intent`]; call [`HrlRuntime::lower_obs`] on `view` first): `decided` are
+    /// the view indices of the allies decided before it, `actions` the actor outputs of the
+    /// whole view (`2` per agent, view order; only the decided rows are read).
+    pub fn intent_block(
+        &self,
+        view: &TeamView,
+        i: usize,
+        decided: &[usize],
+        actions: &[f32],
+        row: &mut [f32],
+    ) {
+        let out = &mut row[LOWER_INTENT_OFFSET..LOWER_DIM_INTENT];
+        out.fill(0.0);
+        let me = &view.agents[i];
+        let p = to_glam(me.me.pos);
+        let others = view.agents.len().saturating_sub(1).max(1);
+        out[0] = decided.len() as f32 / others as f32;
+        let mut near: Vec<usize> = decided.iter().copied().filter(|&j| j != i).collect();
+        near.sort_by(|&a, &b| {
+            let da = to_glam(view.agents[a].me.pos).distance_squared(p);
+            let db = to_glam(view.agents[b].me.pos).distance_squared(p);
+            da.total_cmp(&db).then(a.cmp(&b))
+        });
+        let (_, models) = self.team_models(view);
+        let step = (self.params.max_speed * self.params.dt).max(1e-6);
+        let half = 0.5 * self.params.window_length.max(1e-3);
+        for (slot, &j) in near.iter().take(K_INTENTS).enumerate() {
+            let a = &view.agents[j];
+            let from = to_glam(a.me.pos);
+            let u = [actions[j * ACTION_DIM], actions[j * ACTION_DIM + 1]];
+            let (speed, heading) = to_command(u, self.reference_heading(a), self.params.max_speed);
+            let to = self.planner.cut_move(
+                from,
+                from + toolkit::geometry::unit(heading) * speed * self.params.dt,
+            );
+            let at = to_local(to_sdk(to - p), me.me.heading);
+            let mv = to_local(to_sdk(to - from), me.me.heading);
+            let hit = models
+                .iter()
+                .any(|m| m.hittable_from(to, heading, &self.params, &self.planner));
+            let s = &mut out[1 + slot * INTENT_FEATURES..1 + (slot + 1) * INTENT_FEATURES];
+            s[0] = 1.0;
+            s[1] = at.x / half;
+            s[2] = at.y / half;
+            s[3] = mv.x / step;
+            s[4] = mv.y / step;
+            s[5] = f32::from(u8::from(hit));
+        }
+    }
+
+    /// The actor outputs of every agent of `view` (`2` each, view order) under a sequential
+    /// layout ([`LowerLayout::sequential`]): in [`HrlRuntime::decision_order`], each agent's
+    /// intent block is written into its row of `rows` (the lower observations of
+    /// [`HrlRuntime::lower_obs`]) from the outputs decided so far, then `act(i, row)` gives its
+    /// output. Under any other layout `act` is called in view order on the rows as they are.
+    pub fn act_in_order(
+        &self,
+        view: &TeamView,
+        rows: &mut [f32],
+        act: &mut dyn FnMut(usize, &[f32]) -> [f32; ACTION_DIM],
+    ) -> Vec<f32> {
+        let dim = self.lower_layout.dim();
+        let k = view.agents.len();
+        let mut actions = vec![0.0f32; k * ACTION_DIM];
+        let order: Vec<usize> = if self.lower_layout.sequential() {
+            self.decision_order(view)
+        } else {
+            (0..k).collect()
+        };
+        for (done, &i) in order.iter().enumerate() {
+            let row = &mut rows[i * dim..(i + 1) * dim];
+            if self.lower_layout.sequential() {
+                self.intent_block(view, i, &order[..done], &actions, row);
+            }
+            let u = act(i, row);
+            actions[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(&u);
+        }
+        actions
+    }
+
     /// Commands for `view.agents` from lower-layer outputs (`2` per agent, same order; call
     /// [`HrlRuntime::lower_obs`] on the same view first), each declaring its task and subgoal.
     /// Speed `(u₀ + 1)/2 · max_speed`; heading `ψ_w + π·u₁` relative to the direction of the
@@ -921,6 +1054,61 @@ mod tests {
         // Far from every enemy the block is zeros.
         let far = &out[LOWER_DIM_EXPOSURE + LOWER_EXPOSURE_OFFSET..2 * LOWER_DIM_EXPOSURE];
         assert!(far.iter().all(|&x| x == 0.0), "{far:?}");
+    }
+
+    #[test]
+    fn the_intent_layout_decides_nearest_first_and_shows_the_decided_moves() {
+        let mut rt = HrlRuntime::new(&info()).with_lower_layout(LowerLayout::Intent);
+        assert_eq!(
+            LowerLayout::from_dim(LOWER_DIM_INTENT),
+            Some(LowerLayout::Intent)
+        );
+        assert!(LowerLayout::Intent.sequential() && !LowerLayout::Team.sequential());
+        // Agent 1 stands nearest the enemy, agent 0 next, agent 2 far away.
+        let (a, b, c) = (
+            agent(0, 5.0, 5.0, 0.0),
+            agent(1, 6.0, 5.0, 0.0),
+            agent(2, 20.0, 15.0, 0.0),
+        );
+        let v = view(
+            vec![a.clone(), b.clone(), c.clone()],
+            vec![enemy(4, 8.0, 5.0, PI)],
+        );
+        rt.observe(&v);
+        for x in [&a, &b, &c] {
+            rt.assign(x, 0);
+        }
+        assert_eq!(rt.decision_order(&v), vec![1, 0, 2]);
+        let mut rows = Vec::new();
+        rt.lower_obs(&v, &mut rows);
+        let before = rows.clone();
+        let mut seen: Vec<(usize, Vec<f32>)> = Vec::new();
+        // Every agent goes full speed along its waypoint direction (u = (1, 0)).
+        let acts = rt.act_in_order(&v, &mut rows, &mut |i, row| {
+            seen.push((i, row[LOWER_INTENT_OFFSET..LOWER_DIM_INTENT].to_vec()));
+            [1.0, 0.0]
+        });
+        assert_eq!(acts, vec![1.0, 0.0, 1.0, 0.0, 1.0, 0.0]);
+        assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), vec![1, 0, 2]);
+        // The first to decide sees nobody decided; the second sees the first's move.
+        assert!(seen[0].1.iter().all(|&x| x == 0.0), "{:?}", seen[0].1);
+        let block = &seen[1].1;
+        assert_eq!(block[0], 0.5, "one of the two others decided");
+        assert_eq!(block[1], 1.0, "its slot is filled");
+        let p = rt.params;
+        let (speed, heading) = to_command([1.0, 0.0], rt.reference_heading(&b), p.max_speed);
+        let to = to_glam(b.me.pos) + toolkit::geometry::unit(heading) * speed * p.dt;
+        let at = to_local(to_sdk(to - to_glam(a.me.pos)), a.me.heading);
+        let half = 0.5 * p.window_length;
+        assert!((block[2] - at.x / half).abs() < 1e-5 && (block[3] - at.y / half).abs() < 1e-5);
+        assert!((block[4].hypot(block[5]) - 1.0).abs() < 1e-4, "a full step");
+        // The last sees both, the nearer first; the part before the block is the team layout's.
+        assert_eq!(seen[2].1[0], 1.0);
+        assert_eq!((seen[2].1[1], seen[2].1[1 + INTENT_FEATURES]), (1.0, 1.0));
+        for i in 0..3 {
+            let r = i * LOWER_DIM_INTENT..i * LOWER_DIM_INTENT + LOWER_INTENT_OFFSET;
+            assert_eq!(rows[r.clone()], before[r]);
+        }
     }
 
     #[test]

@@ -9,6 +9,7 @@
 //! - [`shield`]: an optional one-step safety shield over a learned team's commands.
 //! - [`guard`]: an optional wall guard that turns learned steps an obstacle would cut.
 //! - [`action`]: mapping the actor's tanh outputs to speed and heading.
+//! - [`heading_bins`]: the binned heading head (an actor whose heading is a distribution over bins).
 //! - [`store`]: saving and loading networks as safetensors with a JSON manifest.
 //!
 //! The crate depends on the plugin SDK, the strategy toolkit and burn only (not on the arena), so strategy plugins can
@@ -22,6 +23,7 @@ pub mod action;
 pub mod dqn;
 pub mod drl;
 pub mod guard;
+pub mod heading_bins;
 #[cfg(feature = "burn")]
 pub mod hrl;
 #[cfg(feature = "burn")]

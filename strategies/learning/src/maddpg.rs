@@ -67,6 +67,11 @@ pub struct MaddpgConfig {
     pub adam_epsilon: f32,
     /// Team steps in the buffer before updates start.
     pub warmup: usize,
+    /// Heading bins of the actor ([`crate::heading_bins`]); `0`, the default, is the paper's
+    /// continuous actor. A binned actor learns by imitation only: [`Maddpg::update`] leaves it
+    /// alone (its critic still learns).
+    #[serde(default)]
+    pub heading_bins: usize,
 }
 
 impl MaddpgConfig {
@@ -89,7 +94,13 @@ impl MaddpgConfig {
             grad_clip: Some(1.0),
             adam_epsilon: 1e-8,
             warmup: 200,
+            heading_bins: 0,
         }
+    }
+
+    /// Actor output width ([`ACTION_DIM`], or `1 + heading_bins` for a binned actor).
+    pub fn actor_outputs(&self) -> usize {
+        crate::heading_bins::outputs(self.heading_bins)
     }
 
     /// Critic input width: observation, extra features, own action, ally actions.
@@ -170,16 +181,33 @@ impl Actor {
         &self.device
     }
 
-    /// Deterministic actions for `n` observations laid out row by row; `n × 2` values in [−1, 1].
+    /// Deterministic actions for `n` observations laid out row by row; `n × 2` values in [−1, 1]
+    /// (a binned actor's decoded, [`crate::heading_bins::decode`]).
     pub fn act(&self, obs: &[f32], n: usize) -> Vec<f32> {
         if n == 0 {
             return Vec::new();
         }
         let d = obs.len() / n;
-        to_vec(
-            self.net
-                .forward(rows(obs.to_vec(), n, d, &self.device), Head::Tanh),
-        )
+        actions_of(&self.net, rows(obs.to_vec(), n, d, &self.device), n)
+    }
+
+    /// Heading bins of the network (`0`: the continuous actor).
+    pub fn heading_bins(&self) -> usize {
+        binned(&self.net)
+    }
+}
+
+/// Heading bins of actor network `net` by its output width (`0`: continuous).
+fn binned(net: &Mlp) -> usize {
+    crate::heading_bins::bins_of(net.output_dim()).unwrap_or(0)
+}
+
+/// The actions `(u₀, u₁)` of actor `net` on the `n` rows of `x`, `n × 2` values: its tanh
+/// outputs, or a binned actor's decoded mode.
+fn actions_of(net: &Mlp, x: Tensor<2>, n: usize) -> Vec<f32> {
+    match binned(net) {
+        0 => to_vec(net.forward(x, Head::Tanh)),
+        bins => crate::heading_bins::decode(&to_vec(net.forward(x, Head::Linear)), n, bins),
     }
 }
 
@@ -224,7 +252,13 @@ impl Maddpg {
         let plain = Device::flex();
         let dev = plain.clone().autodiff();
         let mut init = ChaCha8Rng::seed_from_u64(seed);
-        let actor = Mlp::new(cfg.obs_dim, &cfg.hidden, ACTION_DIM, &dev, &mut init);
+        let actor = Mlp::new(
+            cfg.obs_dim,
+            &cfg.hidden,
+            cfg.actor_outputs(),
+            &dev,
+            &mut init,
+        );
         let critic = Mlp::new(cfg.critic_input(), &cfg.hidden, 1, &dev, &mut init);
         let actor_target = actor.valid();
         let critic_target = critic.valid();
@@ -331,7 +365,7 @@ impl Maddpg {
             &dir.join("actor.safetensors"),
             c.obs_dim,
             &h,
-            ACTION_DIM,
+            c.actor_outputs(),
             &self.dev,
         )?;
         let critic = load_weights(&dir.join("critic.safetensors"), ci, &h, 1, &self.dev)?;
@@ -339,7 +373,7 @@ impl Maddpg {
             &dir.join("actor_target.safetensors"),
             c.obs_dim,
             &h,
-            ACTION_DIM,
+            c.actor_outputs(),
             &self.plain,
         )?;
         let ct = load_weights(
@@ -394,10 +428,7 @@ impl Maddpg {
             return Vec::new();
         }
         let d = self.cfg.obs_dim;
-        to_vec(
-            self.actor_infer
-                .forward(rows(obs.to_vec(), n, d, &self.plain), Head::Tanh),
-        )
+        actions_of(&self.actor_infer, rows(obs.to_vec(), n, d, &self.plain), n)
     }
 
     /// Actions with Gaussian exploration noise (σ = [`Maddpg::noise`]), clamped to [−1, 1];
@@ -453,25 +484,49 @@ impl Maddpg {
     /// rows (behaviour cloning, DAgger), loss `weight × mean[(u₀ − u₀*)² + (1 − cos π(u₁ − u₁*))]`:
     /// squared error on the speed output, and on the heading output a loss periodic in 2 (u₁ = ±1
     /// are the same heading, ψ ± π), so that a teacher turning about is not averaged into going
-    /// straight. Then the polyak step of the target actor. Returns the unweighted loss.
+    /// straight. A binned actor ([`MaddpgConfig::heading_bins`]) instead takes the squared error
+    /// on tanh of its speed output plus the cross-entropy of its heading logits against the soft
+    /// label of u₁* ([`crate::heading_bins::soft_label`]). Then the polyak step of the target
+    /// actor. Returns the unweighted loss.
     pub fn imitate(&mut self, obs: &[f32], targets: &[f32], n: usize, weight: f32) -> f32 {
         if n == 0 {
             return 0.0;
         }
         let d = self.cfg.obs_dim;
-        let t = rows(targets.to_vec(), n, ACTION_DIM, &self.dev);
-        let a = self
-            .actor
-            .forward(rows(obs.to_vec(), n, d, &self.dev), Head::Tanh);
-        let diff = a - t;
-        let speed = diff.clone().slice([0..n, 0..1]).square();
-        let heading = diff
-            .slice([0..n, 1..2])
-            .mul_scalar(std::f32::consts::PI)
-            .cos()
-            .neg()
-            .add_scalar(1.0);
-        let loss = (speed + heading).mean();
+        let x = rows(obs.to_vec(), n, d, &self.dev);
+        let bins = self.cfg.heading_bins;
+        let loss = if bins == 0 {
+            let t = rows(targets.to_vec(), n, ACTION_DIM, &self.dev);
+            let diff = self.actor.forward(x, Head::Tanh) - t;
+            let speed = diff.clone().slice([0..n, 0..1]).square();
+            let heading = diff
+                .slice([0..n, 1..2])
+                .mul_scalar(std::f32::consts::PI)
+                .cos()
+                .neg()
+                .add_scalar(1.0);
+            (speed + heading).mean()
+        } else {
+            let raw = self.actor.forward(x, Head::Linear);
+            let speed_t: Vec<f32> = (0..n).map(|r| targets[r * ACTION_DIM]).collect();
+            let mut labels = vec![0.0f32; n * bins];
+            for r in 0..n {
+                crate::heading_bins::soft_label(
+                    targets[r * ACTION_DIM + 1],
+                    bins,
+                    &mut labels[r * bins..(r + 1) * bins],
+                );
+            }
+            let speed = (raw.clone().slice([0..n, 0..1]).tanh() - rows(speed_t, n, 1, &self.dev))
+                .square()
+                .mean();
+            let logp = burn::tensor::activation::log_softmax(raw.slice([0..n, 1..1 + bins]), 1);
+            let ce = (logp * rows(labels, n, bins, &self.dev))
+                .sum_dim(1)
+                .neg()
+                .mean();
+            speed + ce
+        };
         let loss_v = to_vec(loss.clone().inner())[0];
         let grads = GradientsParams::from_grads(loss.mul_scalar(weight).backward(), &self.actor);
         let actor = std::mem::replace(&mut self.actor, self.actor_target.clone());
@@ -542,9 +597,10 @@ impl Maddpg {
         }
 
         // Target y = r + γ (1 − done) Q'(z', e', π'(z'), π'(z'_allies)).
-        let next_a = to_vec(
-            self.actor_target
-                .forward(rows(next_rows, b * (1 + k), d, &self.plain), Head::Tanh),
+        let next_a = actions_of(
+            &self.actor_target,
+            rows(next_rows, b * (1 + k), d, &self.plain),
+            b * (1 + k),
         );
         let mut next_in = Vec::with_capacity(b * c.critic_input());
         for r in 0..b {
@@ -588,7 +644,7 @@ impl Maddpg {
         let critic = std::mem::replace(&mut self.critic, self.critic_target.clone());
         self.critic = self.critic_opt.step(c.lr_critic, critic, grads);
 
-        if !actor_step {
+        if !actor_step || c.heading_bins > 0 {
             let ct = std::mem::replace(&mut self.critic_target, self.actor_infer.clone());
             self.critic_target = ct.soft_update(&self.critic, c.tau);
             let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());
@@ -683,5 +739,51 @@ mod tests {
         assert!(m.update_critic().is_some());
         assert_eq!(m.actor().net.flat_params(), before);
         assert_ne!(m.critic().flat_params(), critic);
+    }
+
+    /// A teacher that in one state turns left half the time and right the other half (two
+    /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean, straight on; the binned
+    /// actor plays one of the two flanks. Its RL update leaves it alone.
+    #[test]
+    fn a_binned_actor_plays_a_mode_of_a_two_flank_teacher() {
+        let heading_err =
+            |x: f32, y: f32| crate::action::wrap_angle(std::f32::consts::PI * (x - y)).abs();
+        let obs = [1.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+        let targets = [0.5, 0.25, 0.5, -0.25];
+        let fit = |bins: usize| {
+            let mut cfg = MaddpgConfig::new(3, 0, 0);
+            cfg.hidden = vec![32, 32];
+            cfg.heading_bins = bins;
+            cfg.warmup = 1;
+            cfg.batch = 4;
+            let mut m = Maddpg::new(cfg, 4);
+            for _ in 0..300 {
+                m.imitate(&obs, &targets, 2, 1.0);
+            }
+            m
+        };
+        let continuous = fit(0).act(&obs[..3], 1);
+        assert!(heading_err(continuous[1], 0.0) < 0.3, "{continuous:?}");
+        let mut binned = fit(24);
+        assert_eq!(binned.actor().heading_bins(), 24);
+        let a = binned.act(&obs[..3], 1);
+        assert!((a[0] - 0.5).abs() < 0.1, "speed {a:?}");
+        let flank = heading_err(a[1], 0.25).min(heading_err(a[1], -0.25));
+        assert!(flank < 0.2, "binned heading {a:?} is no flank");
+        binned.remember(TeamTransition {
+            obs: obs[..3].to_vec(),
+            extra: vec![],
+            actions: vec![0.0, 0.0],
+            rewards: vec![1.0],
+            acted: vec![true],
+            done: vec![true],
+            allies: vec![],
+            next_obs: vec![0.0; 3],
+            next_extra: vec![],
+            next_allies: vec![],
+        });
+        let before = binned.actor().net.flat_params();
+        assert!(binned.update().is_some());
+        assert_eq!(binned.actor().net.flat_params(), before);
     }
 }

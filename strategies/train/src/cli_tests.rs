@@ -274,6 +274,34 @@ fn every_argument_reaches_the_run() {
         a.common.params.as_deref(),
         Some(Path::new("configs/params/authors.toml"))
     );
+    // The binned heading head: reaches the learner's configuration, imitation only.
+    assert_eq!(hrl_cli::train_config(&hrl("")).maddpg.heading_bins, 0);
+    let a = hrl("--imitate heuristic --imitation-only --heading-bins 32");
+    hrl_cli::check_args(&a).expect("32 bins, imitation only");
+    assert_eq!(hrl_cli::train_config(&a).maddpg.heading_bins, 32);
+    assert_eq!(hrl_cli::train_config(&a).maddpg.actor_outputs(), 33);
+    let e = hrl_cli::check_args(&hrl("--imitate heuristic --heading-bins 32"))
+        .expect_err("RL on a binned actor");
+    assert!(e.to_string().contains("--imitation-only"), "{e}");
+    let e = hrl("--imitate heuristic --imitation-only --heading-bins 2")
+        .imitation
+        .check_heading_bins()
+        .expect_err("too few bins");
+    assert!(e.to_string().contains("4 to 360"), "{e}");
+    let (cfg, _) = drl_cli::train_config(&drl(
+        "--imitate heuristic --imitation-only --heading-bins 24",
+    ))
+    .expect("DRL binned");
+    assert_eq!(cfg.maddpg.heading_bins, 24);
+    let e = drl_cli::train_config(&drl("--heading-bins 24")).expect_err("DRL RL binned");
+    assert!(e.to_string().contains("imitation only"), "{e}");
+    // The intent layout: agents in turn, imitation only.
+    let a = hrl("--lower-obs intent --imitate heuristic --imitation-only");
+    hrl_cli::check_args(&a).expect("intent, imitation only");
+    assert_eq!(hrl_cli::train_config(&a).lower_layout, LowerLayout::Intent);
+    let e = hrl_cli::check_args(&hrl("--lower-obs intent --imitate heuristic"))
+        .expect_err("RL on the intent layout");
+    assert!(e.to_string().contains("--imitation-only"), "{e}");
     for bad in ["--subgoals staging", "--lower-obs all"] {
         let mut args = vec!["arena-train", "hrl"];
         args.extend(bad.split(' '));

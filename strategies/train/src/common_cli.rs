@@ -183,6 +183,12 @@ pub struct ImitationArgs {
     /// one-step enemy model scores as the teacher's own (needs --imitate).
     #[arg(long, requires = "imitate")]
     pub canonical_labels: bool,
+    /// The (lower) actor's heading as a distribution over this many bins, trained by
+    /// cross-entropy on the teacher's heading and played at its mode, so that a teacher choosing
+    /// between two moves is not averaged into the one between them (`learning::heading_bins`;
+    /// 0: the paper's continuous actor). Needs --imitation-only.
+    #[arg(long, default_value_t = 0, value_name = "B")]
+    pub heading_bins: usize,
 }
 
 impl ImitationArgs {
@@ -195,6 +201,30 @@ impl ImitationArgs {
                     .with_context(|| format!("loading the teacher {t:?}"))
             })
             .transpose()
+    }
+
+    /// Refuses `--heading-bins` where it cannot work: a width no binned actor has, or a run
+    /// that would update the actor by RL (a binned actor's mode has no gradient).
+    pub fn check_heading_bins(&self) -> anyhow::Result<()> {
+        let bins = self.heading_bins;
+        if bins == 0 {
+            return Ok(());
+        }
+        let (lo, hi) = (
+            learning::heading_bins::MIN_BINS,
+            learning::heading_bins::MAX_BINS,
+        );
+        if !(lo..=hi).contains(&bins) {
+            anyhow::bail!(
+                "--heading-bins {bins}: use 0 (the continuous actor) or {lo} to {hi} bins"
+            );
+        }
+        if !self.imitation_only {
+            anyhow::bail!(
+                "--heading-bins {bins}: a binned actor learns by imitation only; add --imitate NAME --imitation-only, or drop --heading-bins"
+            );
+        }
+        Ok(())
     }
 
     /// The imitation configuration these arguments ask for (`None` without `--imitate`).

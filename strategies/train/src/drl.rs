@@ -787,7 +787,7 @@ pub fn train_mix_with(
             &best,
             cfg.maddpg.obs_dim,
             &cfg.maddpg.hidden,
-            ACTION_DIM,
+            cfg.maddpg.actor_outputs(),
             actor.device(),
         )
         .with_context(|| format!("reading {}", best.display()))?;
@@ -833,7 +833,7 @@ fn actor_manifest(
         obs_layout_version: OBS_LAYOUT_VERSION,
         input_dim: cfg.maddpg.obs_dim,
         hidden: cfg.maddpg.hidden.clone(),
-        output_dim: ACTION_DIM,
+        output_dim: cfg.maddpg.actor_outputs(),
         scale: run.scale,
         opponent: cfg.opponent_name.clone(),
         seed: run.seed,
@@ -913,23 +913,25 @@ fn load_init(cfg: &TrainConfig, path: &Path) -> Result<learning::mlp::Mlp> {
         || input.features != cfg.features
         || input.action != cfg.action
         || m.hidden != cfg.maddpg.hidden
+        || m.output_dim != cfg.maddpg.actor_outputs()
     {
         bail!(
-            "{} is a {} actor trained with --goal {} --features {} --action {} --hidden {}; \
-             train from it with the same flags",
+            "{} is a {} actor trained with --goal {} --features {} --action {} --hidden {} \
+             --heading-bins {}; train from it with the same flags",
             path.display(),
             m.algorithm,
             input.goal.name(),
             input.features.name(),
             input.action.name(),
-            widths(&m.hidden)
+            widths(&m.hidden),
+            learning::heading_bins::bins_of(m.output_dim).unwrap_or(0)
         );
     }
     Ok(learning::store::load_weights(
         path,
         cfg.maddpg.obs_dim,
         &cfg.maddpg.hidden,
-        ACTION_DIM,
+        cfg.maddpg.actor_outputs(),
         &learning::burn::tensor::Device::flex(),
     )?)
 }

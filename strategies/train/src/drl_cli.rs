@@ -105,6 +105,8 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
              DRL has neither: drop it (it applies to arena-train hrl only)"
         );
     }
+    a.imitation.check_heading_bins()?;
+    cfg.maddpg.heading_bins = a.imitation.heading_bins;
     cfg.imitation = a.imitation.config();
     cfg.init = a.init.clone();
     let config = match &a.vs_config {

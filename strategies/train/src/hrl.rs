@@ -454,15 +454,23 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
     if let Ok(m) = Manifest::read(&manifest_path(&lo)) {
         cfg.lower_layout = LowerLayout::from_dim(m.input_dim).with_context(|| {
             format!(
-                "{}: {} inputs is no lower layout of this build ({LOWER_DIM}, {}, {} or {})",
+                "{}: {} inputs is no lower layout of this build ({LOWER_DIM}, {}, {}, {} or {})",
                 lo.display(),
                 m.input_dim,
                 LowerLayout::Engage.dim(),
                 LowerLayout::Team.dim(),
-                LowerLayout::Exposure.dim()
+                LowerLayout::Exposure.dim(),
+                LowerLayout::Intent.dim()
             )
         })?;
         cfg.subgoals = m.hrl_subgoals.unwrap_or_default();
+        cfg.maddpg.heading_bins = learning::heading_bins::bins_of(m.output_dim).with_context(|| {
+            format!(
+                "{}: {} outputs is no lower actor of this build ({ACTION_DIM}, or 1 + heading bins)",
+                lo.display(),
+                m.output_dim
+            )
+        })?;
     }
     let mut l = learners(&cfg);
     set_networks(&mut l, &cfg, &up, &lo)?;
@@ -488,10 +496,17 @@ fn set_networks(l: &mut Learners, cfg: &HrlTrainConfig, up: &Path, lo: &Path) ->
         lo,
         cfg.lower_layout.dim(),
         &cfg.maddpg.hidden,
-        ACTION_DIM,
+        cfg.maddpg.actor_outputs(),
         &dev,
     )
-    .with_context(|| format!("reading {}", lo.display()))?;
+    .with_context(|| {
+        format!(
+            "reading {} as a lower actor with {} outputs (--heading-bins {}; the model's manifest says which it has)",
+            lo.display(),
+            cfg.maddpg.actor_outputs(),
+            cfg.maddpg.heading_bins
+        )
+    })?;
     l.upper.set_network(q);
     l.lower.set_actor(a);
     Ok(())
@@ -1024,7 +1039,7 @@ pub fn train_with(
                 "lower",
                 cfg.lower_layout.dim(),
                 &cfg.maddpg.hidden,
-                ACTION_DIM,
+                cfg.maddpg.actor_outputs(),
                 l.lower.updates,
             ),
         ),

@@ -94,8 +94,9 @@ pub struct HrlArgs {
     /// with an engagement block per enemy slot: bearing from the reference heading, distance,
     /// both advantages, both sector flags), `team` (the same with the DRL's team block:
     /// intel enemies, centroid, ring slot round the team's focus) or `exposure` (the team
-    /// layout with a one-step exposure block: per heading, hit or not and hits taken;
-    /// docs/hrl.md).
+    /// layout with a one-step exposure block: per heading, hit or not and hits taken) or
+    /// `intent` (the team layout with an intent block: the agents decide nearest to an enemy
+    /// first, each seeing the moves of the allies decided before it; docs/hrl.md).
     #[arg(long, value_enum, default_value_t = LowerObs::Paper)]
     pub(crate) lower_obs: LowerObs,
     /// Where the search task's subgoal lies: `paper` (eq. 11, the nearest predicted cluster
@@ -125,6 +126,8 @@ pub enum LowerObs {
     Team,
     /// With the DRL's team block and the one-step exposure block.
     Exposure,
+    /// With the DRL's team block and the intent block (agents decide in turn).
+    Intent,
 }
 
 /// The run `a` describes (without its opponents).
@@ -156,14 +159,30 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
         LowerObs::Engage => LowerLayout::Engage,
         LowerObs::Team => LowerLayout::Team,
         LowerObs::Exposure => LowerLayout::Exposure,
+        LowerObs::Intent => LowerLayout::Intent,
     };
     cfg.subgoals = a.subgoals;
     cfg.imitation = a.imitation.config();
+    cfg.maddpg.heading_bins = a.imitation.heading_bins;
     cfg
+}
+
+/// Refuses the combinations of `a` that cannot train: a binned actor or the intent layout
+/// with RL (neither gives MADDPG what it needs: a differentiable action, the next state's
+/// intent blocks).
+pub(crate) fn check_args(a: &HrlArgs) -> Result<()> {
+    a.imitation.check_heading_bins()?;
+    if a.lower_obs == LowerObs::Intent && !a.imitation.imitation_only {
+        anyhow::bail!(
+            "--lower-obs intent: the agents decide in turn, so a next state's intent blocks are not known when the critic needs them; train it by imitation only (--imitate NAME --imitation-only)"
+        );
+    }
+    Ok(())
 }
 
 /// Runs `arena-train hrl`.
 pub fn run_train(a: HrlArgs) -> Result<()> {
+    check_args(&a)?;
     let mut cfg = train_config(&a);
     cfg.run.params = a.common.params()?;
     let host = a.common.host();

@@ -220,6 +220,64 @@ fn rows_by_id(rt: &mut HrlRuntime, view: &TeamView, n: usize) -> (Rows, Vec<f32>
     (r, lo)
 }
 
+/// How the lower layer's states are labelled by the teacher in one step of an episode.
+struct Labels<'a> {
+    /// The teacher's commands for the learner's view (`None`: no teacher consulted).
+    teacher: Option<&'a [Command]>,
+    beta: f32,
+    canonical: bool,
+    consistent: bool,
+    vmax: f32,
+}
+
+impl Labels<'_> {
+    /// Agent `i` of `view`, whose lower observation is `row` and greedy output `greedy`:
+    /// labels its state with the teacher's command, counts the fit, and with probability β
+    /// replaces its executed output `act` by the teacher's.
+    #[allow(clippy::too_many_arguments)]
+    fn consult<B: Brain>(
+        &self,
+        brain: &mut B,
+        rt: &HrlRuntime,
+        view: &TeamView,
+        i: usize,
+        row: &[f32],
+        greedy: &[f32],
+        act: &mut [f32],
+    ) {
+        let Some(tc) = self.teacher else {
+            return;
+        };
+        let a = &view.agents[i];
+        let Some(c) = command_for(tc, a.me.id) else {
+            return;
+        };
+        let psi = rt.reference_heading(a);
+        let target = if self.canonical {
+            let mut c = *c;
+            c.heading = rt.canonical_heading(view, a, c.speed, c.heading);
+            target_of(&c, psi, self.vmax)
+        } else {
+            target_of(c, psi, self.vmax)
+        };
+        let engaged = !a.enemies.is_empty();
+        if !self.consistent || label_consistent(rt.assignment(a.me.id), c, engaged) {
+            brain.lower_label(row, target, engaged);
+        }
+        compare(
+            brain.fit(),
+            [greedy[0], greedy[1]],
+            psi,
+            c,
+            self.vmax,
+            engaged,
+        );
+        if brain.coin(self.beta) {
+            act.copy_from_slice(&target);
+        }
+    }
+}
+
 /// An upper-layer decision waiting for its window to end.
 struct Pending {
     obs: Vec<f32>,
@@ -367,38 +425,54 @@ pub(crate) fn episode<B: Brain>(
             }
         }
         rt.follow_targets(&view);
-        let (cur, lo) = rows_by_id(&mut rt, &view, n);
+        let (mut cur, mut lo) = rows_by_id(&mut rt, &view, n);
         let k = view.agents.len();
-        let greedy = brain.lower_greedy(&lo, k);
-        let mut acts = if explore {
-            brain.lower_perturb(greedy.clone())
-        } else {
-            greedy.clone()
+        let labels = Labels {
+            teacher: consult.then_some(&tcmds[..]),
+            beta,
+            canonical,
+            consistent,
+            vmax,
         };
-        if consult {
-            for (i, a) in view.agents.iter().enumerate() {
-                let Some(c) = command_for(&tcmds, a.me.id) else {
-                    continue;
-                };
-                let psi = rt.reference_heading(a);
-                let target = if canonical {
-                    let mut c = *c;
-                    c.heading = rt.canonical_heading(&view, a, c.speed, c.heading);
-                    target_of(&c, psi, vmax)
+        let acts = if rt.lower_layout().sequential() {
+            // One agent after the other, each seeing the moves decided before it (executed
+            // ones: the teacher's where the coin gave it the teacher's).
+            let acts = rt.act_in_order(&view, &mut lo, &mut |i, row| {
+                let greedy = brain.lower_greedy(row, 1);
+                let mut act = if explore {
+                    brain.lower_perturb(greedy.clone())
                 } else {
-                    target_of(c, psi, vmax)
+                    greedy.clone()
                 };
-                if !consistent || label_consistent(rt.assignment(a.me.id), c, !a.enemies.is_empty())
-                {
-                    brain.lower_label(&lo[i * dim..(i + 1) * dim], target, !a.enemies.is_empty());
-                }
-                let u = [greedy[i * ACTION_DIM], greedy[i * ACTION_DIM + 1]];
-                compare(brain.fit(), u, psi, c, vmax, !a.enemies.is_empty());
-                if brain.coin(beta) {
-                    acts[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(&target);
-                }
+                labels.consult(brain, &rt, &view, i, row, &greedy, &mut act);
+                [act[0], act[1]]
+            });
+            for (i, a) in view.agents.iter().enumerate() {
+                let id = a.me.id as usize;
+                cur.obs[id * dim..(id + 1) * dim].copy_from_slice(&lo[i * dim..(i + 1) * dim]);
             }
-        }
+            acts
+        } else {
+            let greedy = brain.lower_greedy(&lo, k);
+            let mut acts = if explore {
+                brain.lower_perturb(greedy.clone())
+            } else {
+                greedy.clone()
+            };
+            for i in 0..k {
+                let r = i * ACTION_DIM..(i + 1) * ACTION_DIM;
+                labels.consult(
+                    brain,
+                    &rt,
+                    &view,
+                    i,
+                    &lo[i * dim..(i + 1) * dim],
+                    &greedy[r.clone()],
+                    &mut acts[r],
+                );
+            }
+            acts
+        };
         rt.commands(&view, &acts, &mut cmds);
         if let Some(g) = guard.as_mut() {
             g.apply(&view, &mut cmds);

@@ -439,3 +439,78 @@ fn greedy_evaluation_with_and_without_the_guard_is_the_plugins_play() {
         }
     }
 }
+
+/// A binned lower actor (`--heading-bins`) and the intent layout (`--lower-obs intent`, the
+/// agents deciding in turn) each clone their teacher by pure DAgger, are saved with what they
+/// are in the manifest (output and input width), load back as such, and the `hrl` plugin plays
+/// them as the trainer's evaluation does.
+#[test]
+fn binned_and_intent_actors_clone_save_load_and_play_in_the_plugin() {
+    use arena_host::game::{Entrant, MatchSpec, play};
+    use arena_train::common::EvalCounts;
+    use arena_train::hrl::{evaluate_detailed, evaluate_fit, learners, load_learners, train_with};
+    use learning::hrl::LowerLayout;
+    use plugins_sdk::{Side, Winner};
+    use std::sync::Arc;
+
+    for (bins, layout) in [(16, LowerLayout::Team), (0, LowerLayout::Intent)] {
+        let dir = tempfile::tempdir().expect("dir");
+        let mut cfg = HrlTrainConfig::new(2, dir.path().join("m"));
+        crate::common::short_dagger(&mut cfg.run);
+        cfg.maddpg.warmup = 20;
+        cfg.dqn.warmup = 10;
+        cfg.maddpg.heading_bins = bins;
+        cfg.lower_layout = layout;
+        let mut im = crate::common::rush_teacher();
+        im.only = true;
+        cfg.imitation = Some(im);
+        cfg.opponent_names = vec!["idle".into()];
+        let opp = [named("idle")];
+        let (n, params) = (cfg.run.scale, cfg.run.params);
+        let mut before = learners(&cfg);
+        let f0 =
+            evaluate_fit(&mut before, n, params, &opp, &named("rush"), 1_000_000, 2).expect("fit");
+        train_with(&cfg, &opp, Some(named("rush"))).expect("train");
+        let m = Manifest::read(&manifest_path(&cfg.lower_path())).expect("lower manifest");
+        assert_eq!(
+            (m.input_dim, m.output_dim),
+            (layout.dim(), learning::heading_bins::outputs(bins))
+        );
+        // Loaded from a configuration that says neither: the manifest does.
+        let plain = HrlTrainConfig::new(2, cfg.run.out.clone());
+        let mut after = load_learners(&plain, &cfg.run.out).expect("trained networks");
+        assert_eq!(after.lower.actor().heading_bins(), bins);
+        let f1 =
+            evaluate_fit(&mut after, n, params, &opp, &named("rush"), 1_000_000, 2).expect("fit");
+        crate::common::assert_cloned(&f0, &f1);
+
+        let plugin = Entrant {
+            source: Arc::new(arena_host::plugin::InProcess::new::<strategy_hrl::Hrl>()),
+            config: format!(
+                "model = {:?}\nguard = false",
+                cfg.run.out.display().to_string()
+            ),
+        };
+        let foe = named("rush");
+        for seed in 1_000_010..1_000_012 {
+            let ours =
+                evaluate_detailed(&mut after, 2, params, &foe, seed, 1, false).expect("evaluation");
+            let mut theirs = EvalCounts::default();
+            for side in [Side::Blue, Side::Red] {
+                let (blue, red) = match side {
+                    Side::Blue => (&plugin, &foe),
+                    Side::Red => (&foe, &plugin),
+                };
+                let mut spec = MatchSpec::new(seed, 2);
+                spec.params = params;
+                let r = play(&spec, blue, red).expect("match");
+                theirs.add(match (r.winner, side) {
+                    (Winner::Draw, _) => 0.0,
+                    (Winner::Blue, Side::Blue) | (Winner::Red, Side::Red) => 1.0,
+                    _ => -1.0,
+                });
+            }
+            assert_eq!(ours, theirs, "bins {bins}, {layout:?}, seed {seed}");
+        }
+    }
+}
