@@ -722,18 +722,7 @@ mod tests {
                 "heading row {r}: {a:?}"
             );
         }
-        m.remember(TeamTransition {
-            obs: obs[..3].to_vec(),
-            extra: vec![],
-            actions: vec![0.0, 0.0],
-            rewards: vec![1.0],
-            acted: vec![true],
-            done: vec![true],
-            allies: vec![],
-            next_obs: vec![0.0; 3],
-            next_extra: vec![],
-            next_allies: vec![],
-        });
+        m.remember(final_step(&obs[..3]));
         let before = m.actor().net.flat_params();
         let critic = m.critic().flat_params();
         assert!(m.update_critic().is_some());
@@ -741,9 +730,26 @@ mod tests {
         assert_ne!(m.critic().flat_params(), critic);
     }
 
+    /// A one-agent team step that ends the episode, from observation `obs`, reward 1.
+    fn final_step(obs: &[f32]) -> TeamTransition {
+        TeamTransition {
+            obs: obs.to_vec(),
+            extra: vec![],
+            actions: vec![0.0, 0.0],
+            rewards: vec![1.0],
+            acted: vec![true],
+            done: vec![true],
+            allies: vec![],
+            next_obs: vec![0.0; obs.len()],
+            next_extra: vec![],
+            next_allies: vec![],
+        }
+    }
+
     /// A teacher that in one state turns left half the time and right the other half (two
-    /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean, straight on; the binned
-    /// actor plays one of the two flanks. Its RL update leaves it alone.
+    /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean,
+    /// straight on; the binned actor plays one of the two flanks. Its RL update leaves it
+    /// alone.
     #[test]
     fn a_binned_actor_plays_a_mode_of_a_two_flank_teacher() {
         let heading_err =
@@ -770,18 +776,7 @@ mod tests {
         assert!((a[0] - 0.5).abs() < 0.1, "speed {a:?}");
         let flank = heading_err(a[1], 0.25).min(heading_err(a[1], -0.25));
         assert!(flank < 0.2, "binned heading {a:?} is no flank");
-        binned.remember(TeamTransition {
-            obs: obs[..3].to_vec(),
-            extra: vec![],
-            actions: vec![0.0, 0.0],
-            rewards: vec![1.0],
-            acted: vec![true],
-            done: vec![true],
-            allies: vec![],
-            next_obs: vec![0.0; 3],
-            next_extra: vec![],
-            next_allies: vec![],
-        });
+        binned.remember(final_step(&obs[..3]));
         let before = binned.actor().net.flat_params();
         assert!(binned.update().is_some());
         assert_eq!(binned.actor().net.flat_params(), before);
