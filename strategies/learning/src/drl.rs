@@ -59,6 +59,8 @@ macro_rules! named_choices {
         }
     };
 }
+// Re-exported for the HRL's choices (`crate::hrl`, built with the `burn` feature only).
+#[cfg(feature = "burn")]
 pub(crate) use named_choices;
 
 /// The choice among `all` whose [`name`](DrlGoal::name) is `s`; the error names `what` and
