@@ -299,6 +299,29 @@ fn every_argument_reaches_the_run() {
     let a = hrl("--lower-obs intent --imitate heuristic --imitation-only");
     hrl_cli::check_args(&a).expect("intent, imitation only");
     assert_eq!(hrl_cli::train_config(&a).lower_layout, LowerLayout::Intent);
+    assert!(
+        !hrl_cli::train_config(&a)
+            .imitation
+            .is_some_and(|im| im.teacher_intents)
+    );
+    let a = hrl("--lower-obs intent --imitate heuristic --imitation-only --teacher-intents");
+    assert!(
+        hrl_cli::train_config(&a)
+            .imitation
+            .is_some_and(|im| im.teacher_intents)
+    );
+    assert!(
+        Cli::try_parse_from(["arena-train", "hrl", "--teacher-intents"]).is_err(),
+        "--teacher-intents needs --imitate"
+    );
+    let e = hrl_cli::check_args(&hrl(
+        "--imitate heuristic --imitation-only --teacher-intents",
+    ))
+    .expect_err("no intent layout");
+    assert!(e.to_string().contains("--lower-obs intent"), "{e}");
+    let e = drl_cli::train_config(&drl("--imitate heuristic --teacher-intents"))
+        .expect_err("DRL has no intent blocks");
+    assert!(e.to_string().contains("arena-train hrl"), "{e}");
     let e = hrl_cli::check_args(&hrl("--lower-obs intent --imitate heuristic"))
         .expect_err("RL on the intent layout");
     assert!(e.to_string().contains("--imitation-only"), "{e}");

@@ -189,6 +189,11 @@ pub struct ImitationArgs {
     /// 0: the paper's continuous actor). Needs --imitation-only.
     #[arg(long, default_value_t = 0, value_name = "B")]
     pub heading_bins: usize,
+    /// HRL with `--lower-obs intent`: in training, the intent block holds the teacher's moves
+    /// for the allies decided before the agent (teacher forcing), the moves its label assumes,
+    /// instead of the executed ones (needs --imitate).
+    #[arg(long, requires = "imitate")]
+    pub teacher_intents: bool,
 }
 
 impl ImitationArgs {
@@ -245,6 +250,7 @@ impl ImitationArgs {
             im.engaged_share = self.engaged_share;
             im.consistent = self.consistent_labels;
             im.canonical = self.canonical_labels;
+            im.teacher_intents = self.teacher_intents;
             im
         })
     }

@@ -105,6 +105,12 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
              DRL has neither: drop it (it applies to arena-train hrl only)"
         );
     }
+    if a.imitation.teacher_intents {
+        anyhow::bail!(
+            "--teacher-intents fills the HRL intent layout's blocks; DRL has none: drop it (it \
+             applies to arena-train hrl --lower-obs intent only)"
+        );
+    }
     a.imitation.check_heading_bins()?;
     cfg.maddpg.heading_bins = a.imitation.heading_bins;
     cfg.imitation = a.imitation.config();

@@ -280,6 +280,7 @@ fn play_greedy(
                     dagger: false,
                     consistent: false,
                     canonical: false,
+                    teacher_intents: false,
                 });
                 let e = episode(&mut env, seed, &mut brain, None, teach)?;
                 Ok((e, *crate::hrl_episode::Brain::fit(&mut brain)))
@@ -770,6 +771,7 @@ pub fn train_with(
                     dagger,
                     consistent: im_cfg.as_ref().is_some_and(|c| c.consistent),
                     canonical: im_cfg.as_ref().is_some_and(|c| c.canonical),
+                    teacher_intents: im_cfg.as_ref().is_some_and(|c| c.teacher_intents),
                 })
         };
         // Counts an episode whose updates are made or queued; true when it is the run's last.
@@ -993,7 +995,15 @@ pub fn train_with(
             (false, true) => ", canonical labels",
             (false, false) => "",
         };
-        opponent_label.push_str(&format!("; imitating {} ({schedule}{filter})", im.teacher));
+        let intents = if im.teacher_intents {
+            ", the teacher's intents"
+        } else {
+            ""
+        };
+        opponent_label.push_str(&format!(
+            "; imitating {} ({schedule}{filter}{intents})",
+            im.teacher
+        ));
     }
     let manifest = |network: &str, input_dim, hidden: &[usize], output_dim, updates| Manifest {
         algorithm: algorithm.into(),

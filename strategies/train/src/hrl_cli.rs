@@ -172,6 +172,11 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
 /// intent blocks).
 pub(crate) fn check_args(a: &HrlArgs) -> Result<()> {
     a.imitation.check_heading_bins()?;
+    if a.imitation.teacher_intents && a.lower_obs != LowerObs::Intent {
+        anyhow::bail!(
+            "--teacher-intents fills the intent blocks of --lower-obs intent; add --lower-obs intent or drop it"
+        );
+    }
     if a.lower_obs == LowerObs::Intent && !a.imitation.imitation_only {
         anyhow::bail!(
             "--lower-obs intent: the agents decide in turn, so a next state's intent blocks are not known when the critic needs them; train it by imitation only (--imitate NAME --imitation-only)"

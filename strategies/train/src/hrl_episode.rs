@@ -47,6 +47,9 @@ pub(crate) struct TeachSpec<'a> {
     /// Label the canonical form of the teacher's heading in contact
     /// ([`crate::imitation::ImitationConfig::canonical`]).
     pub canonical: bool,
+    /// Under the intent layout, show the teacher's moves in the intent blocks
+    /// ([`crate::imitation::ImitationConfig::teacher_intents`]).
+    pub teacher_intents: bool,
 }
 
 /// What plays an episode and what becomes of what it learns.
@@ -352,6 +355,7 @@ pub(crate) fn episode<B: Brain>(
     let beta = teach.map_or(0.0, |t| t.beta);
     let consistent = teach.is_some_and(|t| t.consistent);
     let canonical = teach.is_some_and(|t| t.canonical);
+    let teacher_intents = teach.is_some_and(|t| t.teacher_intents);
     // While the actor is being cloned its exploration is the mixing with the teacher.
     let dagger = teach.is_some_and(|t| t.dagger);
     let explore = learn.is_some() && !dagger;
@@ -435,9 +439,11 @@ pub(crate) fn episode<B: Brain>(
             vmax,
         };
         let acts = if rt.lower_layout().sequential() {
-            // One agent after the other, each seeing the moves decided before it (executed
-            // ones: the teacher's where the coin gave it the teacher's).
-            let acts = rt.act_in_order(&view, &mut lo, &mut |i, row| {
+            // One agent after the other, each seeing the moves decided before it: the executed
+            // ones (the teacher's where the coin gave it the teacher's), or with teacher_intents
+            // the teacher's own wherever it has a command.
+            let mut executed = vec![0.0f32; k * ACTION_DIM];
+            let shown = rt.act_in_order(&view, &mut lo, &mut |i, row| {
                 let greedy = brain.lower_greedy(row, 1);
                 let mut act = if explore {
                     brain.lower_perturb(greedy.clone())
@@ -445,8 +451,15 @@ pub(crate) fn episode<B: Brain>(
                     greedy.clone()
                 };
                 labels.consult(brain, &rt, &view, i, row, &greedy, &mut act);
-                [act[0], act[1]]
+                executed[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(&act);
+                let a = &view.agents[i];
+                match labels.teacher.and_then(|tc| command_for(tc, a.me.id)) {
+                    Some(c) if teacher_intents => target_of(c, rt.reference_heading(a), vmax),
+                    _ => [act[0], act[1]],
+                }
             });
+            debug_assert!(teacher_intents || shown == executed);
+            let acts = executed;
             for (i, a) in view.agents.iter().enumerate() {
                 let id = a.me.id as usize;
                 cur.obs[id * dim..(id + 1) * dim].copy_from_slice(&lo[i * dim..(i + 1) * dim]);

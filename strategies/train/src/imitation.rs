@@ -67,6 +67,11 @@ pub struct ImitationConfig {
     /// ([`learning::hrl::HrlRuntime::canonical_heading`]): the heading nearest the waypoint
     /// direction among those the one-step enemy model scores as the teacher's own.
     pub canonical: bool,
+    /// HRL's intent layout only: the intent block of a training row holds the teacher's moves
+    /// for the allies decided before the agent (teacher forcing) instead of the moves they
+    /// executed, so that the block and the teacher's label, which assumes the teacher's own
+    /// earlier moves, agree.
+    pub teacher_intents: bool,
 }
 
 /// How near the teacher's declared subgoal must lie to the learner's for a consistent label, m.
@@ -88,6 +93,7 @@ impl ImitationConfig {
             only: false,
             consistent: false,
             canonical: false,
+            teacher_intents: false,
         }
     }
 

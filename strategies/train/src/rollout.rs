@@ -378,6 +378,7 @@ mod tests {
                     dagger: false,
                     consistent: false,
                     canonical: false,
+                    teacher_intents: false,
                 };
                 episode(&mut env, ep, &mut brain, Some(learn), Some(teach)).expect("episode");
                 let mut feed = Feed {

@@ -441,7 +441,8 @@ fn greedy_evaluation_with_and_without_the_guard_is_the_plugins_play() {
 }
 
 /// A binned lower actor (`--heading-bins`) and the intent layout (`--lower-obs intent`, the
-/// agents deciding in turn) each clone their teacher by pure DAgger, are saved with what they
+/// agents deciding in turn; trained with the executed and with the teacher's intents) each
+/// clone their teacher by pure DAgger, are saved with what they
 /// are in the manifest (output and input width), load back as such, and the `hrl` plugin plays
 /// them as the trainer's evaluation does.
 #[test]
@@ -453,7 +454,11 @@ fn binned_and_intent_actors_clone_save_load_and_play_in_the_plugin() {
     use plugins_sdk::{Side, Winner};
     use std::sync::Arc;
 
-    for (bins, layout) in [(16, LowerLayout::Team), (0, LowerLayout::Intent)] {
+    for (bins, layout, teacher_intents) in [
+        (16, LowerLayout::Team, false),
+        (0, LowerLayout::Intent, false),
+        (0, LowerLayout::Intent, true),
+    ] {
         let dir = tempfile::tempdir().expect("dir");
         let mut cfg = HrlTrainConfig::new(2, dir.path().join("m"));
         crate::common::short_dagger(&mut cfg.run);
@@ -463,6 +468,7 @@ fn binned_and_intent_actors_clone_save_load_and_play_in_the_plugin() {
         cfg.lower_layout = layout;
         let mut im = crate::common::rush_teacher();
         im.only = true;
+        im.teacher_intents = teacher_intents;
         cfg.imitation = Some(im);
         cfg.opponent_names = vec!["idle".into()];
         let opp = [named("idle")];
@@ -510,7 +516,10 @@ fn binned_and_intent_actors_clone_save_load_and_play_in_the_plugin() {
                     _ => -1.0,
                 });
             }
-            assert_eq!(ours, theirs, "bins {bins}, {layout:?}, seed {seed}");
+            assert_eq!(
+                ours, theirs,
+                "bins {bins}, {layout:?}, teacher intents {teacher_intents}, seed {seed}"
+            );
         }
     }
 }
