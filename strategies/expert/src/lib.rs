@@ -29,7 +29,8 @@ use toolkit::{
     planner::Planner,
     predict::{Prediction, Tracker, escape_candidates, nearest, prediction_stale},
     team::{
-        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+        cohesive, decided_positions, nearest_first, others_planned, ring_slot, slot_or_centre,
+        undecided_positions,
     },
     threat::EnemyModel,
 };
@@ -103,8 +104,8 @@ pub struct Expert {
     decided: Vec<bool>,
     /// View index of the agent being decided.
     current: usize,
-    /// Scratch: view indices in decision order.
-    order: Vec<(f32, usize)>,
+    /// View indices in this step's decision order.
+    order: Vec<usize>,
     /// One-step models of the known enemies.
     models: Vec<EnemyModel>,
     /// Living agents on both sides at the last step where that changed, and that step.
@@ -533,23 +534,13 @@ impl Strategy for Expert {
         );
         // Agents nearest to an enemy decide first, so that those behind know where the front
         // will be (an enemy shoots the nearest of us in its sector).
-        self.order.clear();
-        for (k, p) in self.team.iter().enumerate() {
-            let d = self
-                .models
-                .iter()
-                .map(|m| m.pos.distance_squared(*p))
-                .fold(f32::INFINITY, f32::min);
-            self.order.push((d, k));
-        }
-        self.order
-            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.order = nearest_first(&self.team, self.models.iter().map(|m| m.pos));
         self.decided.clear();
         self.decided.resize(self.team.len(), false);
         self.shots.clear();
         let start = out.len();
         for i in 0..self.order.len() {
-            let k = self.order[i].1;
+            let k = self.order[i];
             let a = &view.agents[k];
             if a.me.id as usize >= self.memory.len() {
                 return Err(format!("agent id {} out of range", a.me.id));

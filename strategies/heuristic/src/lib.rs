@@ -21,7 +21,8 @@ use toolkit::{
     planner::Planner,
     predict::{Prediction, Tracker, prediction_stale},
     team::{
-        cohesive, decided_positions, others_planned, ring_slot, slot_or_centre, undecided_positions,
+        cohesive, decided_positions, nearest_first, others_planned, ring_slot, slot_or_centre,
+        undecided_positions,
     },
     threat::EnemyModel,
 };
@@ -310,25 +311,12 @@ impl Strategy for Heuristic {
                 .map(|t| EnemyModel::from_track(t, &self.team, &self.planner, &self.params)),
         );
         // Nearest to an enemy first, so that the ones behind know where the front will be.
-        let mut order: Vec<(f32, usize)> = self
-            .team
-            .iter()
-            .enumerate()
-            .map(|(k, p)| {
-                let d = self
-                    .models
-                    .iter()
-                    .map(|m| m.pos.distance_squared(*p))
-                    .fold(f32::INFINITY, f32::min);
-                (d, k)
-            })
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let order = nearest_first(&self.team, self.models.iter().map(|m| m.pos));
         self.decided.clear();
         self.decided.resize(self.team.len(), false);
         self.shots.clear();
         let start = out.len();
-        for (_, k) in order {
+        for k in order {
             self.current = k;
             let cmd = self.decide_agent(&view.agents[k]);
             self.planned[k] = self.team[k] + unit(cmd.heading) * cmd.speed * self.params.dt;

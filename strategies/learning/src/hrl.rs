@@ -41,7 +41,7 @@ use crate::maddpg::ACTION_DIM;
 use crate::obs::{GOAL_SCALE, K_ALLIES, K_ENEMIES, OBS_DIM, ObsEncoder, to_local};
 use crate::shield::{enemy_models, near_models, step_outcome};
 use serde::{Deserialize, Serialize};
-use toolkit::team::{others_planned, slot_or_centre};
+use toolkit::team::{nearest_first, others_planned, slot_or_centre};
 use toolkit::threat::EnemyModel;
 
 /// Number of tasks (SPEC §5).
@@ -131,7 +131,7 @@ pub enum LowerLayout {
     /// it a mask, where each will stand after its step and the step itself (own frame, / half
     /// the observation window and / one full-speed step), and whether it can hit an enemy from
     /// there (1/0, on the toolkit's one-step enemy model). What the teacher's team coordination
-    /// rests on, which a per-agent actor otherwise cannot see ([`HrlRuntime::intent_block`]).
+    /// rests on, which a per-agent actor otherwise cannot see ([`HrlRuntime::act_in_order`]).
     Intent,
 }
 
@@ -811,34 +811,22 @@ impl HrlRuntime {
     /// indices, nearest to a known enemy first (ties and agents with no enemy known by index),
     /// as the Heuristic decides its agents.
     pub fn decision_order(&self, view: &TeamView) -> Vec<usize> {
-        let tracks = self.tracker.tracks();
-        let mut order: Vec<(f32, usize)> = view
-            .agents
-            .iter()
-            .enumerate()
-            .map(|(i, a)| {
-                let p = to_glam(a.me.pos);
-                let d = tracks
-                    .iter()
-                    .map(|t| t.pos.distance_squared(p))
-                    .fold(f32::INFINITY, f32::min);
-                (d, i)
-            })
-            .collect();
-        order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        order.into_iter().map(|(_, i)| i).collect()
+        let team: Vec<Vec2> = view.agents.iter().map(|a| to_glam(a.me.pos)).collect();
+        nearest_first(&team, self.tracker.tracks().iter().map(|t| t.pos))
     }
 
     /// Writes the intent block of agent `i` of `view` into its lower-observation `row`
-    /// ([`LowerLayout::Intent`]; call [`HrlRuntime::lower_obs`] on `view` first): `decided` are
-    /// the view indices of the allies decided before it, `actions` the actor outputs of the
-    /// whole view (`2` per agent, view order; only the decided rows are read).
-    pub fn intent_block(
+    /// ([`LowerLayout::Intent`]; [`HrlRuntime::lower_obs`] ran on `view`): `decided` are the view
+    /// indices of the allies decided before it, `actions` the actor outputs of the whole view
+    /// (`2` per agent, view order; only the decided rows are read), `models` the enemies' one-step
+    /// models this step.
+    fn intent_block(
         &self,
         view: &TeamView,
         i: usize,
         decided: &[usize],
         actions: &[f32],
+        models: &[EnemyModel],
         row: &mut [f32],
     ) {
         let out = &mut row[LOWER_INTENT_OFFSET..LOWER_DIM_INTENT];
@@ -853,7 +841,6 @@ impl HrlRuntime {
             let db = to_glam(view.agents[b].me.pos).distance_squared(p);
             da.total_cmp(&db).then(a.cmp(&b))
         });
-        let (_, models) = self.team_models(view);
         let step = (self.params.max_speed * self.params.dt).max(1e-6);
         let half = 0.5 * self.params.window_length.max(1e-3);
         for (slot, &j) in near.iter().take(K_INTENTS).enumerate() {
@@ -894,15 +881,16 @@ impl HrlRuntime {
         let dim = self.lower_layout.dim();
         let k = view.agents.len();
         let mut actions = vec![0.0f32; k * ACTION_DIM];
-        let order: Vec<usize> = if self.lower_layout.sequential() {
-            self.decision_order(view)
+        let sequential = self.lower_layout.sequential();
+        let (order, models) = if sequential {
+            (self.decision_order(view), self.team_models(view).1)
         } else {
-            (0..k).collect()
+            ((0..k).collect(), Vec::new())
         };
         for (done, &i) in order.iter().enumerate() {
             let row = &mut rows[i * dim..(i + 1) * dim];
-            if self.lower_layout.sequential() {
-                self.intent_block(view, i, &order[..done], &actions, row);
+            if sequential {
+                self.intent_block(view, i, &order[..done], &actions, &models, row);
             }
             let u = act(i, row);
             actions[i * ACTION_DIM..(i + 1) * ACTION_DIM].copy_from_slice(&u);

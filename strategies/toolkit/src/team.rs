@@ -57,6 +57,30 @@ pub fn decided_positions(planned: &[Vec2], decided: &[bool]) -> Vec<Vec2> {
         .collect()
 }
 
+/// The indices of `team` in the order its agents decide a step: nearest to an enemy first (by
+/// the squared distance to the nearest of `enemies`), ties and agents with no enemy known by
+/// index — so that those behind know where the front will be (an enemy shoots the nearest of
+/// us in its sector). The Expert's, the Heuristic's and the HRL intent layout's order.
+pub fn nearest_first<I>(team: &[Vec2], enemies: I) -> Vec<usize>
+where
+    I: IntoIterator<Item = Vec2> + Clone,
+{
+    let mut keyed: Vec<(f32, usize)> = team
+        .iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let d = enemies
+                .clone()
+                .into_iter()
+                .map(|e| e.distance_squared(*p))
+                .fold(f32::INFINITY, f32::min);
+            (d, k)
+        })
+        .collect();
+    keyed.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    keyed.into_iter().map(|(_, k)| k).collect()
+}
+
 /// The planned positions of every teammate but the one at index `current`.
 pub fn others_planned(planned: &[Vec2], current: usize) -> Vec<Vec2> {
     planned
@@ -121,6 +145,21 @@ mod tests {
                 assert!(a.distance(*b) > 0.9);
             }
         }
+    }
+
+    #[test]
+    fn the_agent_nearest_an_enemy_decides_first_ties_by_index() {
+        let team = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(5.0, 0.0),
+            Vec2::new(1.0, 0.0),
+            Vec2::new(0.0, 1.0),
+        ];
+        let enemies = [Vec2::new(6.0, 0.0), Vec2::new(-1.0, 0.0)];
+        // 1 is 1 m from the first enemy; 0 is 1 m from the second (tie: index); then 3, then 2.
+        assert_eq!(nearest_first(&team, enemies), vec![0, 1, 3, 2]);
+        // With no enemy known the view order stays.
+        assert_eq!(nearest_first(&team, []), vec![0, 1, 2, 3]);
     }
 
     #[test]

@@ -459,12 +459,11 @@ pub(crate) fn episode<B: Brain>(
                 }
             });
             debug_assert!(teacher_intents || shown == executed);
-            let acts = executed;
             for (i, a) in view.agents.iter().enumerate() {
                 let id = a.me.id as usize;
                 cur.obs[id * dim..(id + 1) * dim].copy_from_slice(&lo[i * dim..(i + 1) * dim]);
             }
-            acts
+            executed
         } else {
             let greedy = brain.lower_greedy(&lo, k);
             let mut acts = if explore {
