@@ -68,8 +68,9 @@ pub struct MaddpgConfig {
     /// Team steps in the buffer before updates start.
     pub warmup: usize,
     /// Heading bins of the actor ([`crate::heading_bins`]); `0`, the default, is the paper's
-    /// continuous actor. A binned actor learns by imitation only: [`Maddpg::update`] leaves it
-    /// alone (its critic still learns).
+    /// continuous actor; it shapes a new actor, and the learner reads an actor's head off its
+    /// output width. A binned actor learns by imitation only: [`Maddpg::update`] leaves it alone
+    /// (its critic still learns).
     #[serde(default)]
     pub heading_bins: usize,
 }
@@ -484,17 +485,17 @@ impl Maddpg {
     /// rows (behaviour cloning, DAgger), loss `weight × mean[(u₀ − u₀*)² + (1 − cos π(u₁ − u₁*))]`:
     /// squared error on the speed output, and on the heading output a loss periodic in 2 (u₁ = ±1
     /// are the same heading, ψ ± π), so that a teacher turning about is not averaged into going
-    /// straight. A binned actor ([`MaddpgConfig::heading_bins`]) instead takes the squared error
-    /// on tanh of its speed output plus the cross-entropy of its heading logits against the soft
-    /// label of u₁* ([`crate::heading_bins::soft_label`]). Then the polyak step of the target
-    /// actor. Returns the unweighted loss.
+    /// straight. A binned actor ([`MaddpgConfig::heading_bins`], known by its output width)
+    /// instead takes the squared error on tanh of its speed output plus the cross-entropy of its
+    /// heading logits against the soft label of u₁* ([`crate::heading_bins::soft_label`]). Then
+    /// the polyak step of the target actor. Returns the unweighted loss.
     pub fn imitate(&mut self, obs: &[f32], targets: &[f32], n: usize, weight: f32) -> f32 {
         if n == 0 {
             return 0.0;
         }
         let d = self.cfg.obs_dim;
         let x = rows(obs.to_vec(), n, d, &self.dev);
-        let bins = self.cfg.heading_bins;
+        let bins = binned(&self.actor);
         let loss = if bins == 0 {
             let t = rows(targets.to_vec(), n, ACTION_DIM, &self.dev);
             let diff = self.actor.forward(x, Head::Tanh) - t;
@@ -644,7 +645,7 @@ impl Maddpg {
         let critic = std::mem::replace(&mut self.critic, self.critic_target.clone());
         self.critic = self.critic_opt.step(c.lr_critic, critic, grads);
 
-        if !actor_step || c.heading_bins > 0 {
+        if !actor_step || binned(&self.actor) > 0 {
             let ct = std::mem::replace(&mut self.critic_target, self.actor_infer.clone());
             self.critic_target = ct.soft_update(&self.critic, c.tau);
             let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());

@@ -93,7 +93,7 @@ pub struct HrlArgs {
     /// The lower layer's observation: `paper` (eq. 5 with the subgoal), `engage` (the same
     /// with an engagement block per enemy slot: bearing from the reference heading, distance,
     /// both advantages, both sector flags), `team` (the same with the DRL's team block:
-    /// intel enemies, centroid, ring slot round the team's focus) or `exposure` (the team
+    /// intel enemies, centroid, ring slot round the team's focus), `exposure` (the team
     /// layout with a one-step exposure block: per heading, hit or not and hits taken) or
     /// `intent` (the team layout with an intent block: the agents decide nearest to an enemy
     /// first, each seeing the moves of the allies decided before it; docs/hrl.md).
