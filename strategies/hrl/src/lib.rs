@@ -343,6 +343,25 @@ mod tests {
         assert!(shipped_for("hrl", "paper", 5).is_none());
     }
 
+    /// A lower actor's output width names its head: the continuous one's (2) and a binned
+    /// one's (1 + B) load; any other width is refused, naming it.
+    #[test]
+    fn a_lower_actor_is_checked_by_its_output_width() {
+        let s = shipped_for("hrl", "spec", 5).expect("V5");
+        let mut m = Manifest::parse(s.lower.manifest, Path::new(s.lower.name)).expect("manifest");
+        for ok in [ACTION_DIM, learning::heading_bins::outputs(32)] {
+            m.output_dim = ok;
+            check(&m, LOWER_DIM, ACTION_DIM, "lower").expect("a lower actor's width");
+        }
+        m.output_dim = 3;
+        let e = check(&m, LOWER_DIM, ACTION_DIM, "lower").expect_err("3 outputs");
+        assert!(e.contains("3 outputs"), "{e}");
+        // The upper network's width is exact.
+        let mut u = Manifest::parse(s.upper.manifest, Path::new(s.upper.name)).expect("manifest");
+        u.output_dim = 1 + 32;
+        assert!(check(&u, UPPER_DIM, TASK_COUNT, "upper").is_err());
+    }
+
     #[test]
     fn every_shipped_model_loads_and_bad_configurations_are_refused() {
         let dev = Device::flex();

@@ -523,3 +523,30 @@ fn binned_and_intent_actors_clone_save_load_and_play_in_the_plugin() {
         }
     }
 }
+
+/// A lower manifest whose output width is neither the continuous actor's nor a binned one's is
+/// refused when the model is loaded, naming the width.
+#[test]
+fn a_lower_actor_of_another_output_width_is_refused() {
+    use arena_train::hrl::load_learners;
+    let shipped = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/hrl/v5");
+    let dir = tempfile::tempdir().expect("dir");
+    let stem = dir.path().join("v5");
+    for part in ["upper", "lower"] {
+        for ext in ["safetensors", "json"] {
+            let from = format!("{}.{part}.{ext}", shipped.display());
+            let to = format!("{}.{part}.{ext}", stem.display());
+            std::fs::copy(&from, &to).expect("copy the shipped model");
+        }
+    }
+    let lower = manifest_path(&std::path::PathBuf::from(format!(
+        "{}.lower.safetensors",
+        stem.display()
+    )));
+    let mut m = Manifest::read(&lower).expect("lower manifest");
+    m.output_dim = 3;
+    m.write(&lower).expect("rewrite");
+    let cfg = HrlTrainConfig::new(5, stem.clone());
+    let e = load_learners(&cfg, &stem).err().expect("refused");
+    assert!(e.to_string().contains("3 outputs is no lower actor"), "{e}");
+}
