@@ -146,6 +146,17 @@ pub struct TeamTransition {
     pub next_allies: Vec<i32>,
 }
 
+/// Further heading labels of an imitation mini-batch ([`Maddpg::imitate_at`]): the u₁ of every
+/// row one after the other (`headings`) and how many each row has (`counts`, one per row; empty:
+/// none for any row).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Alternatives<'a> {
+    /// The u₁ values, row after row.
+    pub headings: &'a [f32],
+    /// How many of them each row has.
+    pub counts: &'a [u32],
+}
+
 /// Losses of one update.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct UpdateStats {
@@ -490,6 +501,29 @@ impl Maddpg {
     /// heading logits against the soft label of u₁* ([`crate::heading_bins::soft_label`]). Then
     /// the polyak step of the target actor. Returns the unweighted loss.
     pub fn imitate(&mut self, obs: &[f32], targets: &[f32], n: usize, weight: f32) -> f32 {
+        self.imitate_at(
+            obs,
+            targets,
+            Alternatives::default(),
+            n,
+            weight,
+            self.cfg.lr_actor,
+        )
+    }
+
+    /// [`Maddpg::imitate`] with the actor's learning rate `lr` for this step instead of
+    /// [`MaddpgConfig::lr_actor`] (a falling imitation rate), and for a binned actor further
+    /// headings per row (`alts`): its label is then the mean of the soft labels round the
+    /// target's u₁ and round each of them (a continuous actor ignores them).
+    pub fn imitate_at(
+        &mut self,
+        obs: &[f32],
+        targets: &[f32],
+        alts: Alternatives<'_>,
+        n: usize,
+        weight: f32,
+        lr: f64,
+    ) -> f32 {
         if n == 0 {
             return 0.0;
         }
@@ -511,12 +545,23 @@ impl Maddpg {
             let raw = self.actor.forward(x, Head::Linear);
             let speed_t: Vec<f32> = (0..n).map(|r| targets[r * ACTION_DIM]).collect();
             let mut labels = vec![0.0f32; n * bins];
+            let mut scratch = vec![0.0f32; bins];
+            let mut next_alt = 0usize;
             for r in 0..n {
-                crate::heading_bins::soft_label(
-                    targets[r * ACTION_DIM + 1],
-                    bins,
-                    &mut labels[r * bins..(r + 1) * bins],
-                );
+                let row = &mut labels[r * bins..(r + 1) * bins];
+                crate::heading_bins::soft_label(targets[r * ACTION_DIM + 1], bins, row);
+                let k = alts.counts.get(r).map_or(0, |&c| c as usize);
+                if k > 0 {
+                    for &u in &alts.headings[next_alt..next_alt + k] {
+                        crate::heading_bins::soft_label(u, bins, &mut scratch);
+                        for (l, s) in row.iter_mut().zip(&scratch) {
+                            *l += s;
+                        }
+                    }
+                    let share = 1.0 / (k + 1) as f32;
+                    row.iter_mut().for_each(|l| *l *= share);
+                    next_alt += k;
+                }
             }
             let speed = (raw.clone().slice([0..n, 0..1]).tanh() - rows(speed_t, n, 1, &self.dev))
                 .square()
@@ -531,7 +576,7 @@ impl Maddpg {
         let loss_v = to_vec(loss.clone().inner())[0];
         let grads = GradientsParams::from_grads(loss.mul_scalar(weight).backward(), &self.actor);
         let actor = std::mem::replace(&mut self.actor, self.actor_target.clone());
-        self.actor = self.actor_opt.step(self.cfg.lr_actor, actor, grads);
+        self.actor = self.actor_opt.step(lr, actor, grads);
         let at = std::mem::replace(&mut self.actor_target, self.actor_infer.clone());
         self.actor_target = at.soft_update(&self.actor, self.cfg.tau);
         self.actor_infer = self.actor.valid();
@@ -751,6 +796,48 @@ mod tests {
     /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean,
     /// straight on; the binned actor plays one of the two flanks. Its RL update leaves it
     /// alone.
+    #[test]
+    fn a_binned_actor_learns_the_mixture_of_its_alternative_labels() {
+        let obs = [1.0, 0.0, 0.0];
+        let targets = [0.5, 0.25];
+        let bins = 24;
+        // The probability mass within two bins of heading u₁ after training on one state.
+        let mass_near = |alts: &[f32], u: f32| {
+            let mut cfg = MaddpgConfig::new(3, 0, 0);
+            cfg.hidden = vec![32, 32];
+            cfg.heading_bins = bins;
+            let mut m = Maddpg::new(cfg, 4);
+            let counts = [alts.len() as u32];
+            for _ in 0..300 {
+                let a = Alternatives {
+                    headings: alts,
+                    counts: &counts,
+                };
+                m.imitate_at(&obs, &targets, a, 1, 1.0, 1e-3);
+            }
+            let x = rows(obs.to_vec(), 1, 3, &m.actor().device);
+            let raw = to_vec(m.actor().net.forward(x, Head::Linear));
+            let logits = &raw[1..];
+            let top = logits.iter().copied().fold(f32::MIN, f32::max);
+            let p: Vec<f32> = logits.iter().map(|l| (l - top).exp()).collect();
+            let z: f32 = p.iter().sum();
+            (0..bins)
+                .filter(|&k| {
+                    let d = (crate::heading_bins::centre(k, bins) - u).rem_euclid(2.0);
+                    d.min(2.0 - d) <= 2.0 * 2.0 / bins as f32 + 1e-4
+                })
+                .map(|k| p[k] / z)
+                .sum::<f32>()
+        };
+        let (alone, mixed) = (mass_near(&[], -0.75), mass_near(&[-0.75], -0.75));
+        assert!(alone < 0.05, "without the alternative: {alone}");
+        assert!(mixed > 0.3, "with it: {mixed}");
+        assert!(
+            mass_near(&[-0.75], 0.25) > 0.3,
+            "the target keeps its share"
+        );
+    }
+
     #[test]
     fn a_binned_actor_plays_a_mode_of_a_two_flank_teacher() {
         let heading_err =

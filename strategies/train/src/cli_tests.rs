@@ -155,7 +155,7 @@ fn every_argument_reaches_the_run() {
     );
     let (cfg, _) = drl_cli::train_config(&drl(
         "--imitate expert --dagger-episodes 40 --imitation-weight 0.5 --imitation-fade-episodes 60 \
-         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128 --action goal --engaged-share 0.5",
+         --imitation-steps 4 --goal waypoint --league 3 --features team --hidden 256,128 --action goal --engaged-share 0.5 --imitation-buffer 1000000 --imitation-lr-end 0.25",
     ))
     .expect("config");
     assert_eq!(cfg.goal, learning::drl::DrlGoal::Waypoint);
@@ -166,6 +166,7 @@ fn every_argument_reaches_the_run() {
     assert_eq!(cfg.league, Some(3));
     let im = cfg.imitation.expect("imitation");
     assert_eq!(im.engaged_share, 0.5);
+    assert_eq!((im.buffer, im.lr_end), (1_000_000, 0.25));
     assert_eq!(
         (
             im.teacher.as_str(),
@@ -183,6 +184,10 @@ fn every_argument_reaches_the_run() {
         "--hidden 64,x",
         "--action enemy",
         "--engaged-share 1.5",
+        "--imitation-buffer 100",
+        "--imitation-lr-end 0",
+        "--imitation-lr-end 1.5",
+        "--imitation-lr-end fast",
     ] {
         let mut args = vec!["arena-train", "drl", "--imitate", "expert"];
         args.extend(bad.split(' '));
@@ -274,6 +279,41 @@ fn every_argument_reaches_the_run() {
         a.common.params.as_deref(),
         Some(Path::new("configs/params/authors.toml"))
     );
+    // The lower layer's widths: SPEC's by default, the upper layer's unchanged.
+    let cfg = hrl_cli::train_config(&hrl(""));
+    assert_eq!(cfg.maddpg.hidden, learning::mlp::HIDDEN.to_vec());
+    let a = hrl("--lower-hidden 256,256,128");
+    hrl_cli::check_args(&a).expect("three layers");
+    let wide = hrl_cli::train_config(&a);
+    assert_eq!(wide.maddpg.hidden, vec![256, 256, 128]);
+    assert_eq!(wide.dqn.hidden, cfg.dqn.hidden);
+    let e = hrl_cli::check_args(&hrl("--lower-hidden 64,0")).expect_err("a layer of width 0");
+    assert!(e.to_string().contains("at least 1"), "{e}");
+    // Label twins: with a binned actor only, reaching the imitation configuration.
+    let a = hrl(
+        "--imitate heuristic --imitation-only --heading-bins 32 --label-twins 3 --label-jitter 0.02",
+    );
+    hrl_cli::check_args(&a).expect("twins for a binned actor");
+    let im = hrl_cli::train_config(&a).imitation.expect("imitation");
+    assert_eq!((im.label_twins, im.label_jitter), (3, 0.02));
+    assert_eq!(
+        hrl_cli::train_config(&hrl("--imitate heuristic"))
+            .imitation
+            .expect("imitation")
+            .label_twins,
+        0
+    );
+    let e = hrl_cli::check_args(&hrl("--imitate heuristic --imitation-only --label-twins 2"))
+        .expect_err("a continuous actor");
+    assert!(e.to_string().contains("--heading-bins"), "{e}");
+    let e = hrl_cli::check_args(&hrl("--label-twins 2")).expect_err("no teacher");
+    assert!(e.to_string().contains("--imitate"), "{e}");
+    let e = drl_cli::train_config(&drl(
+        "--imitate heuristic --imitation-only --heading-bins 32 --label-twins 2",
+    ))
+    .expect_err("DRL has none");
+    assert!(e.to_string().contains("arena-train hrl"), "{e}");
+    assert!(Cli::try_parse_from(["arena-train", "hrl", "--label-twins", "17"]).is_err());
     // The binned heading head: reaches the learner's configuration, imitation only.
     assert_eq!(hrl_cli::train_config(&hrl("")).maddpg.heading_bins, 0);
     let a = hrl("--imitate heuristic --imitation-only --heading-bins 32");
@@ -373,6 +413,18 @@ fn eval_defaults() {
     };
     assert!(h.guard);
     assert_eq!(h.common.params.as_deref(), Some(Path::new("p.toml")));
+    assert_eq!((d.common.fit_jitter, h.common.fit_jitter), (0.01, 0.01));
+    let Cmd::EvalHrl(h) = parse(&["eval-hrl", "--fit-to", "heuristic", "--fit-jitter", "0.05"])
+    else {
+        panic!("eval-hrl")
+    };
+    assert_eq!(h.common.fit_jitter, 0.05);
+    for bad in ["-1", "x"] {
+        assert!(
+            Cli::try_parse_from(["arena-train", "eval-hrl", "--fit-jitter", bad]).is_err(),
+            "--fit-jitter {bad} refused"
+        );
+    }
 }
 
 /// The `arena-train` commands of README.md, docs/learning.md, docs/hrl.md and docs/results.md

@@ -107,6 +107,20 @@ pub struct CommonEvalArgs {
     /// `configs/params/authors.toml`.
     #[arg(long, value_name = "FILE")]
     pub params: Option<PathBuf>,
+    /// With --fit-to: the standard deviation of the offset the third twin sees every enemy
+    /// position moved by, m (how much the teacher's choice changes between states a learner can
+    /// hardly tell apart; the smallest sensor noise of Fig. 5_0 by default).
+    #[arg(long, default_value_t = 0.01, value_name = "M", value_parser = jitter_metres)]
+    pub fit_jitter: f32,
+}
+
+/// A jitter in metres, ≥ 0 (`--fit-jitter`).
+fn jitter_metres(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(m) if (0.0..=100.0).contains(&m) => Ok(m),
+        Ok(m) => Err(format!("{m} m: give a jitter from 0 to 100 m")),
+        Err(_) => Err(format!("{s:?} is not a number of metres")),
+    }
 }
 
 impl CommonEvalArgs {
@@ -194,6 +208,24 @@ pub struct ImitationArgs {
     /// instead of the executed ones (needs --imitate).
     #[arg(long, requires = "imitate")]
     pub teacher_intents: bool,
+    /// Labelled samples kept per layer, the aggregated data set the imitation mini-batches are
+    /// drawn from (oldest dropped first; 200 000 as the shipped models were trained, about the
+    /// last 200 episodes at V5). At least the mini-batch (128).
+    #[arg(long, default_value_t = 200_000, value_name = "N", value_parser = clap::value_parser!(u64).range(128..=50_000_000))]
+    pub imitation_buffer: u64,
+    /// The factor of the (lower) actor's imitation learning rate at the run's last episode,
+    /// falling linearly from 1 at the first, e.g. 0.1 (1: constant, as the shipped models were
+    /// trained; 0 < F ≤ 1).
+    #[arg(long, default_value_t = 1.0, value_name = "F", value_parser = lr_factor)]
+    pub imitation_lr_end: f32,
+    /// HRL with --heading-bins: this many twins of the teacher (other seeds), each shown the
+    /// enemies --label-jitter off, label every state too, and the binned actor learns the
+    /// mixture of their headings and the teacher's (0: the teacher's heading alone).
+    #[arg(long, default_value_t = 0, value_name = "K", value_parser = clap::value_parser!(u16).range(0..=16))]
+    pub label_twins: u16,
+    /// The standard deviation of the enemy-position offset the label twins are shown, m.
+    #[arg(long, default_value_t = 0.01, value_name = "M", value_parser = jitter_metres)]
+    pub label_jitter: f32,
 }
 
 impl ImitationArgs {
@@ -232,6 +264,24 @@ impl ImitationArgs {
         Ok(())
     }
 
+    /// Refuses `--label-twins` where its labels would be thrown away: without a teacher or
+    /// without a binned actor (a continuous actor learns one heading per state).
+    pub fn check_label_twins(&self) -> anyhow::Result<()> {
+        let k = self.label_twins;
+        if k == 0 {
+            return Ok(());
+        }
+        if self.imitate.is_none() {
+            anyhow::bail!("--label-twins {k}: the twins are the teacher's; add --imitate NAME");
+        }
+        if self.heading_bins == 0 {
+            anyhow::bail!(
+                "--label-twins {k}: only a binned actor learns the spread of several headings; add --heading-bins B (e.g. 32) and --imitation-only, or drop --label-twins"
+            );
+        }
+        Ok(())
+    }
+
     /// The imitation configuration these arguments ask for (`None` without `--imitate`).
     pub fn config(&self) -> Option<arena_train::imitation::ImitationConfig> {
         self.imitate.as_ref().map(|t| {
@@ -251,8 +301,26 @@ impl ImitationArgs {
             im.consistent = self.consistent_labels;
             im.canonical = self.canonical_labels;
             im.teacher_intents = self.teacher_intents;
+            im.buffer = self.imitation_buffer as usize;
+            im.lr_end = self.imitation_lr_end;
+            im.label_twins = usize::from(self.label_twins);
+            im.label_jitter = self.label_jitter;
             im
         })
+    }
+}
+
+/// A learning-rate factor in (0, 1] (`--imitation-lr-end`).
+fn lr_factor(s: &str) -> Result<f32, String> {
+    let f: f32 = s
+        .parse()
+        .map_err(|_| format!("{s:?} is not a number: give a factor from 0 (excluded) to 1"))?;
+    if f > 0.0 && f <= 1.0 {
+        Ok(f)
+    } else {
+        Err(format!(
+            "{f} is not a learning-rate factor: give a number above 0 and at most 1"
+        ))
     }
 }
 
@@ -284,19 +352,42 @@ pub fn fit_report(
     let t = arena_train::drl::opponent(&c.host(), teacher, String::new())
         .with_context(|| format!("loading the teacher {teacher:?}"))?;
     let f = fit(&t)?;
-    let noise =
-        arena_train::imitation::teacher_noise(&t, opp, c.scale, params, c.seed0, c.instances)?;
-    print_fit(teacher, name, &noise, &f, tasks);
+    use arena_train::imitation::Twin;
+    let mut floors = Vec::new();
+    for (twin, label) in [
+        (Twin::Seed, "with another seed".to_string()),
+        (
+            Twin::Memoryless,
+            "created afresh every step (no memory)".to_string(),
+        ),
+        (
+            Twin::Jitter(c.fit_jitter),
+            format!("shown the enemies {} cm off (σ)", 100.0 * c.fit_jitter),
+        ),
+    ] {
+        let noise = arena_train::imitation::teacher_noise(
+            &t,
+            opp,
+            c.scale,
+            params,
+            c.seed0,
+            c.instances,
+            twin,
+        )?;
+        floors.push((label, noise));
+    }
+    print_fit(teacher, name, &floors, &f, tasks);
     Ok(())
 }
 
 /// Prints what `--fit-to` measured against opponent `name`: the teacher's disagreement with
-/// itself (`noise`, the floor) and the model's fit to it on its own states (`fit`), with the
-/// upper layer's task agreement when `tasks` (HRL).
+/// its twins on its own states (`floors`: what each twin differs in, its [`FitStats`]; the first,
+/// another seed, is the floor a stochastic teacher leaves) and the model's fit to it on its
+/// own states (`fit`), with the upper layer's task agreement when `tasks` (HRL).
 pub fn print_fit(
     teacher: &str,
     name: &str,
-    noise: &arena_train::imitation::FitStats,
+    floors: &[(String, arena_train::imitation::FitStats)],
     fit: &arena_train::imitation::FitStats,
     tasks: bool,
 ) {
@@ -310,10 +401,12 @@ pub fn print_fit(
             f.speed_err()
         )
     };
-    println!(
-        "  {teacher} against itself with another seed vs {name} (its own states): {}",
-        line(noise)
-    );
+    for (label, noise) in floors {
+        println!(
+            "  {teacher} against itself {label} vs {name} (its own states): {}",
+            line(noise)
+        );
+    }
     let upper = if tasks {
         format!(
             ", task agreement {:.1}% of {} decisions, teacher's task masked in {:.1}%",

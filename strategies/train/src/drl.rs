@@ -677,6 +677,9 @@ pub fn train_mix_with(
         let seed = run.train_seed0 + instance;
         let mut env = TrainEnv::new(run.scale, run.params, side, opp.entrant.clone());
         let t0 = Instant::now();
+        if let Some(im) = imitation.as_mut() {
+            im.lr_scale = im.cfg.lr_scale_at(ep, run.episodes);
+        }
         let mut teach = imitation
             .as_mut()
             .filter(|im| im.cfg.active(ep))

@@ -111,6 +111,11 @@ pub fn train_config(a: &DrlArgs) -> Result<(TrainConfig, String)> {
              applies to arena-train hrl --lower-obs intent only)"
         );
     }
+    if a.imitation.label_twins > 0 {
+        anyhow::bail!(
+            "--label-twins: the DRL trainer has no label twins; drop it (it applies to arena-train hrl --heading-bins B only)"
+        );
+    }
     a.imitation.check_heading_bins()?;
     cfg.maddpg.heading_bins = a.imitation.heading_bins;
     cfg.imitation = a.imitation.config();

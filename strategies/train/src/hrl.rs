@@ -281,6 +281,8 @@ fn play_greedy(
                     consistent: false,
                     canonical: false,
                     teacher_intents: false,
+                    label_twins: 0,
+                    label_jitter: 0.0,
                 });
                 let e = episode(&mut env, seed, &mut brain, None, teach)?;
                 Ok((e, *crate::hrl_episode::Brain::fit(&mut brain)))
@@ -465,6 +467,7 @@ pub fn load_learners(cfg: &HrlTrainConfig, stem: &Path) -> Result<Learners> {
             )
         })?;
         cfg.subgoals = m.hrl_subgoals.unwrap_or_default();
+        cfg.maddpg.hidden = m.hidden.clone();
         cfg.maddpg.heading_bins = learning::heading_bins::bins_of(m.output_dim).with_context(|| {
             format!(
                 "{}: {} outputs is no lower actor of this build ({ACTION_DIM}, or 1 + heading bins)",
@@ -540,6 +543,9 @@ fn feed<'a>(
     schedule: Option<(f32, f32, bool)>,
 ) -> Feed<'a> {
     let (_, weight, dagger) = schedule.unwrap_or((0.0, 0.0, false));
+    if let Some(im) = imitation.as_mut() {
+        im.lr_scale = im.cfg.lr_scale_at(ep, cfg.run.episodes);
+    }
     Feed {
         im: imitation.as_mut().filter(|im| im.cfg.active(ep)),
         weight,
@@ -626,6 +632,20 @@ pub fn train_with(
         }
         _ => cfg,
     };
+    // A model's lower widths are its own: a run from it must train those.
+    if let Some(stem) = &cfg.init
+        && let Ok(m) = Manifest::read(&manifest_path(&stem_file(stem, ".lower.safetensors")))
+        && m.hidden != cfg.maddpg.hidden
+    {
+        let w = |h: &[usize]| h.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
+        bail!(
+            "--init {}: its lower networks are {} wide, the run's {}: pass --lower-hidden {}",
+            stem.display(),
+            w(&m.hidden),
+            w(&cfg.maddpg.hidden),
+            w(&m.hidden)
+        );
+    }
     let run = &cfg.run;
     if cfg.max_env_steps == Some(0) {
         bail!("--max-env-steps must be at least 1 (leave it out for no step budget)");
@@ -772,6 +792,8 @@ pub fn train_with(
                     consistent: im_cfg.as_ref().is_some_and(|c| c.consistent),
                     canonical: im_cfg.as_ref().is_some_and(|c| c.canonical),
                     teacher_intents: im_cfg.as_ref().is_some_and(|c| c.teacher_intents),
+                    label_twins: im_cfg.as_ref().map_or(0, |c| c.label_twins),
+                    label_jitter: im_cfg.as_ref().map_or(0.0, |c| c.label_jitter),
                 })
         };
         // Counts an episode whose updates are made or queued; true when it is the run's last.

@@ -113,6 +113,11 @@ pub struct HrlArgs {
     /// the exported best point is the best as deployed, not the best of the networks alone.
     #[arg(long)]
     pub(crate) eval_guard: bool,
+    /// Hidden layer widths of the lower layer's actor and critic, comma-separated (SPEC §8's
+    /// 128,64,32 by default; the upper Q-network keeps them). Recorded in the lower manifest;
+    /// the `hrl` plugin builds the network from there. With --init, the model's.
+    #[arg(long, value_delimiter = ',', default_values_t = learning::mlp::HIDDEN, value_name = "W,W,…")]
+    pub(crate) lower_hidden: Vec<usize>,
 }
 
 /// `--lower-obs`.
@@ -164,6 +169,7 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
     cfg.subgoals = a.subgoals;
     cfg.imitation = a.imitation.config();
     cfg.maddpg.heading_bins = a.imitation.heading_bins;
+    cfg.maddpg.hidden = a.lower_hidden.clone();
     cfg
 }
 
@@ -172,6 +178,13 @@ pub fn train_config(a: &HrlArgs) -> HrlTrainConfig {
 /// intent blocks).
 pub(crate) fn check_args(a: &HrlArgs) -> Result<()> {
     a.imitation.check_heading_bins()?;
+    a.imitation.check_label_twins()?;
+    if a.lower_hidden.is_empty() || a.lower_hidden.contains(&0) {
+        anyhow::bail!(
+            "--lower-hidden {:?}: every layer needs a width of at least 1 (e.g. --lower-hidden 128,64,32)",
+            a.lower_hidden
+        );
+    }
     if a.imitation.teacher_intents && a.lower_obs != LowerObs::Intent {
         anyhow::bail!(
             "--teacher-intents fills the intent blocks of --lower-obs intent; add --lower-obs intent or drop it"

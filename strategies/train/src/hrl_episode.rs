@@ -16,10 +16,12 @@ use learning::{
     obs::K_ALLIES,
 };
 use plugins_sdk::{Command, RVec, TeamView};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 
 use crate::hrl::{Learners, sector_reward, upper_reward};
 use crate::imitation::{
-    FitStats, Imitation, LowerUpdate, command_for, compare, create_teacher, target_of,
+    FitStats, Imitation, LowerUpdate, command_for, compare, create_teacher, jittered, target_of,
     teach as teach_commands,
 };
 
@@ -50,6 +52,10 @@ pub(crate) struct TeachSpec<'a> {
     /// Under the intent layout, show the teacher's moves in the intent blocks
     /// ([`crate::imitation::ImitationConfig::teacher_intents`]).
     pub teacher_intents: bool,
+    /// Label twins of the teacher and the enemy-position jitter they are shown
+    /// ([`crate::imitation::ImitationConfig::label_twins`]; 0: none).
+    pub label_twins: usize,
+    pub label_jitter: f32,
 }
 
 /// What plays an episode and what becomes of what it learns.
@@ -81,8 +87,9 @@ pub(crate) trait Brain {
     fn decided(&mut self);
     /// One team step of the lower layer (its update point).
     fn lower_transition(&mut self, t: TeamTransition);
-    /// A lower state labelled by the teacher; `engaged`: an enemy in the agent's view.
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool);
+    /// A lower state labelled by the teacher (and the label twins' u₁, `alts`); `engaged`: an
+    /// enemy in the agent's view.
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], alts: &[f32], engaged: bool);
     /// An upper decision labelled by the teacher.
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize);
 }
@@ -125,9 +132,15 @@ impl Feed<'_> {
     }
 
     /// A lower state labelled by the teacher, into the data set.
-    pub(crate) fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
+    pub(crate) fn lower_label(
+        &mut self,
+        obs: &[f32],
+        target: [f32; 2],
+        alts: &[f32],
+        engaged: bool,
+    ) {
         if let Some(im) = self.im.as_mut() {
-            im.push_lower(obs, target, engaged);
+            im.push_lower_with(obs, target, alts, engaged);
         }
     }
 
@@ -182,8 +195,8 @@ impl Brain for Live<'_> {
             }
         }
     }
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
-        self.feed.lower_label(obs, target, engaged);
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], alts: &[f32], engaged: bool) {
+        self.feed.lower_label(obs, target, alts, engaged);
     }
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
         self.feed.upper_label(obs, mask, label);
@@ -227,6 +240,8 @@ fn rows_by_id(rt: &mut HrlRuntime, view: &TeamView, n: usize) -> (Rows, Vec<f32>
 struct Labels<'a> {
     /// The teacher's commands for the learner's view (`None`: no teacher consulted).
     teacher: Option<&'a [Command]>,
+    /// The label twins' commands, one list per twin (empty: none).
+    twins: &'a [RVec<Command>],
     beta: f32,
     canonical: bool,
     consistent: bool,
@@ -265,7 +280,13 @@ impl Labels<'_> {
         };
         let engaged = !a.enemies.is_empty();
         if !self.consistent || label_consistent(rt.assignment(a.me.id), c, engaged) {
-            brain.lower_label(row, target, engaged);
+            let alts: Vec<f32> = self
+                .twins
+                .iter()
+                .filter_map(|t| command_for(t, a.me.id))
+                .map(|c| target_of(c, psi, self.vmax)[1])
+                .collect();
+            brain.lower_label(row, target, &alts, engaged);
         }
         compare(
             brain.fit(),
@@ -329,6 +350,9 @@ pub(crate) fn label_consistent(
     }
 }
 
+/// Seeds of the label twins and of their jitter: the episode's, mixed with this.
+const TWIN_SEED: u64 = 0x7717_5eed_0b5e_55ed;
+
 /// Plays one episode with `brain`; with `learn = Some`, explores and hands the transitions of
 /// both layers to the brain; with `teach = Some` also consults the teacher every step (its
 /// commands for the learner's own view), mixes its actions in with probability β and hands the
@@ -360,6 +384,18 @@ pub(crate) fn episode<B: Brain>(
     let dagger = teach.is_some_and(|t| t.dagger);
     let explore = learn.is_some() && !dagger;
     let mut tcmds: RVec<Command> = RVec::new();
+    // The label twins: the teacher under other seeds, shown the enemies a little off.
+    let (twins_n, jitter) = teach.map_or((0, 0.0), |t| (t.label_twins, t.label_jitter));
+    let mut twins = Vec::with_capacity(twins_n);
+    if let Some(t) = &teach {
+        for k in 0..twins_n {
+            let mut info = env.match_info();
+            info.seed ^= TWIN_SEED.wrapping_mul(k as u64 + 1);
+            twins.push(create_teacher(t.teacher, &info)?);
+        }
+    }
+    let mut twin_cmds: Vec<RVec<Command>> = (0..twins_n).map(|_| RVec::new()).collect();
+    let mut jitter_rng = ChaCha8Rng::seed_from_u64(seed ^ TWIN_SEED);
     let mut pending: Vec<Option<Pending>> = (0..n).map(|_| None).collect();
     let mut cmds: Vec<Command> = Vec::new();
     let mut guard = brain.guard().then(|| WallGuard::new(&env.match_info()));
@@ -368,6 +404,10 @@ pub(crate) fn episode<B: Brain>(
         rt.observe(&view);
         if let Some(tb) = teacher.as_mut() {
             teach_commands(tb, &view, &mut tcmds)?;
+        }
+        for (tw, out) in twins.iter_mut().zip(twin_cmds.iter_mut()) {
+            let shown = jittered(&view, jitter, &mut jitter_rng);
+            teach_commands(tw, &shown, out)?;
         }
         let tc: &[Command] = &tcmds;
         let consult = teacher.is_some();
@@ -433,6 +473,7 @@ pub(crate) fn episode<B: Brain>(
         let k = view.agents.len();
         let labels = Labels {
             teacher: consult.then_some(&tcmds[..]),
+            twins: &twin_cmds,
             beta,
             canonical,
             consistent,

@@ -72,6 +72,20 @@ pub struct ImitationConfig {
     /// executed, so that the block and the teacher's label, which assumes the teacher's own
     /// earlier moves, agree.
     pub teacher_intents: bool,
+    /// The factor of the lower actor's learning rate for its imitation steps at the run's last
+    /// episode; it falls linearly from 1 at the first (1: a constant rate, as the shipped models
+    /// were trained). Adam's step does not shrink with the loss, so a constant rate leaves the
+    /// fit as noisy as its last mini-batches; a falling one settles it.
+    pub lr_end: f32,
+    /// HRL with a binned actor: twins of the teacher (other seeds) that label every state too,
+    /// each shown the enemies [`ImitationConfig::label_jitter`] off; the binned actor's label is
+    /// the mixture of the soft labels round the teacher's heading and theirs, so the teacher's
+    /// choice in contact, which moves by about as much as the clones miss it when the enemies
+    /// move by a centimetre, is taught as the spread it has at the learner's resolution (0: the
+    /// teacher's heading alone, as the shipped models were trained).
+    pub label_twins: usize,
+    /// The standard deviation of the enemy-position offset the label twins are shown, m.
+    pub label_jitter: f32,
 }
 
 /// How near the teacher's declared subgoal must lie to the learner's for a consistent label, m.
@@ -94,6 +108,9 @@ impl ImitationConfig {
             consistent: false,
             canonical: false,
             teacher_intents: false,
+            lr_end: 1.0,
+            label_twins: 0,
+            label_jitter: 0.01,
         }
     }
 
@@ -125,6 +142,14 @@ impl ImitationConfig {
         }
     }
 
+    /// The factor of the lower actor's imitation learning rate in episode `ep` of a run of
+    /// `episodes`: 1 at the first, [`ImitationConfig::lr_end`] at the last, linear between.
+    pub fn lr_scale_at(&self, ep: u64, episodes: u64) -> f32 {
+        let last = episodes.saturating_sub(1).max(1);
+        let t = (ep.min(last) as f32) / last as f32;
+        1.0 + (self.lr_end - 1.0) * t
+    }
+
     /// Whether the teacher is consulted in episode `ep` (β > 0 or λ > 0).
     pub fn active(&self, ep: u64) -> bool {
         self.dagger(ep) || self.weight_at(ep) > 0.0
@@ -136,6 +161,8 @@ impl ImitationConfig {
 struct LowerSample {
     obs: Vec<f32>,
     target: [f32; 2],
+    /// The label twins' u₁ ([`ImitationConfig::label_twins`]; empty without).
+    alts: Vec<f32>,
 }
 
 /// One labelled upper-layer decision.
@@ -261,13 +288,30 @@ impl FitStats {
 pub struct LowerBatch {
     obs: Vec<f32>,
     targets: Vec<f32>,
+    /// The label twins' u₁ of every row, one after the other, and how many each row has.
+    alts: Vec<f32>,
+    alt_counts: Vec<u32>,
     rows: usize,
+    /// The factor of the actor's learning rate for this step ([`Imitation::lr_scale`] when
+    /// drawn).
+    lr_scale: f32,
 }
 
 impl LowerBatch {
     /// The imitation step on `lower` with weight `weight`; returns the unweighted loss.
     pub fn apply(&self, lower: &mut learning::maddpg::Maddpg, weight: f32) -> f32 {
-        lower.imitate(&self.obs, &self.targets, self.rows, weight)
+        let lr = lower.cfg.lr_actor * f64::from(self.lr_scale);
+        lower.imitate_at(
+            &self.obs,
+            &self.targets,
+            learning::maddpg::Alternatives {
+                headings: &self.alts,
+                counts: &self.alt_counts,
+            },
+            self.rows,
+            weight,
+            lr,
+        )
     }
 }
 
@@ -339,6 +383,9 @@ pub struct Imitation {
     rng: ChaCha8Rng,
     /// Fit since the last log line.
     pub stats: FitStats,
+    /// The factor of the lower actor's learning rate the mini-batches drawn now carry (the
+    /// trainers set it each episode from [`ImitationConfig::lr_scale_at`]; 1 at first).
+    pub lr_scale: f32,
 }
 
 impl Imitation {
@@ -356,6 +403,7 @@ impl Imitation {
             cfg,
             teacher,
             stats: FitStats::default(),
+            lr_scale: 1.0,
         }
     }
 
@@ -371,9 +419,16 @@ impl Imitation {
 
     /// Adds a labelled lower state; `engaged`: an enemy was in the agent's view.
     pub fn push_lower(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
+        self.push_lower_with(obs, target, &[], engaged);
+    }
+
+    /// [`Imitation::push_lower`] with the label twins' u₁ (`alts`,
+    /// [`ImitationConfig::label_twins`]).
+    pub fn push_lower_with(&mut self, obs: &[f32], target: [f32; 2], alts: &[f32], engaged: bool) {
         let s = LowerSample {
             obs: obs.to_vec(),
             target,
+            alts: alts.to_vec(),
         };
         if engaged && self.cfg.engaged_share > 0.0 {
             self.engaged.push(s.clone());
@@ -423,18 +478,23 @@ impl Imitation {
             let mut batch = LowerBatch {
                 obs: Vec::new(),
                 targets: Vec::with_capacity(b * 2),
+                alts: Vec::new(),
+                alt_counts: Vec::with_capacity(b),
                 rows: b,
+                lr_scale: self.lr_scale,
             };
-            for i in self.lower.sample_indices(&mut self.rng, b - from_engaged) {
-                let s = self.lower.get(i);
+            let mut add = |s: &LowerSample| {
                 batch.obs.extend_from_slice(&s.obs);
                 batch.targets.extend_from_slice(&s.target);
+                batch.alts.extend_from_slice(&s.alts);
+                batch.alt_counts.push(s.alts.len() as u32);
+            };
+            for i in self.lower.sample_indices(&mut self.rng, b - from_engaged) {
+                add(self.lower.get(i));
             }
             if from_engaged > 0 {
                 for i in self.engaged.sample_indices(&mut self.rng, from_engaged) {
-                    let s = self.engaged.get(i);
-                    batch.obs.extend_from_slice(&s.obs);
-                    batch.targets.extend_from_slice(&s.target);
+                    add(self.engaged.get(i));
                 }
             }
             batches.push(batch);
@@ -543,11 +603,56 @@ pub fn teach(
         .map_err(|e| anyhow::anyhow!("the teacher failed: {e}"))
 }
 
+/// What the twin of [`teacher_noise`] differs from the teacher in.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Twin {
+    /// Its strategy seed only.
+    Seed,
+    /// Its seed, and it is created afresh every step, so it decides on the current view alone
+    /// (no tracks, contact counters or plans of earlier steps): how much of the teacher's choice
+    /// a learner that sees only the present could not know.
+    Memoryless,
+    /// Its seed, and every enemy position it is shown moves by a Gaussian offset of this
+    /// standard deviation (m; one offset per enemy and step, the same in every agent's view and
+    /// in the intel): how much the teacher's choice changes between states a learner can hardly
+    /// tell apart.
+    Jitter(f32),
+}
+
+/// `view` with every enemy position moved by a Gaussian offset of standard deviation `sigma`,
+/// one per enemy id (drawn from `rng` in id order of first appearance).
+pub(crate) fn jittered(view: &TeamView, sigma: f32, rng: &mut ChaCha8Rng) -> TeamView {
+    use rand_distr::{Distribution, Normal};
+    let normal = Normal::new(0.0f32, sigma.max(0.0)).expect("a standard deviation ≥ 0");
+    let mut offsets: Vec<(u32, plugins_sdk::Vec2f)> = Vec::new();
+    let mut offset_of = |id: u32, rng: &mut ChaCha8Rng| {
+        if let Some((_, o)) = offsets.iter().find(|(i, _)| *i == id) {
+            return *o;
+        }
+        let o = plugins_sdk::Vec2f::new(normal.sample(rng), normal.sample(rng));
+        offsets.push((id, o));
+        o
+    };
+    let mut v = view.clone();
+    for e in v.intel.iter_mut() {
+        let o = offset_of(e.id, rng);
+        e.pos = plugins_sdk::Vec2f::new(e.pos.x + o.x, e.pos.y + o.y);
+    }
+    for a in v.agents.iter_mut() {
+        for e in a.enemies.iter_mut() {
+            let o = offset_of(e.id, rng);
+            e.pos = plugins_sdk::Vec2f::new(e.pos.x + o.x, e.pos.y + o.y);
+        }
+    }
+    v
+}
+
 /// The teacher's disagreement with itself: the teacher plays `opponent` (its own commands
-/// executed) while a twin, created with another strategy seed, watches the same views; the
-/// twin's commands are compared with the teacher's as a learner's would be ([`FitStats`]: heading
-/// and speed error, and the engaged share). A stochastic teacher (the Heuristic's evolutionary
-/// search) cannot be cloned more closely than this on average.
+/// executed) while a twin, created with another strategy seed and differing as `twin` says,
+/// watches the same views; the twin's commands are compared with the teacher's as a learner's
+/// would be ([`FitStats`]: heading and speed error, and the engaged share). A stochastic teacher
+/// (the Heuristic's evolutionary search) cannot be cloned more closely than [`Twin::Seed`]'s
+/// on average.
 pub fn teacher_noise(
     teacher: &Entrant,
     opponent: &Entrant,
@@ -555,6 +660,7 @@ pub fn teacher_noise(
     params: plugins_sdk::Params,
     seed0: u64,
     instances: u64,
+    twin_kind: Twin,
 ) -> anyhow::Result<FitStats> {
     use anyhow::Context;
     let mut f = FitStats::default();
@@ -567,11 +673,21 @@ pub fn teacher_noise(
             let mut twin_info = info.clone();
             twin_info.seed ^= 0x5eed_7717;
             let mut twin = create_teacher(teacher, &twin_info)?;
+            let mut jitter_rng = ChaCha8Rng::seed_from_u64(twin_info.seed ^ 0x6a17_7e55);
             let (mut a, mut b) = (plugins_sdk::RVec::new(), plugins_sdk::RVec::new());
             loop {
                 let view = env.view().clone();
                 teach(&mut me, &view, &mut a)?;
-                teach(&mut twin, &view, &mut b)?;
+                match twin_kind {
+                    Twin::Seed => teach(&mut twin, &view, &mut b)?,
+                    Twin::Memoryless => {
+                        twin = create_teacher(teacher, &twin_info)?;
+                        teach(&mut twin, &view, &mut b)?;
+                    }
+                    Twin::Jitter(sigma) => {
+                        teach(&mut twin, &jittered(&view, sigma, &mut jitter_rng), &mut b)?
+                    }
+                }
                 for agent in view.agents.iter() {
                     let (Some(x), Some(y)) =
                         (command_for(&a, agent.me.id), command_for(&b, agent.me.id))
@@ -615,6 +731,105 @@ mod tests {
         assert_eq!((c.beta(5), c.beta(10), c.beta(500)), (0.5, 0.0, 0.0));
         assert!(c.dagger(500) && c.active(500));
         assert_eq!(c.weight_at(500), 1.0);
+    }
+
+    #[test]
+    fn a_jittered_view_moves_each_enemy_by_one_offset_everywhere() {
+        use plugins_sdk::{AgentState, AgentView, EnemyInfo, RVec, Task, Vec2f};
+        let enemy = |id, x| EnemyInfo {
+            id,
+            pos: Vec2f::new(x, 1.0),
+            vel: Vec2f::ZERO,
+            heading: 0.0,
+        };
+        let agent = |id, enemies: Vec<EnemyInfo>| AgentView {
+            me: AgentState {
+                id,
+                pos: Vec2f::new(0.0, id as f32),
+                vel: Vec2f::ZERO,
+                heading: 0.0,
+            },
+            task: Task::Search,
+            subgoal: Vec2f::ZERO,
+            allies: RVec::new(),
+            enemies: enemies.into_iter().collect(),
+        };
+        let view = TeamView {
+            step: 3,
+            agents: vec![
+                agent(0, vec![enemy(7, 5.0), enemy(8, 6.0)]),
+                agent(1, vec![enemy(8, 6.0)]),
+            ]
+            .into_iter()
+            .collect(),
+            intel: vec![enemy(7, 5.0), enemy(8, 6.0)].into_iter().collect(),
+            enemies_alive: 2,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let v = jittered(&view, 0.01, &mut rng);
+        let off = |e: &EnemyInfo, x: f32| (e.pos.x - x, e.pos.y - 1.0);
+        let (o7, o8) = (off(&v.intel[0], 5.0), off(&v.intel[1], 6.0));
+        assert_ne!(o7, (0.0, 0.0));
+        assert_ne!(o7, o8, "one offset per enemy");
+        assert!(o7.0.abs() < 0.06 && o7.1.abs() < 0.06, "{o7:?}");
+        assert_eq!(off(&v.agents[0].enemies[0], 5.0), o7);
+        assert_eq!(off(&v.agents[0].enemies[1], 6.0), o8);
+        assert_eq!(
+            off(&v.agents[1].enemies[0], 6.0),
+            o8,
+            "the same in every view"
+        );
+        assert_eq!(
+            v.agents[1].me, view.agents[1].me,
+            "the agents are not moved"
+        );
+        assert_eq!(jittered(&view, 0.0, &mut rng), view);
+    }
+
+    #[test]
+    fn the_imitation_learning_rate_falls_linearly_to_its_end_factor() {
+        let mut c = ImitationConfig::new("heuristic");
+        assert_eq!(c.lr_scale_at(0, 100), 1.0);
+        assert_eq!(c.lr_scale_at(99, 100), 1.0, "constant by default");
+        c.lr_end = 0.1;
+        assert_eq!(c.lr_scale_at(0, 101), 1.0);
+        assert!((c.lr_scale_at(50, 101) - 0.55).abs() < 1e-6);
+        assert!((c.lr_scale_at(100, 101) - 0.1).abs() < 1e-6);
+        assert!(
+            (c.lr_scale_at(500, 101) - 0.1).abs() < 1e-6,
+            "held after the last"
+        );
+        assert_eq!(c.lr_scale_at(0, 1), 1.0, "a one-episode run");
+    }
+
+    #[test]
+    fn a_smaller_learning_rate_factor_moves_the_actor_less() {
+        use learning::maddpg::{Maddpg, MaddpgConfig};
+        let teacher = Entrant {
+            source: std::sync::Arc::new(arena_host::plugin::InProcess::new::<strategy_rush::Rush>()),
+            config: String::new(),
+        };
+        let moved = |scale: f32| {
+            let mut cfg = ImitationConfig::new("rush");
+            cfg.batch = 4;
+            let mut im = Imitation::new(cfg, teacher.clone(), 1);
+            im.lr_scale = scale;
+            let mut m = Maddpg::new(MaddpgConfig::new(6, 0, 0), 1);
+            for k in 0..8 {
+                im.push_lower(&[k as f32 * 0.1; 6], [0.5, -0.5], false);
+            }
+            let before = m.actor().net.flat_params();
+            im.step_lower(&mut m, 1.0);
+            let after = m.actor().net.flat_params();
+            before
+                .iter()
+                .flatten()
+                .zip(after.iter().flatten())
+                .map(|(a, b)| f64::from((a - b).abs()))
+                .sum::<f64>()
+        };
+        let (full, tenth) = (moved(1.0), moved(0.1));
+        assert!(tenth > 0.0 && tenth < 0.2 * full, "{tenth} against {full}");
     }
 
     #[test]

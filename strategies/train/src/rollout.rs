@@ -30,7 +30,7 @@ enum Event {
     Upper(DqnTransition),
     Decided,
     Lower(TeamTransition),
-    LowerLabel(Vec<f32>, [f32; 2], bool),
+    LowerLabel(Vec<f32>, [f32; 2], Vec<f32>, bool),
     UpperLabel(Vec<f32>, Vec<bool>, usize),
 }
 
@@ -141,9 +141,13 @@ impl Brain for Frozen {
     fn lower_transition(&mut self, t: TeamTransition) {
         self.events.push(Event::Lower(t));
     }
-    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], engaged: bool) {
-        self.events
-            .push(Event::LowerLabel(obs.to_vec(), target, engaged));
+    fn lower_label(&mut self, obs: &[f32], target: [f32; 2], alts: &[f32], engaged: bool) {
+        self.events.push(Event::LowerLabel(
+            obs.to_vec(),
+            target,
+            alts.to_vec(),
+            engaged,
+        ));
     }
     fn upper_label(&mut self, obs: &[f32], mask: &[bool], label: usize) {
         self.events
@@ -212,7 +216,7 @@ pub(crate) fn prepare(f: Frozen, feed: &mut Feed<'_>) -> Prepared {
                     }
                 }
             }
-            Event::LowerLabel(o, t, e) => feed.lower_label(&o, t, e),
+            Event::LowerLabel(o, t, a, e) => feed.lower_label(&o, t, &a, e),
             Event::UpperLabel(o, m, l) => feed.upper_label(&o, &m, l),
         }
     }
@@ -332,7 +336,7 @@ mod tests {
                 Event::Upper(t) => live.upper_transition(t),
                 Event::Decided => live.decided(),
                 Event::Lower(t) => live.lower_transition(t),
-                Event::LowerLabel(o, t, e) => live.lower_label(&o, t, e),
+                Event::LowerLabel(o, t, a, e) => live.lower_label(&o, t, &a, e),
                 Event::UpperLabel(o, m, l) => live.upper_label(&o, &m, l),
             }
         }
@@ -379,6 +383,8 @@ mod tests {
                     consistent: false,
                     canonical: false,
                     teacher_intents: false,
+                    label_twins: 1,
+                    label_jitter: 0.01,
                 };
                 episode(&mut env, ep, &mut brain, Some(learn), Some(teach)).expect("episode");
                 let mut feed = Feed {

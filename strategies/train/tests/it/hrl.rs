@@ -358,6 +358,38 @@ fn a_run_from_a_model_keeps_the_models_subgoal_rule() {
     assert_eq!(m.hrl_subgoals, Some(HrlSubgoals::FocusWaypoint));
 }
 
+/// The lower layer's widths (`--lower-hidden`) are the model's: written into its lower
+/// manifest, read back from there by evaluation whatever the loading run's own, and a run from
+/// the model (`--init`) with other widths is refused, naming the flag that matches.
+#[test]
+fn the_lower_widths_are_recorded_and_read_back_from_the_model() {
+    use arena_train::hrl::load_learners;
+    let [a, b] = tempdirs();
+    let mut cfg = short(a.path(), 7);
+    cfg.maddpg.hidden = vec![24, 12];
+    train(&cfg, &[named("rush")]).expect("train");
+    let m = Manifest::read(&manifest_path(&cfg.lower_path())).expect("manifest");
+    assert_eq!(m.hidden, vec![24, 12]);
+    let up = Manifest::read(&manifest_path(&cfg.upper_path())).expect("manifest");
+    assert_eq!(
+        up.hidden,
+        learning::mlp::HIDDEN.to_vec(),
+        "the upper layer's unchanged"
+    );
+    let plain = short(b.path(), 7);
+    let l = load_learners(&plain, &cfg.run.out).expect("load with the model's widths");
+    assert_eq!(l.lower.cfg.hidden, vec![24, 12]);
+    let mut next = short(b.path(), 7);
+    next.init = Some(cfg.run.out.clone());
+    let e = format!(
+        "{:#}",
+        train(&next, &[named("rush")]).expect_err("other widths")
+    );
+    assert!(e.contains("--lower-hidden 24,12"), "{e}");
+    next.maddpg.hidden = vec![24, 12];
+    train(&next, &[named("rush")]).expect("the model's widths");
+}
+
 /// A run with the team layout and the focus rule writes both into its lower manifest (width and
 /// `hrl_subgoals`), loads back with them, and refuses to resume under the paper's rule.
 #[test]
