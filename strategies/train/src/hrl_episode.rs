@@ -52,9 +52,9 @@ pub(crate) struct TeachSpec<'a> {
     /// Under the intent layout, show the teacher's moves in the intent blocks
     /// ([`crate::imitation::ImitationConfig::teacher_intents`]).
     pub teacher_intents: bool,
-    /// Label twins of the teacher and the enemy-position jitter they are shown
-    /// ([`crate::imitation::ImitationConfig::label_twins`]; 0: none).
+    /// Label twins of the teacher ([`crate::imitation::ImitationConfig::label_twins`]; 0: none).
     pub label_twins: usize,
+    /// The enemy-position jitter the label twins are shown, m.
     pub label_jitter: f32,
 }
 
