@@ -296,13 +296,10 @@ fn every_argument_reaches_the_run() {
     hrl_cli::check_args(&a).expect("twins for a binned actor");
     let im = hrl_cli::train_config(&a).imitation.expect("imitation");
     assert_eq!((im.label_twins, im.label_jitter), (3, 0.02));
-    assert_eq!(
-        hrl_cli::train_config(&hrl("--imitate heuristic"))
-            .imitation
-            .expect("imitation")
-            .label_twins,
-        0
-    );
+    let plain = hrl_cli::train_config(&hrl("--imitate heuristic"))
+        .imitation
+        .expect("imitation");
+    assert_eq!((plain.label_twins, plain.label_jitter), (0, 0.1));
     let e = hrl_cli::check_args(&hrl("--imitate heuristic --imitation-only --label-twins 2"))
         .expect_err("a continuous actor");
     assert!(e.to_string().contains("--heading-bins"), "{e}");

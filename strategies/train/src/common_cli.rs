@@ -223,8 +223,9 @@ pub struct ImitationArgs {
     /// mixture of their headings and the teacher's (0: the teacher's heading alone).
     #[arg(long, default_value_t = 0, value_name = "K", value_parser = clap::value_parser!(u16).range(0..=16))]
     pub label_twins: u16,
-    /// The standard deviation of the enemy-position offset the label twins are shown, m.
-    #[arg(long, default_value_t = 0.01, value_name = "M", value_parser = jitter_metres)]
+    /// The standard deviation of the enemy-position offset the label twins are shown, m (10 cm
+    /// by default: of 1, 5, 10 and 20 cm the one measured best, docs/results.md).
+    #[arg(long, default_value_t = 0.1, value_name = "M", value_parser = jitter_metres)]
     pub label_jitter: f32,
 }
 

@@ -110,7 +110,7 @@ impl ImitationConfig {
             teacher_intents: false,
             lr_end: 1.0,
             label_twins: 0,
-            label_jitter: 0.01,
+            label_jitter: 0.1,
         }
     }
 
