@@ -792,10 +792,8 @@ mod tests {
         }
     }
 
-    /// A teacher that in one state turns left half the time and right the other half (two
-    /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean,
-    /// straight on; the binned actor plays one of the two flanks. Its RL update leaves it
-    /// alone.
+    /// Trained on one state whose label has a second heading, the binned actor keeps a share of
+    /// its mass round that heading as well as round the target's; without it, almost none.
     #[test]
     fn a_binned_actor_learns_the_mixture_of_its_alternative_labels() {
         let obs = [1.0, 0.0, 0.0];
@@ -838,6 +836,10 @@ mod tests {
         );
     }
 
+    /// A teacher that in one state turns left half the time and right the other half (two
+    /// flanks, u₁ = ±0.25, 45° either side): the continuous actor learns the circular mean,
+    /// straight on; the binned actor plays one of the two flanks. Its RL update leaves it
+    /// alone.
     #[test]
     fn a_binned_actor_plays_a_mode_of_a_two_flank_teacher() {
         let heading_err =

@@ -114,7 +114,7 @@ pub struct CommonEvalArgs {
     pub fit_jitter: f32,
 }
 
-/// A jitter in metres, ≥ 0 (`--fit-jitter`).
+/// A jitter in metres, 0 to 100 (`--fit-jitter`, `--label-jitter`).
 fn jitter_metres(s: &str) -> Result<f32, String> {
     match s.parse::<f32>() {
         Ok(m) if (0.0..=100.0).contains(&m) => Ok(m),
@@ -354,8 +354,7 @@ pub fn fit_report(
         .with_context(|| format!("loading the teacher {teacher:?}"))?;
     let f = fit(&t)?;
     use arena_train::imitation::Twin;
-    let mut floors = Vec::new();
-    for (twin, label) in [
+    let (twins, labels): (Vec<Twin>, Vec<String>) = [
         (Twin::Seed, "with another seed".to_string()),
         (
             Twin::Memoryless,
@@ -365,18 +364,20 @@ pub fn fit_report(
             Twin::Jitter(c.fit_jitter),
             format!("shown the enemies {} cm off (σ)", 100.0 * c.fit_jitter),
         ),
-    ] {
-        let noise = arena_train::imitation::teacher_noise(
-            &t,
-            opp,
-            c.scale,
-            params,
-            c.seed0,
-            c.instances,
-            twin,
-        )?;
-        floors.push((label, noise));
-    }
+    ]
+    .into_iter()
+    .unzip();
+    let noise = arena_train::imitation::teacher_noise(
+        &t,
+        opp,
+        c.scale,
+        params,
+        c.seed0,
+        c.instances,
+        &twins,
+    )?;
+    let floors: Vec<(String, arena_train::imitation::FitStats)> =
+        labels.into_iter().zip(noise).collect();
     print_fit(teacher, name, &floors, &f, tasks);
     Ok(())
 }

@@ -648,11 +648,12 @@ pub(crate) fn jittered(view: &TeamView, sigma: f32, rng: &mut ChaCha8Rng) -> Tea
 }
 
 /// The teacher's disagreement with itself: the teacher plays `opponent` (its own commands
-/// executed) while a twin, created with another strategy seed and differing as `twin` says,
-/// watches the same views; the twin's commands are compared with the teacher's as a learner's
-/// would be ([`FitStats`]: heading and speed error, and the engaged share). A stochastic teacher
-/// (the Heuristic's evolutionary search) cannot be cloned more closely than [`Twin::Seed`]'s
-/// on average.
+/// executed) while twins, created with another strategy seed and differing as each of `twins`
+/// says, watch the same views; each twin's commands are compared with the teacher's as a
+/// learner's would be ([`FitStats`]: heading and speed error, and the engaged share), one
+/// [`FitStats`] per twin in `twins`' order. The matches are played once for all the twins. A
+/// stochastic teacher (the Heuristic's evolutionary search) cannot be cloned more closely than
+/// [`Twin::Seed`]'s on average.
 pub fn teacher_noise(
     teacher: &Entrant,
     opponent: &Entrant,
@@ -660,10 +661,10 @@ pub fn teacher_noise(
     params: plugins_sdk::Params,
     seed0: u64,
     instances: u64,
-    twin_kind: Twin,
-) -> anyhow::Result<FitStats> {
+    twins: &[Twin],
+) -> anyhow::Result<Vec<FitStats>> {
     use anyhow::Context;
-    let mut f = FitStats::default();
+    let mut fits = vec![FitStats::default(); twins.len()];
     for i in 0..instances {
         for side in [plugins_sdk::Side::Blue, plugins_sdk::Side::Red] {
             let mut env = arena_host::env::TrainEnv::new(scale, params, side, opponent.clone());
@@ -672,33 +673,44 @@ pub fn teacher_noise(
             let mut me = create_teacher(teacher, &info)?;
             let mut twin_info = info.clone();
             twin_info.seed ^= 0x5eed_7717;
-            let mut twin = create_teacher(teacher, &twin_info)?;
-            let mut jitter_rng = ChaCha8Rng::seed_from_u64(twin_info.seed ^ 0x6a17_7e55);
-            let (mut a, mut b) = (plugins_sdk::RVec::new(), plugins_sdk::RVec::new());
+            // Per twin: the strategy, its jitter's generator and its commands.
+            let mut watchers = twins
+                .iter()
+                .map(|&kind| {
+                    let rng = ChaCha8Rng::seed_from_u64(twin_info.seed ^ 0x6a17_7e55);
+                    Ok((
+                        kind,
+                        create_teacher(teacher, &twin_info)?,
+                        rng,
+                        plugins_sdk::RVec::new(),
+                    ))
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?;
+            let mut a = plugins_sdk::RVec::new();
             loop {
                 let view = env.view().clone();
                 teach(&mut me, &view, &mut a)?;
-                match twin_kind {
-                    Twin::Seed => teach(&mut twin, &view, &mut b)?,
-                    Twin::Memoryless => {
-                        twin = create_teacher(teacher, &twin_info)?;
-                        teach(&mut twin, &view, &mut b)?;
+                for ((kind, twin, rng, b), f) in watchers.iter_mut().zip(fits.iter_mut()) {
+                    match *kind {
+                        Twin::Seed => teach(twin, &view, b)?,
+                        Twin::Memoryless => {
+                            *twin = create_teacher(teacher, &twin_info)?;
+                            teach(twin, &view, b)?;
+                        }
+                        Twin::Jitter(sigma) => teach(twin, &jittered(&view, sigma, rng), b)?,
                     }
-                    Twin::Jitter(sigma) => {
-                        teach(&mut twin, &jittered(&view, sigma, &mut jitter_rng), &mut b)?
+                    for agent in view.agents.iter() {
+                        let (Some(x), Some(y)) =
+                            (command_for(&a, agent.me.id), command_for(b, agent.me.id))
+                        else {
+                            continue;
+                        };
+                        f.add_step(
+                            plugins_sdk::wrap_angle(x.heading - y.heading).abs(),
+                            (x.speed - y.speed).abs(),
+                            !agent.enemies.is_empty(),
+                        );
                     }
-                }
-                for agent in view.agents.iter() {
-                    let (Some(x), Some(y)) =
-                        (command_for(&a, agent.me.id), command_for(&b, agent.me.id))
-                    else {
-                        continue;
-                    };
-                    f.add_step(
-                        plugins_sdk::wrap_angle(x.heading - y.heading).abs(),
-                        (x.speed - y.speed).abs(),
-                        !agent.enemies.is_empty(),
-                    );
                 }
                 if env.step(&a).context("step")?.done {
                     break;
@@ -706,7 +718,7 @@ pub fn teacher_noise(
             }
         }
     }
-    Ok(f)
+    Ok(fits)
 }
 
 #[cfg(test)]
@@ -784,6 +796,36 @@ mod tests {
             "the agents are not moved"
         );
         assert_eq!(jittered(&view, 0.0, &mut rng), view);
+    }
+
+    /// The teacher's twins watched in one pass give what each gives watched alone; a twin shown
+    /// the enemies off disagrees with a deterministic teacher, one with another seed does not.
+    #[test]
+    fn the_teachers_twins_in_one_pass_are_each_as_alone() {
+        let entrant = |s: std::sync::Arc<dyn arena_host::plugin::StrategySource>| Entrant {
+            source: s,
+            config: String::new(),
+        };
+        let rush = entrant(std::sync::Arc::new(arena_host::plugin::InProcess::new::<
+            strategy_rush::Rush,
+        >()));
+        let idle = entrant(std::sync::Arc::new(arena_host::plugin::InProcess::new::<
+            strategy_idle::Idle,
+        >()));
+        let noise = |twins: &[Twin]| {
+            teacher_noise(&rush, &idle, 3, plugins_sdk::Params::default(), 7, 1, twins)
+                .expect("teacher noise")
+        };
+        let both = noise(&[Twin::Seed, Twin::Jitter(0.5)]);
+        assert_eq!(both.len(), 2);
+        assert_eq!(both[0], noise(&[Twin::Seed])[0]);
+        assert_eq!(both[1], noise(&[Twin::Jitter(0.5)])[0]);
+        assert!(both[0].steps > 0 && both[0].steps == both[1].steps);
+        assert_eq!(both[0].heading_err, 0.0, "rush is deterministic");
+        assert!(
+            both[1].heading_err > 0.0,
+            "the jittered twin heads elsewhere"
+        );
     }
 
     #[test]
