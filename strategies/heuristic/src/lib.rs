@@ -39,9 +39,11 @@ pub const SLOT_NEAR: f32 = 3.0;
 /// Cohesion radius of the approach (as the Expert's), m.
 pub const COHESION_RADIUS: f32 = 2.5;
 
+mod config;
 mod evolve;
 mod fitness;
 
+pub use config::{Config, MAX_SMOOTH};
 pub use evolve::{Evolution, evolve, gauss};
 pub use fitness::{Scene, Weights, fitness};
 
@@ -73,6 +75,11 @@ pub fn sweep_goal(
 
 /// The Heuristic strategy of SPEC §8.
 pub struct Heuristic {
+    config: Config,
+    /// The stream of `smooth`'s offsets, apart from `rng` so that the search draws the same.
+    smooth_rng: ChaCha8Rng,
+    /// Scratch: the scene copies of `smooth`, one enemy list each.
+    copies: Vec<Vec<EnemyModel>>,
     params: Params,
     map: MapInfo,
     planner: Planner,
@@ -232,9 +239,42 @@ impl Heuristic {
             (0.5 * vmax, face + 1.2),
             (0.5 * vmax, face - 1.2),
         ];
-        let (speed, heading) = evolve(&mut self.rng, &mut self.pop, &ev, vmax, &seeds, |s, h| {
-            fitness(&scene, &weights, s, h)
-        });
+        let (speed, heading) = if self.config.smooth == 0 {
+            evolve(&mut self.rng, &mut self.pop, &ev, vmax, &seeds, |s, h| {
+                fitness(&scene, &weights, s, h)
+            })
+        } else {
+            let sigma = self.config.smooth_sigma;
+            self.copies.resize_with(self.config.smooth, Vec::new);
+            for copy in &mut self.copies {
+                copy.clear();
+                for m in &near {
+                    let d =
+                        Vec2::new(gauss(&mut self.smooth_rng), gauss(&mut self.smooth_rng)) * sigma;
+                    copy.push(EnemyModel {
+                        pos: m.pos + d,
+                        next: m.next + d,
+                        ..*m
+                    });
+                }
+            }
+            let scenes: Vec<Scene<'_>> = self
+                .copies
+                .iter()
+                .map(|foes| {
+                    Scene::new(&self.params, &self.planner, me, foes, &shields, &mates)
+                        .with_team_fire(&self.shots, &undecided, impatient)
+                })
+                .collect();
+            let k = scenes.len() as f32;
+            evolve(&mut self.rng, &mut self.pop, &ev, vmax, &seeds, |s, h| {
+                scenes
+                    .iter()
+                    .map(|sc| fitness(sc, &weights, s, h))
+                    .sum::<f32>()
+                    / k
+            })
+        };
         // reduce_angle, not wrap_angle: it rounds in-range headings too, and the recorded
         // matches (tests/golden) were played with that rounding.
         let heading = plugins_sdk::rules::reduce_angle(heading);
@@ -262,12 +302,15 @@ impl Strategy for Heuristic {
     const DESCRIPTION: &'static str = "evolutionary attack: per-step population of next moves scored by hits made - hits taken - collision risk (SPEC §8)";
 
     fn new(info: &MatchInfo) -> Result<Self, String> {
-        // No keys: any setting is refused, so a typo never passes silently.
-        plugins_sdk::PluginConfig::parse(Self::NAME, info.config.as_str(), &[])?;
+        // Unknown keys are refused, so a typo never passes silently.
+        let config = Config::parse(info.config.as_str())?;
         let params = info.params;
         let enemy_x = enemy_spawn_x(&params, info.side);
         let evolution = Evolution::default();
         Ok(Heuristic {
+            config,
+            smooth_rng: ChaCha8Rng::seed_from_u64(info.seed ^ 0x5300_7e11),
+            copies: Vec::new(),
             planner: Planner::new(&info.map, &params),
             map: info.map.clone(),
             params,
@@ -414,9 +457,28 @@ mod tests {
     }
 
     #[test]
-    fn a_configuration_is_refused() {
+    fn an_unknown_key_is_refused() {
         let mut i = info(1);
         i.config = "population = 3".into();
         assert!(Heuristic::new(&i).is_err());
+    }
+
+    #[test]
+    fn smoothing_changes_only_the_search_in_contact() {
+        let run = |config: &str| {
+            let mut i = info(5);
+            i.config = config.into();
+            let mut h = Heuristic::new(&i).expect("creates");
+            let mut out = RVec::new();
+            h.decide(&view(), &mut out).expect("decides");
+            out.into_vec()
+        };
+        let plain = run("");
+        let smooth = run("smooth = 8\nsmooth_sigma = 0.05");
+        assert_eq!(smooth, run("smooth = 8\nsmooth_sigma = 0.05"));
+        // Agent 1 has nothing in reach: it searches exactly as without smoothing.
+        assert_eq!(smooth[1], plain[1]);
+        assert!(matches!(smooth[0].task, Task::Chase | Task::Escape));
+        assert!(smooth[0].speed.is_finite() && smooth[0].heading.is_finite());
     }
 }
