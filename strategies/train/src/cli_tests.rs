@@ -416,6 +416,19 @@ fn eval_defaults() {
         panic!("eval-hrl")
     };
     assert_eq!(h.common.fit_jitter, 0.05);
+    assert!(h.common.fit_config.is_empty());
+    let Cmd::EvalHrl(h) = parse(&[
+        "eval-hrl",
+        "--fit-to",
+        "heuristic",
+        "--fit-config",
+        "smooth=8",
+        "--fit-config",
+        "smooth_sigma=0.1",
+    ]) else {
+        panic!("eval-hrl")
+    };
+    assert_eq!(h.common.fit_config, ["smooth=8", "smooth_sigma=0.1"]);
     for bad in ["-1", "x"] {
         assert!(
             Cli::try_parse_from(["arena-train", "eval-hrl", "--fit-jitter", bad]).is_err(),

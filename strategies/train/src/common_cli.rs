@@ -112,6 +112,10 @@ pub struct CommonEvalArgs {
     /// hardly tell apart; the smallest sensor noise of Fig. 5_0 by default).
     #[arg(long, default_value_t = 0.01, value_name = "M", value_parser = jitter_metres)]
     pub fit_jitter: f32,
+    /// With --fit-to: one line of the teacher's configuration (TOML `key = value`, as
+    /// `--teacher-config`), repeatable, e.g. `--fit-to heuristic --fit-config smooth=8`.
+    #[arg(long, value_name = "KEY=VALUE")]
+    pub fit_config: Vec<String>,
 }
 
 /// A jitter in metres, 0 to 100 (`--fit-jitter`, `--label-jitter`).
@@ -339,33 +343,45 @@ fn unit_fraction(s: &str) -> Result<f32, String> {
 
 /// `--fit-to TEACHER` of an evaluation against `opp` (named `name`): loads the teacher, measures
 /// the model's fit with `fit` and the teacher's disagreement with itself on the same instances,
-/// and prints both ([`print_fit`]).
+/// and, given the model as its plugin plays it (`student`), the model's fit on the teacher's
+/// states; prints them all ([`print_fit`]).
+#[allow(clippy::too_many_arguments)]
 pub fn fit_report(
     c: &CommonEvalArgs,
     params: plugins_sdk::Params,
     teacher: &str,
     name: &str,
     opp: &arena_host::game::Entrant,
+    student: Option<&arena_host::game::Entrant>,
     tasks: bool,
     fit: impl FnOnce(&arena_host::game::Entrant) -> anyhow::Result<arena_train::imitation::FitStats>,
 ) -> anyhow::Result<()> {
     use anyhow::Context;
-    let t = arena_train::drl::opponent(&c.host(), teacher, String::new())
+    let t = arena_train::drl::opponent(&c.host(), teacher, c.fit_config.join("\n"))
         .with_context(|| format!("loading the teacher {teacher:?}"))?;
     let f = fit(&t)?;
     use arena_train::imitation::Twin;
     let (twins, labels): (Vec<Twin>, Vec<String>) = [
-        (Twin::Seed, "with another seed".to_string()),
+        (Twin::Seed, "against itself with another seed".to_string()),
         (
             Twin::Memoryless,
-            "created afresh every step (no memory)".to_string(),
+            "against itself created afresh every step (no memory)".to_string(),
         ),
         (
             Twin::Jitter(c.fit_jitter),
-            format!("shown the enemies {} cm off (σ)", 100.0 * c.fit_jitter),
+            format!(
+                "against itself shown the enemies {} cm off (σ)",
+                100.0 * c.fit_jitter
+            ),
         ),
     ]
     .into_iter()
+    .chain(student.map(|_| {
+        (
+            Twin::Student,
+            "against the model (as its plugin plays it)".to_string(),
+        )
+    }))
     .unzip();
     let noise = arena_train::imitation::teacher_noise(
         &t,
@@ -375,6 +391,7 @@ pub fn fit_report(
         c.seed0,
         c.instances,
         &twins,
+        student,
     )?;
     let floors: Vec<(String, arena_train::imitation::FitStats)> =
         labels.into_iter().zip(noise).collect();
@@ -383,8 +400,8 @@ pub fn fit_report(
 }
 
 /// Prints what `--fit-to` measured against opponent `name`: the teacher's disagreement with
-/// its twins on its own states (`floors`: what each twin differs in, its [`FitStats`]; the first,
-/// another seed, is the floor a stochastic teacher leaves) and the model's fit to it on its
+/// its twins on its own states (`floors`: whom it is compared with, its [`FitStats`]; the first,
+/// itself with another seed, is the floor a stochastic teacher leaves) and the model's fit to it on its
 /// own states (`fit`), with the upper layer's task agreement when `tasks` (HRL).
 pub fn print_fit(
     teacher: &str,
@@ -405,7 +422,7 @@ pub fn print_fit(
     };
     for (label, noise) in floors {
         println!(
-            "  {teacher} against itself {label} vs {name} (its own states): {}",
+            "  {teacher} {label} vs {name} (its own states): {}",
             line(noise)
         );
     }

@@ -221,12 +221,21 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         );
         if let Some(t) = &a.fit_to {
             let params = cfg.run.params;
+            // The actor as the `drl` plugin plays it (networks alone), to watch the teacher's
+            // states.
+            let student = arena_train::drl::opponent(
+                &c.host(),
+                "drl",
+                format!("model = {:?}", model.display().to_string()),
+            )
+            .context("loading the model as the drl plugin")?;
             crate::common_cli::fit_report(
                 c,
                 params,
                 t,
                 &opp.name,
                 &opp.entrant,
+                Some(&student),
                 false,
                 |teacher| {
                     arena_train::drl::evaluate_fit(

@@ -295,17 +295,38 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
         );
         if let Some(t) = &a.fit_to {
             let params = cfg.run.params;
-            crate::common_cli::fit_report(c, params, t, name, opp, true, |teacher| {
-                evaluate_fit(
-                    &mut l,
-                    c.scale,
-                    params,
-                    std::slice::from_ref(opp),
-                    teacher,
-                    c.seed0,
-                    c.instances,
-                )
-            })?;
+            // The model as the `hrl` plugin plays it (guarded as this evaluation is), to watch
+            // the teacher's states.
+            let student = arena_train::drl::opponent(
+                &c.host(),
+                "hrl",
+                format!(
+                    "model = {:?}\nguard = {}",
+                    stem.display().to_string(),
+                    a.guard
+                ),
+            )
+            .context("loading the model as the hrl plugin")?;
+            crate::common_cli::fit_report(
+                c,
+                params,
+                t,
+                name,
+                opp,
+                Some(&student),
+                true,
+                |teacher| {
+                    evaluate_fit(
+                        &mut l,
+                        c.scale,
+                        params,
+                        std::slice::from_ref(opp),
+                        teacher,
+                        c.seed0,
+                        c.instances,
+                    )
+                },
+            )?;
         }
     }
     Ok(())

@@ -617,6 +617,10 @@ pub enum Twin {
     /// in the intel): how much the teacher's choice changes between states a learner can hardly
     /// tell apart.
     Jitter(f32),
+    /// Not the teacher but the student [`teacher_noise`] is given (a trained model as its
+    /// plugin plays it): its fit to the teacher on the teacher's states, against its fit on its
+    /// own (how much of its error comes from states the teacher's play does not reach).
+    Student,
 }
 
 /// `view` with every enemy position moved by a Gaussian offset of standard deviation `sigma`,
@@ -653,7 +657,9 @@ pub(crate) fn jittered(view: &TeamView, sigma: f32, rng: &mut ChaCha8Rng) -> Tea
 /// learner's would be ([`FitStats`]: heading and speed error, and the engaged share), one
 /// [`FitStats`] per twin in `twins`' order. The matches are played once for all the twins. A
 /// stochastic teacher (the Heuristic's evolutionary search) cannot be cloned more closely than
-/// [`Twin::Seed`]'s on average.
+/// [`Twin::Seed`]'s on average. [`Twin::Student`] watches as `student` instead (an error
+/// without one).
+#[allow(clippy::too_many_arguments)]
 pub fn teacher_noise(
     teacher: &Entrant,
     opponent: &Entrant,
@@ -662,6 +668,7 @@ pub fn teacher_noise(
     seed0: u64,
     instances: u64,
     twins: &[Twin],
+    student: Option<&Entrant>,
 ) -> anyhow::Result<Vec<FitStats>> {
     use anyhow::Context;
     let mut fits = vec![FitStats::default(); twins.len()];
@@ -678,12 +685,15 @@ pub fn teacher_noise(
                 .iter()
                 .map(|&kind| {
                     let rng = ChaCha8Rng::seed_from_u64(twin_info.seed ^ 0x6a17_7e55);
-                    Ok((
-                        kind,
-                        create_teacher(teacher, &twin_info)?,
-                        rng,
-                        plugins_sdk::RVec::new(),
-                    ))
+                    let strategy = match (kind, student) {
+                        (Twin::Student, Some(s)) => create_teacher(s, &twin_info)
+                            .context("creating the student (the model as its plugin)")?,
+                        (Twin::Student, None) => {
+                            anyhow::bail!("a Twin::Student needs the student's entrant")
+                        }
+                        _ => create_teacher(teacher, &twin_info)?,
+                    };
+                    Ok((kind, strategy, rng, plugins_sdk::RVec::new()))
                 })
                 .collect::<anyhow::Result<Vec<_>>>()?;
             let mut a = plugins_sdk::RVec::new();
@@ -692,7 +702,7 @@ pub fn teacher_noise(
                 teach(&mut me, &view, &mut a)?;
                 for ((kind, twin, rng, b), f) in watchers.iter_mut().zip(fits.iter_mut()) {
                     match *kind {
-                        Twin::Seed => teach(twin, &view, b)?,
+                        Twin::Seed | Twin::Student => teach(twin, &view, b)?,
                         Twin::Memoryless => {
                             *twin = create_teacher(teacher, &twin_info)?;
                             teach(twin, &view, b)?;
@@ -801,7 +811,7 @@ mod tests {
     /// The teacher's twins watched in one pass give what each gives watched alone; a twin shown
     /// the enemies off disagrees with a deterministic teacher, one with another seed does not.
     #[test]
-    fn the_teachers_twins_in_one_pass_are_each_as_alone() {
+    fn the_teachers_twins_in_one_pass_are_each_as_alone_and_a_student_watches_as_they_do() {
         let entrant = |s: std::sync::Arc<dyn arena_host::plugin::StrategySource>| Entrant {
             source: s,
             config: String::new(),
@@ -813,8 +823,17 @@ mod tests {
             strategy_idle::Idle,
         >()));
         let noise = |twins: &[Twin]| {
-            teacher_noise(&rush, &idle, 3, plugins_sdk::Params::default(), 7, 1, twins)
-                .expect("teacher noise")
+            teacher_noise(
+                &rush,
+                &idle,
+                3,
+                plugins_sdk::Params::default(),
+                7,
+                1,
+                twins,
+                None,
+            )
+            .expect("teacher noise")
         };
         let both = noise(&[Twin::Seed, Twin::Jitter(0.5)]);
         assert_eq!(both.len(), 2);
@@ -826,6 +845,37 @@ mod tests {
             both[1].heading_err > 0.0,
             "the jittered twin heads elsewhere"
         );
+        // The student watches in the teacher's place: rush as its own student fits exactly,
+        // idle (standing still) does not, and a student twin without a student is refused.
+        let student = |s: &Entrant| {
+            teacher_noise(
+                &rush,
+                &idle,
+                3,
+                plugins_sdk::Params::default(),
+                7,
+                1,
+                &[Twin::Student],
+                Some(s),
+            )
+            .expect("student fit")[0]
+        };
+        let same = student(&rush);
+        assert_eq!(same, both[0]);
+        let other = student(&idle);
+        assert_eq!(other.steps, same.steps);
+        assert!(other.speed_err > 0.0, "idle stands where rush runs");
+        let refused = teacher_noise(
+            &rush,
+            &idle,
+            3,
+            plugins_sdk::Params::default(),
+            7,
+            1,
+            &[Twin::Student],
+            None,
+        );
+        assert!(refused.is_err());
     }
 
     #[test]
