@@ -376,9 +376,9 @@ pub fn fit_report(
         ),
     ]
     .into_iter()
-    .chain(student.map(|_| {
+    .chain(student.map(|s| {
         (
-            Twin::Student,
+            Twin::Student(s.clone()),
             "against the model (as its plugin plays it)".to_string(),
         )
     }))
@@ -391,7 +391,6 @@ pub fn fit_report(
         c.seed0,
         c.instances,
         &twins,
-        student,
     )?;
     let floors: Vec<(String, arena_train::imitation::FitStats)> =
         labels.into_iter().zip(noise).collect();

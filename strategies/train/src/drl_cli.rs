@@ -199,6 +199,19 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
     cfg.set_features(input.features);
     let mut m = learning::maddpg::Maddpg::new(cfg.maddpg.clone(), 0);
     m.set_actor(net);
+    // With --fit-to: the actor as the `drl` plugin plays it (networks alone), to watch the
+    // teacher's states.
+    let student = match &a.fit_to {
+        Some(_) => Some(
+            arena_train::drl::opponent(
+                &c.host(),
+                "drl",
+                format!("model = {:?}", model.display().to_string()),
+            )
+            .context("loading the model as the drl plugin")?,
+        ),
+        None => None,
+    };
     for opp in opponents(&c.host(), &a.vs, String::new())? {
         let t0 = std::time::Instant::now();
         let r = arena_train::drl::evaluate_detailed(
@@ -221,21 +234,13 @@ pub fn run_eval(a: EvalArgs) -> Result<()> {
         );
         if let Some(t) = &a.fit_to {
             let params = cfg.run.params;
-            // The actor as the `drl` plugin plays it (networks alone), to watch the teacher's
-            // states.
-            let student = arena_train::drl::opponent(
-                &c.host(),
-                "drl",
-                format!("model = {:?}", model.display().to_string()),
-            )
-            .context("loading the model as the drl plugin")?;
             crate::common_cli::fit_report(
                 c,
                 params,
                 t,
                 &opp.name,
                 &opp.entrant,
-                Some(&student),
+                student.as_ref(),
                 false,
                 |teacher| {
                     arena_train::drl::evaluate_fit(

@@ -272,6 +272,23 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
     man.check_layout_dim(learning::hrl::UPPER_DIM)?;
     let mut l = load_learners(&cfg, &stem)?;
     let (names, opps) = opponents(&c.host(), &a.vs)?;
+    // With --fit-to: the model as the `hrl` plugin plays it (guarded as this evaluation is), to
+    // watch the teacher's states.
+    let student = match &a.fit_to {
+        Some(_) => Some(
+            arena_train::drl::opponent(
+                &c.host(),
+                "hrl",
+                format!(
+                    "model = {:?}\nguard = {}",
+                    stem.display().to_string(),
+                    a.guard
+                ),
+            )
+            .context("loading the model as the hrl plugin")?,
+        ),
+        None => None,
+    };
     for (name, opp) in names.iter().zip(&opps) {
         let t0 = std::time::Instant::now();
         let r = evaluate_detailed(
@@ -295,25 +312,13 @@ pub fn run_eval(a: EvalHrlArgs) -> Result<()> {
         );
         if let Some(t) = &a.fit_to {
             let params = cfg.run.params;
-            // The model as the `hrl` plugin plays it (guarded as this evaluation is), to watch
-            // the teacher's states.
-            let student = arena_train::drl::opponent(
-                &c.host(),
-                "hrl",
-                format!(
-                    "model = {:?}\nguard = {}",
-                    stem.display().to_string(),
-                    a.guard
-                ),
-            )
-            .context("loading the model as the hrl plugin")?;
             crate::common_cli::fit_report(
                 c,
                 params,
                 t,
                 name,
                 opp,
-                Some(&student),
+                student.as_ref(),
                 true,
                 |teacher| {
                     evaluate_fit(

@@ -604,7 +604,7 @@ pub fn teach(
 }
 
 /// What the twin of [`teacher_noise`] differs from the teacher in.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone)]
 pub enum Twin {
     /// Its strategy seed only.
     Seed,
@@ -617,10 +617,10 @@ pub enum Twin {
     /// in the intel): how much the teacher's choice changes between states a learner can hardly
     /// tell apart.
     Jitter(f32),
-    /// Not the teacher but the student [`teacher_noise`] is given (a trained model as its
-    /// plugin plays it): its fit to the teacher on the teacher's states, against its fit on its
-    /// own (how much of its error comes from states the teacher's play does not reach).
-    Student,
+    /// Not the teacher but this student (a trained model as its plugin plays it): its fit to
+    /// the teacher on the teacher's states, against its fit on its own (how much of its error
+    /// comes from states the teacher's play does not reach).
+    Student(Entrant),
 }
 
 /// `view` with every enemy position moved by a Gaussian offset of standard deviation `sigma`,
@@ -657,9 +657,7 @@ pub(crate) fn jittered(view: &TeamView, sigma: f32, rng: &mut ChaCha8Rng) -> Tea
 /// learner's would be ([`FitStats`]: heading and speed error, and the engaged share), one
 /// [`FitStats`] per twin in `twins`' order. The matches are played once for all the twins. A
 /// stochastic teacher (the Heuristic's evolutionary search) cannot be cloned more closely than
-/// [`Twin::Seed`]'s on average. [`Twin::Student`] watches as `student` instead (an error
-/// without one).
-#[allow(clippy::too_many_arguments)]
+/// [`Twin::Seed`]'s on average; a [`Twin::Student`] watches in the same way.
 pub fn teacher_noise(
     teacher: &Entrant,
     opponent: &Entrant,
@@ -668,7 +666,6 @@ pub fn teacher_noise(
     seed0: u64,
     instances: u64,
     twins: &[Twin],
-    student: Option<&Entrant>,
 ) -> anyhow::Result<Vec<FitStats>> {
     use anyhow::Context;
     let mut fits = vec![FitStats::default(); twins.len()];
@@ -683,14 +680,11 @@ pub fn teacher_noise(
             // Per twin: the strategy, its jitter's generator and its commands.
             let mut watchers = twins
                 .iter()
-                .map(|&kind| {
+                .map(|kind| {
                     let rng = ChaCha8Rng::seed_from_u64(twin_info.seed ^ 0x6a17_7e55);
-                    let strategy = match (kind, student) {
-                        (Twin::Student, Some(s)) => create_teacher(s, &twin_info)
+                    let strategy = match kind {
+                        Twin::Student(s) => create_teacher(s, &twin_info)
                             .context("creating the student (the model as its plugin)")?,
-                        (Twin::Student, None) => {
-                            anyhow::bail!("a Twin::Student needs the student's entrant")
-                        }
                         _ => create_teacher(teacher, &twin_info)?,
                     };
                     Ok((kind, strategy, rng, plugins_sdk::RVec::new()))
@@ -701,13 +695,13 @@ pub fn teacher_noise(
                 let view = env.view().clone();
                 teach(&mut me, &view, &mut a)?;
                 for ((kind, twin, rng, b), f) in watchers.iter_mut().zip(fits.iter_mut()) {
-                    match *kind {
-                        Twin::Seed | Twin::Student => teach(twin, &view, b)?,
+                    match kind {
+                        Twin::Seed | Twin::Student(_) => teach(twin, &view, b)?,
                         Twin::Memoryless => {
                             *twin = create_teacher(teacher, &twin_info)?;
                             teach(twin, &view, b)?;
                         }
-                        Twin::Jitter(sigma) => teach(twin, &jittered(&view, sigma, rng), b)?,
+                        Twin::Jitter(sigma) => teach(twin, &jittered(&view, *sigma, rng), b)?,
                     }
                     for agent in view.agents.iter() {
                         let (Some(x), Some(y)) =
@@ -823,17 +817,8 @@ mod tests {
             strategy_idle::Idle,
         >()));
         let noise = |twins: &[Twin]| {
-            teacher_noise(
-                &rush,
-                &idle,
-                3,
-                plugins_sdk::Params::default(),
-                7,
-                1,
-                twins,
-                None,
-            )
-            .expect("teacher noise")
+            teacher_noise(&rush, &idle, 3, plugins_sdk::Params::default(), 7, 1, twins)
+                .expect("teacher noise")
         };
         let both = noise(&[Twin::Seed, Twin::Jitter(0.5)]);
         assert_eq!(both.len(), 2);
@@ -846,36 +831,12 @@ mod tests {
             "the jittered twin heads elsewhere"
         );
         // The student watches in the teacher's place: rush as its own student fits exactly,
-        // idle (standing still) does not, and a student twin without a student is refused.
-        let student = |s: &Entrant| {
-            teacher_noise(
-                &rush,
-                &idle,
-                3,
-                plugins_sdk::Params::default(),
-                7,
-                1,
-                &[Twin::Student],
-                Some(s),
-            )
-            .expect("student fit")[0]
-        };
-        let same = student(&rush);
+        // idle (standing still) does not.
+        let same = noise(&[Twin::Student(rush.clone())])[0];
         assert_eq!(same, both[0]);
-        let other = student(&idle);
+        let other = noise(&[Twin::Student(idle.clone())])[0];
         assert_eq!(other.steps, same.steps);
         assert!(other.speed_err > 0.0, "idle stands where rush runs");
-        let refused = teacher_noise(
-            &rush,
-            &idle,
-            3,
-            plugins_sdk::Params::default(),
-            7,
-            1,
-            &[Twin::Student],
-            None,
-        );
-        assert!(refused.is_err());
     }
 
     #[test]
