@@ -548,11 +548,23 @@ fn the_shipped_models_commands_describe_their_runs() {
                 let (cfg, _) = drl_cli::train_config(&a).expect("config");
                 assert_eq!(m.algorithm, "maddpg", "{what}");
                 assert_eq!(cfg.opponent_name, m.opponent, "{what}");
-                assert_eq!(
-                    cfg.run.out.with_extension("json"),
-                    path.strip_prefix(repo()).expect("in repo"),
-                    "{what}"
-                );
+                // The run wrote this manifest, or this model is a copy of the one it wrote
+                // (a model shipped at another scale, docs/results.md "Copies across scales"):
+                // then manifest and weights are those of the original, byte for byte.
+                let wrote = cfg.run.out.with_extension("json");
+                if wrote != path.strip_prefix(repo()).expect("in repo") {
+                    for ext in ["json", "safetensors"] {
+                        let original = repo().join(cfg.run.out.with_extension(ext));
+                        let read = |p: &std::path::Path| {
+                            std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+                        };
+                        assert!(
+                            read(&original) == read(&path.with_extension(ext)),
+                            "{what}: its command wrote {}, and it is no copy of that",
+                            original.display()
+                        );
+                    }
+                }
                 cfg.run
             }
             Cmd::Hrl(a) => {
