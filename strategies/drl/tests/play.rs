@@ -161,7 +161,11 @@ fn configured_model_is_used() {
     // Other weights change drl's very first commands (the frame after step 1 holds the
     // commanded speed and heading of every agent), so the configuration is what plays.
     let others = [
-        ("the V9 model", copy_shipped("v9", dir.path(), "v9")),
+        // (v7 and v9 ship copies of v5; its first distillation round is another network.)
+        (
+            "the V5 model's first round",
+            copy_shipped("round1/v5", dir.path(), "round1"),
+        ),
         ("an untrained actor", write_random(dir.path())),
     ];
     let mut seen = vec![blue(&shipped_frames[1])];

@@ -379,9 +379,11 @@ mod tests {
                     model: None,
                 };
                 let (u, l, rule) = load(&c, 3, &dev).expect("shipped model loads");
-                // V5 is the DAgger clone with the team block and focus subgoals, V7 and V9 the
-                // same steering by the team's focus (docs/hrl.md, "Shipped").
-                let want = if k == 5 {
+                // Every shipped model has the team block and steers by the team's focus
+                // (V7 and V9 were trained so, V5 and V7 now ship V9's copies), but for HRL's V5
+                // under the authors' rules, fine-tuned from the V5 clone with focus subgoals
+                // (docs/hrl.md, "Shipped"; docs/results.md, "Copies across scales").
+                let want = if k == 5 && v == "hrl" && rules.is_some() {
                     (LowerLayout::Team.dim(), HrlSubgoals::Focus)
                 } else {
                     (LowerLayout::Team.dim(), HrlSubgoals::FocusWaypoint)
